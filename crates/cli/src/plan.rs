@@ -1,0 +1,125 @@
+//! `viaplan plan`.
+
+use crate::svg;
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+use viaplan_map::{Map, path_feature};
+use viaplan_planner::{PlannerOptions, Visibility, planner_by_name};
+
+#[derive(Args)]
+pub(crate) struct PlanArgs {
+    /// The map file (native JSON or GeoJSON).
+    map: PathBuf,
+    /// Write the results here instead of printing them.
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+    /// Draw the map and the plans as SVG.
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    /// Write the map and the planned paths as GeoJSON.
+    #[arg(long)]
+    geojson: Option<PathBuf>,
+    /// Draw the visibility graph in the SVG.
+    #[arg(long)]
+    show_graph: bool,
+    /// Which planner.
+    #[arg(long, default_value = "obstacle")]
+    planner: String,
+    /// How visibility is found.
+    #[arg(long, value_enum, default_value_t = VisibilityArg::Auto)]
+    visibility: VisibilityArg,
+    /// Override the vehicle's scaling width (grow obstacles by this much).
+    #[arg(long)]
+    scaling_width: Option<f64>,
+    /// Plan only the first N queries.
+    #[arg(long)]
+    limit: Option<usize>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VisibilityArg {
+    /// Precompute for small maps, on demand for large ones.
+    Auto,
+    /// Precompute the visibility graph.
+    Precomputed,
+    /// Find visibility during the search.
+    OnDemand,
+}
+
+pub(crate) fn run(args: &PlanArgs) -> Result<()> {
+    let mut map = Map::from_path(&args.map)?;
+    if let Some(n) = args.limit {
+        map.queries.truncate(n);
+    }
+    let mut options = PlannerOptions::default();
+    options.obstacle.visibility = match args.visibility {
+        VisibilityArg::Auto => Visibility::Auto,
+        VisibilityArg::Precomputed => Visibility::Precomputed,
+        VisibilityArg::OnDemand => Visibility::OnDemand,
+    };
+    options.obstacle.scaling_width = args.scaling_width;
+    let t0 = Instant::now();
+    let planner = planner_by_name(&args.planner, &map, &options)
+        .with_context(|| format!("{}", args.map.display()))?;
+    let preprocess = t0.elapsed().as_secs_f64();
+    let results = planner.plan_all(&map.queries);
+    let scene = planner.scene();
+    let doc = json!({
+        "map": args.map.display().to_string(),
+        "planner": planner.name(),
+        "scaling_width": scene.scaling_width,
+        "nodes": scene.nodes.len(),
+        "edges": scene.graph.map(|g| g.edge_count()),
+        "visibility": if scene.graph.is_some() { "precomputed" } else { "on_demand" },
+        "preprocess_seconds": preprocess,
+        "results": results,
+    });
+    let text = serde_json::to_string_pretty(&doc)?;
+    match &args.out {
+        Some(p) => {
+            std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?
+        }
+        None => println!("{text}"),
+    }
+    if let Some(p) = &args.svg {
+        let picture = svg::render(&map, &scene, &results, args.show_graph);
+        std::fs::write(p, picture).with_context(|| format!("writing {}", p.display()))?;
+    }
+    if let Some(p) = &args.geojson {
+        let paths = results
+            .iter()
+            .map(|r| path_feature(&r.via_points, r.length, r.status.as_str()))
+            .collect();
+        let text = serde_json::to_string(&map.to_geojson(paths))?;
+        std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?;
+    }
+    let ok = results
+        .iter()
+        .filter(|r| r.status == viaplan_planner::Status::Ok)
+        .count();
+    eprintln!(
+        "planned {} queries ({} ok) on {} in {:.3} s preprocessing; {} path nodes{}",
+        results.len(),
+        ok,
+        args.map.display(),
+        preprocess,
+        scene.nodes.len(),
+        scene
+            .graph
+            .map(|g| format!(", {} visibility edges", g.edge_count()))
+            .unwrap_or_else(|| ", visibility on demand".into())
+    );
+    for (what, p) in [
+        ("results", &args.out),
+        ("picture", &args.svg),
+        ("GeoJSON", &args.geojson),
+    ] {
+        if let Some(p) = p {
+            eprintln!("wrote {what} to {}", p.display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,259 @@
+//! Pictures of plans.
+
+use geo::{Coord, Polygon};
+use std::fmt::Write;
+use viaplan_map::Map;
+use viaplan_planner::{PlanResult, Scene, Status};
+
+struct Frame {
+    min: Coord<f64>,
+    max: Coord<f64>,
+    scale: f64,
+    margin: f64,
+    y_down: bool,
+}
+
+impl Frame {
+    fn px(&self, c: Coord<f64>) -> (f64, f64) {
+        let x = (c.x - self.min.x) * self.scale + self.margin;
+        let y = if self.y_down {
+            (c.y - self.min.y) * self.scale
+        } else {
+            (self.max.y - c.y) * self.scale
+        } + self.margin
+            + 30.0;
+        (x, y)
+    }
+
+    fn path_d(&self, p: &Polygon<f64>) -> String {
+        let mut d = String::new();
+        for ring in std::iter::once(p.exterior()).chain(p.interiors()) {
+            for (i, c) in ring.0.iter().enumerate() {
+                let (x, y) = self.px(*c);
+                let _ = write!(d, "{}{x:.2} {y:.2} ", if i == 0 { "M" } else { "L" });
+            }
+            d.push_str("Z ");
+        }
+        d
+    }
+}
+
+fn extend(min: &mut Coord<f64>, max: &mut Coord<f64>, c: Coord<f64>) {
+    min.x = min.x.min(c.x);
+    min.y = min.y.min(c.y);
+    max.x = max.x.max(c.x);
+    max.y = max.y.max(c.y);
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Draws the map (original and grown obstacles, boundary), optionally the visibility graph,
+/// and every planned path with its start and goal.
+pub(crate) fn render(
+    map: &Map,
+    scene: &Scene<'_>,
+    results: &[PlanResult],
+    show_graph: bool,
+) -> String {
+    let (mut min, mut max) = (
+        Coord {
+            x: f64::INFINITY,
+            y: f64::INFINITY,
+        },
+        Coord {
+            x: f64::NEG_INFINITY,
+            y: f64::NEG_INFINITY,
+        },
+    );
+    let polys = map
+        .obstacles
+        .iter()
+        .map(|o| &o.polygon)
+        .chain(scene.grown)
+        .chain(map.boundary.iter());
+    for p in polys {
+        for c in &p.exterior().0 {
+            extend(&mut min, &mut max, *c);
+        }
+    }
+    for q in &map.queries {
+        extend(&mut min, &mut max, q.start);
+        extend(&mut min, &mut max, q.goal);
+    }
+    if !min.x.is_finite() {
+        min = Coord { x: 0.0, y: 0.0 };
+        max = Coord { x: 1.0, y: 1.0 };
+    }
+    let span = (max.x - min.x).max(max.y - min.y).max(1e-9);
+    let pad = 0.02 * span;
+    min = Coord {
+        x: min.x - pad,
+        y: min.y - pad,
+    };
+    max = Coord {
+        x: max.x + pad,
+        y: max.y + pad,
+    };
+    let target = 1000.0;
+    let scale = target / (max.x - min.x).max(max.y - min.y);
+    let f = Frame {
+        min,
+        max,
+        scale,
+        margin: 10.0,
+        y_down: map.y_down,
+    };
+    let (w, h) = (
+        (max.x - min.x) * scale + 20.0,
+        (max.y - min.y) * scale + 80.0,
+    );
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
+    let ok = results.iter().filter(|r| r.status == Status::Ok).count();
+    let lengths: Vec<String> = results
+        .iter()
+        .take(3)
+        .map(|r| {
+            r.length
+                .map_or(r.status.as_str().to_string(), |l| format!("{l:.4}"))
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        r#"<text x="10" y="20" font-size="15">viaplan: {} queries, {ok} ok, scaling width {}; lengths {}{}</text>"#,
+        results.len(),
+        scene.scaling_width,
+        lengths.join(", "),
+        if results.len() > 3 { ", ..." } else { "" }
+    );
+    // Free work space and boundary.
+    match &map.boundary {
+        Some(b) => {
+            let _ = writeln!(
+                s,
+                r##"<path d="{}" fill="#f4f1ea" stroke="#222" stroke-width="2"/>"##,
+                f.path_d(b)
+            );
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                r##"<rect x="10" y="40" width="{:.0}" height="{:.0}" fill="#f4f1ea"/>"##,
+                w - 20.0,
+                h - 80.0
+            );
+        }
+    }
+    if scene.scaling_width > 0.0 {
+        for b in scene.boundary.unwrap_or(&[]) {
+            let _ = writeln!(
+                s,
+                r##"<path d="{}" fill="none" stroke="#888" stroke-dasharray="6 4" stroke-width="1"/>"##,
+                f.path_d(b)
+            );
+        }
+        for g in scene.grown {
+            let _ = writeln!(
+                s,
+                r##"<path d="{}" fill="#e8a0a0" fill-opacity="0.55" stroke="#c05050" stroke-width="0.8" fill-rule="evenodd"/>"##,
+                f.path_d(g)
+            );
+        }
+    }
+    for o in &map.obstacles {
+        let _ = writeln!(
+            s,
+            r##"<path d="{}" fill="#555" stroke="#333" stroke-width="0.5" fill-rule="evenodd"/>"##,
+            f.path_d(&o.polygon)
+        );
+    }
+    if show_graph {
+        if let Some(g) = scene.graph {
+            let mut d = String::new();
+            for i in 0..g.node_count() {
+                for (j, _) in g.neighbours(i) {
+                    if j as usize > i {
+                        let (a, b) = (f.px(scene.nodes[i]), f.px(scene.nodes[j as usize]));
+                        let _ = write!(d, "M{:.1} {:.1}L{:.1} {:.1}", a.0, a.1, b.0, b.1);
+                    }
+                }
+            }
+            let _ = writeln!(
+                s,
+                r##"<path d="{d}" stroke="#4a90d9" stroke-opacity="0.25" stroke-width="0.5" fill="none"/>"##
+            );
+        }
+        for n in scene.nodes {
+            let (x, y) = f.px(*n);
+            let _ = writeln!(
+                s,
+                r##"<circle cx="{x:.1}" cy="{y:.1}" r="1.6" fill="#4a90d9"/>"##
+            );
+        }
+    }
+    let colors = [
+        "#1f5fbf", "#d9480f", "#2b8a3e", "#862e9c", "#e67700", "#0b7285",
+    ];
+    for (i, (r, q)) in results.iter().zip(&map.queries).enumerate() {
+        let c = colors[i % colors.len()];
+        if r.via_points.len() >= 2 {
+            let pts: Vec<String> = r
+                .via_points
+                .iter()
+                .map(|p| {
+                    let (x, y) = f.px(*p);
+                    format!("{x:.2},{y:.2}")
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="2.5" stroke-linejoin="round"/>"#,
+                pts.join(" ")
+            );
+            for p in &r.via_points[1..r.via_points.len() - 1] {
+                let (x, y) = f.px(*p);
+                let _ = writeln!(s, r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="{c}"/>"#);
+            }
+        }
+        let (sx, sy) = f.px(q.start);
+        let (gx, gy) = f.px(q.goal);
+        let _ = writeln!(
+            s,
+            r##"<circle cx="{sx:.1}" cy="{sy:.1}" r="5" fill="#2f9e44" stroke="#fff"/><text x="{:.1}" y="{:.1}" font-size="11">S{i}</text>"##,
+            sx + 6.0,
+            sy - 6.0
+        );
+        let _ = writeln!(
+            s,
+            r##"<rect x="{:.1}" y="{:.1}" width="9" height="9" fill="#e03131" stroke="#fff"/><text x="{:.1}" y="{:.1}" font-size="11">G{i}</text>"##,
+            gx - 4.5,
+            gy - 4.5,
+            gx + 6.0,
+            gy - 6.0
+        );
+    }
+    let legend = "dark: obstacles; pink: grown obstacles (configuration space); lines: planned paths; green dot: start; red square: goal";
+    let _ = writeln!(
+        s,
+        r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{legend}</text>"##,
+        h - 22.0
+    );
+    if let Some(a) = &map.attribution {
+        let _ = writeln!(
+            s,
+            r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{}</text>"##,
+            h - 8.0,
+            escape(a)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}

@@ -1,0 +1,195 @@
+//! The free directions around one point: the local picture every exact test is built on.
+
+use crate::predicates::orient;
+use geo::Coord;
+use std::cmp::Ordering;
+
+/// The directions in which one can leave a point `apex` without entering an obstacle's interior
+/// or leaving the work space, computed exactly from the edges that pass through `apex`.
+///
+/// The rays (edge directions at `apex`) cut the circle of directions into open sectors, each
+/// blocked or free. Every ray borders a blocked sector, so the free directions are a set of
+/// closed sectors; a ray between two blocked sectors (two obstacles sharing an edge, an obstacle
+/// lying along the boundary) is a zero-width gap and is not free. A path may pass through
+/// `apex` only within one free sector: crossing from one to another would squeeze through a
+/// point where obstacles touch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cone {
+    apex: Coord<f64>,
+    kind: ConeKind,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum ConeKind {
+    /// No edge passes through the apex and it is in free space: every direction is free.
+    Open,
+    /// The apex lies strictly inside an obstacle or outside the work space.
+    Blocked,
+    /// Rays sorted counter-clockwise (by the far points that define them); `free[i]` is the open
+    /// sector from ray `i` to ray `i + 1`.
+    Sectors {
+        rays: Vec<Coord<f64>>,
+        free: Vec<bool>,
+    },
+}
+
+/// A blocked open wedge at the apex, from the ray towards `from` counter-clockwise to the ray
+/// towards `to`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Wedge {
+    pub(crate) from: Coord<f64>,
+    pub(crate) to: Coord<f64>,
+}
+
+/// Which half of the circle of directions `t - apex` falls in: `0` for angles in [0, pi),
+/// `1` for [pi, 2 pi). Exact.
+#[inline]
+fn half(apex: Coord<f64>, t: Coord<f64>) -> u8 {
+    if t.y > apex.y || (t.y == apex.y && t.x > apex.x) {
+        0
+    } else {
+        1
+    }
+}
+
+/// Exact counter-clockwise angular order of the directions `a - apex` and `b - apex`, starting
+/// at angle 0; equal directions compare equal.
+#[inline]
+pub(crate) fn angle_cmp(apex: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> Ordering {
+    let (ha, hb) = (half(apex, a), half(apex, b));
+    if ha != hb {
+        return ha.cmp(&hb);
+    }
+    match orient(apex, a, b) {
+        1 => Ordering::Less,
+        -1 => Ordering::Greater,
+        _ => Ordering::Equal,
+    }
+}
+
+impl Cone {
+    pub(crate) fn open(apex: Coord<f64>) -> Self {
+        Cone {
+            apex,
+            kind: ConeKind::Open,
+        }
+    }
+
+    pub(crate) fn blocked(apex: Coord<f64>) -> Self {
+        Cone {
+            apex,
+            kind: ConeKind::Blocked,
+        }
+    }
+
+    /// Builds the cone from the blocked wedges of every polygon whose boundary passes through
+    /// `apex` (the apex itself is known not to be strictly inside any other polygon).
+    pub(crate) fn from_wedges(apex: Coord<f64>, wedges: &[Wedge]) -> Self {
+        if wedges.is_empty() {
+            return Cone::open(apex);
+        }
+        let mut rays: Vec<Coord<f64>> = wedges.iter().flat_map(|w| [w.from, w.to]).collect();
+        rays.sort_by(|a, b| angle_cmp(apex, *a, *b));
+        rays.dedup_by(|a, b| angle_cmp(apex, *a, *b) == Ordering::Equal);
+        let n = rays.len();
+        let idx = |t: Coord<f64>| {
+            rays.binary_search_by(|r| angle_cmp(apex, *r, t))
+                .unwrap_or(0)
+        };
+        let mut free = vec![true; n];
+        for w in wedges {
+            let (i, j) = (idx(w.from), idx(w.to));
+            if i == j {
+                // A wedge whose two rays coincide would be a zero-angle spike; treat as all blocked.
+                free.iter_mut().for_each(|f| *f = false);
+                continue;
+            }
+            let mut k = i;
+            while k != j {
+                free[k] = false;
+                k = (k + 1) % n;
+            }
+        }
+        if free.iter().all(|f| !f) {
+            return Cone::blocked(apex);
+        }
+        Cone {
+            apex,
+            kind: ConeKind::Sectors { rays, free },
+        }
+    }
+
+    /// The point this cone describes.
+    pub fn apex(&self) -> Coord<f64> {
+        self.apex
+    }
+
+    /// Some free direction leaves the apex: the apex is a point of the free space through which
+    /// a path can run (a point strictly inside an obstacle, on an edge shared by two obstacles,
+    /// or in a closed zero-width gap is not).
+    pub fn is_free(&self) -> bool {
+        !matches!(self.kind, ConeKind::Blocked)
+    }
+
+    /// The index of the closed free sector that contains the direction from the apex towards
+    /// `t` (`t != apex`), or `None` when that direction is blocked. An open cone has the one
+    /// sector `usize::MAX`.
+    pub fn free_sector(&self, t: Coord<f64>) -> Option<usize> {
+        match &self.kind {
+            ConeKind::Open => Some(usize::MAX),
+            ConeKind::Blocked => None,
+            ConeKind::Sectors { rays, free } => {
+                let n = rays.len();
+                // Index of the first ray strictly after t, counter-clockwise.
+                let pos =
+                    rays.partition_point(|r| angle_cmp(self.apex, *r, t) != Ordering::Greater);
+                let on_ray = pos > 0 && angle_cmp(self.apex, rays[pos - 1], t) == Ordering::Equal;
+                // The sector containing t (or starting at the ray t lies on).
+                let s = (pos + n - 1) % n;
+                if on_ray {
+                    let before = (s + n - 1) % n;
+                    if free[s] {
+                        Some(s)
+                    } else if free[before] {
+                        Some(before)
+                    } else {
+                        None
+                    }
+                } else if free[s] {
+                    Some(s)
+                } else {
+                    None
+                }
+            }
+        }
+    }
+
+    /// A straight path from `p` through the apex to `q` (the apex strictly between them on the
+    /// segment) stays in the free space near the apex.
+    pub fn passes(&self, p: Coord<f64>, q: Coord<f64>) -> bool {
+        match (self.free_sector(p), self.free_sector(q)) {
+            (Some(a), Some(b)) => a == b,
+            _ => false,
+        }
+    }
+
+    /// The free sector wider than a half-turn, if there is one, as the far points of its two
+    /// bounding rays `(first, last)` in counter-clockwise order. Such a sector is where a taut
+    /// path can bend around the apex: a convex obstacle corner or a concave boundary corner.
+    /// There is at most one. An open cone has none.
+    pub fn reflex_sector(&self) -> Option<(usize, Coord<f64>, Coord<f64>)> {
+        let ConeKind::Sectors { rays, free } = &self.kind else {
+            return None;
+        };
+        let n = rays.len();
+        (0..n).find_map(|i| {
+            let (a, b) = (rays[i], rays[(i + 1) % n]);
+            let reflex = if n == 1 {
+                true
+            } else {
+                orient(self.apex, a, b) < 0
+            };
+            (free[i] && reflex).then_some((i, a, b))
+        })
+    }
+}

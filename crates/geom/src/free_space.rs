@@ -1,0 +1,423 @@
+//! The free space of a configuration space: an R-tree of every boundary edge, the exact cone
+//! at every vertex, and the point and segment tests built on them.
+
+use crate::cone::{Cone, Wedge};
+use crate::predicates::{in_box, on_open_segment, orient};
+use geo::{Coord, LineString, Polygon, Rect};
+use rstar::{AABB, RTree, RTreeObject, SelectionFunction};
+use std::collections::HashMap;
+
+/// An edge of an obstacle or of the work-space boundary, directed so that the blocked side is on
+/// its left.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlockedEdge {
+    /// Start vertex.
+    pub a: Coord<f64>,
+    /// End vertex.
+    pub b: Coord<f64>,
+    /// Index of the start vertex in [`FreeSpace::vertices`].
+    pub a_id: u32,
+    /// The region (obstacle `i` is region `i`; boundary parts follow the obstacles).
+    pub region: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct EdgeItem {
+    id: u32,
+    env: AABB<[f64; 2]>,
+}
+
+impl RTreeObject for EdgeItem {
+    type Envelope = AABB<[f64; 2]>;
+    fn envelope(&self) -> Self::Envelope {
+        self.env
+    }
+}
+
+/// Selects the tree nodes whose boxes meet a segment (a slab test padded by a relative margin,
+/// so it never misses; the exact test follows).
+struct SegmentSelection {
+    p: [f64; 2],
+    inv: [f64; 2],
+    bbox: AABB<[f64; 2]>,
+    pad: f64,
+}
+
+impl SegmentSelection {
+    fn new(p: Coord<f64>, q: Coord<f64>) -> Self {
+        let d = [q.x - p.x, q.y - p.y];
+        let scale =
+            p.x.abs()
+                .max(p.y.abs())
+                .max(q.x.abs())
+                .max(q.y.abs())
+                .max(1.0);
+        SegmentSelection {
+            p: [p.x, p.y],
+            inv: [1.0 / d[0], 1.0 / d[1]],
+            bbox: AABB::from_corners([p.x, p.y], [q.x, q.y]),
+            pad: scale * 1e-12,
+        }
+    }
+
+    fn meets(&self, env: &AABB<[f64; 2]>) -> bool {
+        let (lo, hi) = (env.lower(), env.upper());
+        let (blo, bhi) = (self.bbox.lower(), self.bbox.upper());
+        if lo[0] > bhi[0] + self.pad
+            || hi[0] < blo[0] - self.pad
+            || lo[1] > bhi[1] + self.pad
+            || hi[1] < blo[1] - self.pad
+        {
+            return false;
+        }
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for k in 0..2 {
+            if !self.inv[k].is_finite() {
+                continue; // parallel to this axis: the box test above decided
+            }
+            let a = (lo[k] - self.pad - self.p[k]) * self.inv[k];
+            let b = (hi[k] + self.pad - self.p[k]) * self.inv[k];
+            let (a, b) = if a < b { (a, b) } else { (b, a) };
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+        }
+        t0 <= t1 + 1e-9
+    }
+}
+
+impl SelectionFunction<EdgeItem> for SegmentSelection {
+    fn should_unpack_parent(&self, envelope: &AABB<[f64; 2]>) -> bool {
+        self.meets(envelope)
+    }
+    fn should_unpack_leaf(&self, leaf: &EdgeItem) -> bool {
+        self.meets(&leaf.env)
+    }
+}
+
+/// The closed free space of a configuration space, ready for exact queries.
+///
+/// The free space is the closure of the work-space interior (the whole plane when there is no
+/// boundary) minus the interiors of the obstacles; obstacles may touch or overlap. Paths may run
+/// along edges, but never through a zero-width gap: a point where two obstacles touch, an edge
+/// two obstacles share, an obstacle lying along the boundary.
+///
+/// ```
+/// use viaplan_geom::FreeSpace;
+/// use geo::{coord, polygon};
+/// let a = polygon![(x: 2., y: 2.), (x: 4., y: 2.), (x: 4., y: 4.), (x: 2., y: 4.)];
+/// let b = polygon![(x: 4., y: 4.), (x: 6., y: 4.), (x: 6., y: 6.), (x: 4., y: 6.)];
+/// let fs = FreeSpace::new(&[a, b], None);
+/// let (p, q) = (coord! {x: 3., y: 5.}, coord! {x: 5., y: 3.});
+/// // The straight line would slip through the corner where the squares touch: closed.
+/// assert!(!fs.segment_free(p, &fs.cone_at(p), q, &fs.cone_at(q)));
+/// ```
+#[derive(Debug, Clone)]
+pub struct FreeSpace {
+    vertices: Vec<Coord<f64>>,
+    cones: Vec<Cone>,
+    edges: Vec<BlockedEdge>,
+    tree: RTree<EdgeItem>,
+    n_obstacles: u32,
+    has_boundary: bool,
+    max_x: f64,
+    bbox: Option<Rect<f64>>,
+}
+
+fn key(c: Coord<f64>) -> (u64, u64) {
+    // +0.0 and -0.0 are the same point.
+    ((c.x + 0.0).to_bits(), (c.y + 0.0).to_bits())
+}
+
+fn ring_coords(ls: &LineString<f64>) -> Vec<Coord<f64>> {
+    let mut v = ls.0.clone();
+    if v.len() > 1 && v.first() == v.last() {
+        v.pop();
+    }
+    v
+}
+
+fn signed_area2(r: &[Coord<f64>]) -> f64 {
+    let n = r.len();
+    (0..n)
+        .map(|i| r[i].x * r[(i + 1) % n].y - r[(i + 1) % n].x * r[i].y)
+        .sum()
+}
+
+impl FreeSpace {
+    /// Prepares the free space of `obstacles` (blocked inside; holes are free) within the
+    /// `boundary` regions (free inside; `None` for the unbounded plane).
+    ///
+    /// Rings may have any orientation. Cost: O(n log n) for n vertices, plus one ray cast per
+    /// vertex that lies inside the bounding box of another obstacle.
+    pub fn new(obstacles: &[Polygon<f64>], boundary: Option<&[Polygon<f64>]>) -> Self {
+        let mut vertices: Vec<Coord<f64>> = Vec::new();
+        let mut ids: HashMap<(u64, u64), u32> = HashMap::new();
+        let mut edges: Vec<BlockedEdge> = Vec::new();
+        // Per vertex: the wedges of the rings that have a corner there, and their regions.
+        let mut corner_wedges: Vec<Vec<(Wedge, u32)>> = Vec::new();
+        let mut add_ring = |ring: Vec<Coord<f64>>,
+                            region: u32,
+                            vertices: &mut Vec<Coord<f64>>,
+                            corner_wedges: &mut Vec<Vec<(Wedge, u32)>>| {
+            let n = ring.len();
+            if n < 3 {
+                return;
+            }
+            let vid: Vec<u32> = ring
+                .iter()
+                .map(|&c| {
+                    *ids.entry(key(c)).or_insert_with(|| {
+                        vertices.push(c);
+                        corner_wedges.push(Vec::new());
+                        (vertices.len() - 1) as u32
+                    })
+                })
+                .collect();
+            for i in 0..n {
+                let (prev, cur, next) = (ring[(i + n - 1) % n], ring[i], ring[(i + 1) % n]);
+                if cur == next {
+                    continue;
+                }
+                corner_wedges[vid[i] as usize].push((
+                    Wedge {
+                        from: next,
+                        to: prev,
+                    },
+                    region,
+                ));
+                edges.push(BlockedEdge {
+                    a: cur,
+                    b: next,
+                    a_id: vid[i],
+                    region,
+                });
+            }
+        };
+        let mut regions = 0u32;
+        for poly in obstacles {
+            // Blocked on the left: exterior counter-clockwise, holes clockwise.
+            let mut ext = ring_coords(poly.exterior());
+            if signed_area2(&ext) < 0.0 {
+                ext.reverse();
+            }
+            add_ring(ext, regions, &mut vertices, &mut corner_wedges);
+            for h in poly.interiors() {
+                let mut hole = ring_coords(h);
+                if signed_area2(&hole) > 0.0 {
+                    hole.reverse();
+                }
+                add_ring(hole, regions, &mut vertices, &mut corner_wedges);
+            }
+            regions += 1;
+        }
+        let n_obstacles = regions;
+        let has_boundary = boundary.is_some();
+        for poly in boundary.unwrap_or(&[]) {
+            // The outside is blocked: exterior clockwise.
+            let mut ext = ring_coords(poly.exterior());
+            if signed_area2(&ext) > 0.0 {
+                ext.reverse();
+            }
+            add_ring(ext, regions, &mut vertices, &mut corner_wedges);
+            for h in poly.interiors() {
+                let mut hole = ring_coords(h);
+                if signed_area2(&hole) < 0.0 {
+                    hole.reverse();
+                }
+                add_ring(hole, regions, &mut vertices, &mut corner_wedges);
+            }
+            regions += 1;
+        }
+        let items: Vec<EdgeItem> = edges
+            .iter()
+            .enumerate()
+            .map(|(i, e)| EdgeItem {
+                id: i as u32,
+                env: AABB::from_corners([e.a.x, e.a.y], [e.b.x, e.b.y]),
+            })
+            .collect();
+        let tree = RTree::bulk_load(items);
+        let max_x = vertices
+            .iter()
+            .map(|c| c.x)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let bbox = if vertices.is_empty() {
+            None
+        } else {
+            let (mut lo, mut hi) = (vertices[0], vertices[0]);
+            for v in &vertices {
+                lo = Coord {
+                    x: lo.x.min(v.x),
+                    y: lo.y.min(v.y),
+                };
+                hi = Coord {
+                    x: hi.x.max(v.x),
+                    y: hi.y.max(v.y),
+                };
+            }
+            Some(Rect::new(lo, hi))
+        };
+        let mut fs = FreeSpace {
+            vertices,
+            cones: Vec::new(),
+            edges,
+            tree,
+            n_obstacles,
+            has_boundary,
+            max_x,
+            bbox,
+        };
+        let cones: Vec<Cone> = (0..fs.vertices.len())
+            .map(|i| {
+                let corners: Vec<(Wedge, u32)> = std::mem::take(&mut corner_wedges[i]);
+                fs.cone_with_corners(fs.vertices[i], corners)
+            })
+            .collect();
+        fs.cones = cones;
+        fs
+    }
+
+    /// The cone at `x`, given the corner wedges of rings that have a vertex at `x`.
+    fn cone_with_corners(&self, x: Coord<f64>, mut wedges: Vec<(Wedge, u32)>) -> Cone {
+        // Edges that pass through x in their interior block a half-plane each.
+        let env = AABB::from_point([x.x, x.y]);
+        for item in self.tree.locate_in_envelope_intersecting(&env) {
+            let e = &self.edges[item.id as usize];
+            if on_open_segment(e.a, e.b, x) {
+                wedges.push((Wedge { from: e.b, to: e.a }, e.region));
+            }
+        }
+        let mut touching: Vec<u32> = wedges.iter().map(|w| w.1).collect();
+        touching.sort_unstable();
+        touching.dedup();
+        if self.strictly_blocked(x, &touching) {
+            return Cone::blocked(x);
+        }
+        let w: Vec<Wedge> = wedges.into_iter().map(|w| w.0).collect();
+        Cone::from_wedges(x, &w)
+    }
+
+    /// `x` lies strictly inside an obstacle, or strictly outside every boundary region, counting
+    /// only regions not in `touching` (sorted; regions whose boundary passes through `x`).
+    fn strictly_blocked(&self, x: Coord<f64>, touching: &[u32]) -> bool {
+        let boundary_touched = touching.iter().any(|&r| r >= self.n_obstacles);
+        if let Some(bb) = self.bbox {
+            let outside_bbox =
+                x.x < bb.min().x || x.x > bb.max().x || x.y < bb.min().y || x.y > bb.max().y;
+            if outside_bbox {
+                return self.has_boundary; // no obstacle reaches it; outside any boundary
+            }
+        } else {
+            return false;
+        }
+        let env = AABB::from_corners([x.x, x.y], [self.max_x, x.y]);
+        let (mut w_obs, mut w_bnd) = (0i64, 0i64);
+        for item in self.tree.locate_in_envelope_intersecting(&env) {
+            let e = &self.edges[item.id as usize];
+            if touching.binary_search(&e.region).is_ok() {
+                continue;
+            }
+            let w = if e.a.y <= x.y && x.y < e.b.y && orient(e.a, e.b, x) > 0 {
+                1
+            } else if e.b.y <= x.y && x.y < e.a.y && orient(e.a, e.b, x) < 0 {
+                -1
+            } else {
+                0
+            };
+            if e.region < self.n_obstacles {
+                w_obs += w;
+            } else {
+                w_bnd += w;
+            }
+        }
+        // Obstacles wind +1 around their inside; boundary regions (clockwise) wind -1.
+        w_obs > 0 || (self.has_boundary && !boundary_touched && w_bnd == 0)
+    }
+
+    /// The cone of free directions at any point `x` (a vertex's cone is looked up, any other
+    /// point's is computed from the edges through it).
+    pub fn cone_at(&self, x: Coord<f64>) -> Cone {
+        // A vertex? Look it up through the tree (its edges start there).
+        let env = AABB::from_point([x.x, x.y]);
+        for item in self.tree.locate_in_envelope_intersecting(&env) {
+            let e = &self.edges[item.id as usize];
+            if e.a == x {
+                return self.cones[e.a_id as usize].clone();
+            }
+        }
+        self.cone_with_corners(x, Vec::new())
+    }
+
+    /// `x` is in the closed free space and a path can start or end there.
+    pub fn point_free(&self, x: Coord<f64>) -> bool {
+        self.cone_at(x).is_free()
+    }
+
+    /// The distinct vertices of all obstacle and boundary rings.
+    pub fn vertices(&self) -> &[Coord<f64>] {
+        &self.vertices
+    }
+
+    /// The cone at vertex `i` of [`FreeSpace::vertices`].
+    pub fn vertex_cone(&self, i: usize) -> &Cone {
+        &self.cones[i]
+    }
+
+    /// All edges, directed with the blocked side on the left.
+    pub fn edges(&self) -> &[BlockedEdge] {
+        &self.edges
+    }
+
+    /// The bounding box of all vertices (`None` for an empty space).
+    pub fn bbox(&self) -> Option<Rect<f64>> {
+        self.bbox
+    }
+
+    /// The closed segment `p q` lies in the free space and passes through no zero-width gap.
+    /// `cp` and `cq` are the cones at `p` and `q` ([`FreeSpace::cone_at`]).
+    ///
+    /// Exact: a segment is rejected when it properly crosses an edge, leaves `p` or `q` in a
+    /// blocked direction, or passes through a vertex from one free sector into another. Only
+    /// edges whose boxes meet the segment are examined (R-tree).
+    pub fn segment_free(&self, p: Coord<f64>, cp: &Cone, q: Coord<f64>, cq: &Cone) -> bool {
+        if p == q {
+            return cp.is_free();
+        }
+        if cp.free_sector(q).is_none() || cq.free_sector(p).is_none() {
+            return false;
+        }
+        self.segment_clear(p, q)
+    }
+
+    /// The open segment between `p` and `q` crosses no edge and passes every vertex on it
+    /// within one free sector (the ends are the caller's to check with their cones).
+    pub fn segment_clear(&self, p: Coord<f64>, q: Coord<f64>) -> bool {
+        let sel = SegmentSelection::new(p, q);
+        for item in self.tree.locate_with_selection_function(sel) {
+            let e = &self.edges[item.id as usize];
+            let oa = orient(p, q, e.a);
+            let ob = orient(p, q, e.b);
+            if oa * ob < 0 {
+                let op = orient(e.a, e.b, p);
+                let oq = orient(e.a, e.b, q);
+                if op * oq < 0 {
+                    return false;
+                }
+            }
+            if oa == 0
+                && e.a != p
+                && e.a != q
+                && in_box(p, q, e.a)
+                && !self.cones[e.a_id as usize].passes(p, q)
+            {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Number of obstacle regions.
+    pub fn obstacle_count(&self) -> usize {
+        self.n_obstacles as usize
+    }
+}

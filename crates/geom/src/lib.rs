@@ -1,0 +1,17 @@
+#![doc = include_str!("../README.md")]
+
+mod circle;
+mod classify;
+mod cone;
+mod error;
+mod free_space;
+mod grow;
+mod predicates;
+
+pub use circle::circle_polygon;
+pub use classify::{Convexity, vertex_convexity};
+pub use cone::Cone;
+pub use error::GeomError;
+pub use free_space::{BlockedEdge, FreeSpace};
+pub use grow::{ConfigSpace, MITER_LIMIT, dilate_boundary, grow_obstacle};
+pub use predicates::{SegmentContact, on_open_segment, orient, segment_contact};

@@ -1,0 +1,124 @@
+use crate::PathNode;
+use geo::Coord;
+use petgraph::graph::{NodeIndex, UnGraph};
+use rayon::prelude::*;
+use viaplan_geom::FreeSpace;
+
+/// Whether two path nodes see each other along a common tangent (the reduced visibility graph
+/// keeps only such bitangent edges; they are all a shortest path ever uses).
+#[inline]
+pub fn bitangent_visible(fs: &FreeSpace, a: &PathNode, b: &PathNode) -> bool {
+    a.tangent(b.pos) && b.tangent(a.pos) && fs.segment_clear(a.pos, b.pos)
+}
+
+/// The precomputed reduced visibility graph of a static map: for every pair of path nodes that
+/// see each other along a common tangent, an edge weighted by its length. Stored as compressed
+/// adjacency (CSR); neighbour lists are sorted, so the graph is the same on every run whatever
+/// the number of threads.
+#[derive(Debug, Clone, Default)]
+pub struct VisibilityGraph {
+    offsets: Vec<u32>,
+    targets: Vec<u32>,
+    lengths: Vec<f64>,
+}
+
+impl VisibilityGraph {
+    /// Builds the graph in parallel (rayon): each node tests the nodes after it that pass the
+    /// tangent filter at both ends, against the edges the R-tree finds near the segment.
+    ///
+    /// # Complexity
+    /// O(N^2) tangent tests for N nodes, and one exact segment test per bitangent pair.
+    pub fn build(fs: &FreeSpace, nodes: &[PathNode]) -> Self {
+        let lists: Vec<Vec<u32>> = (0..nodes.len())
+            .into_par_iter()
+            .map(|i| {
+                let a = &nodes[i];
+                (i + 1..nodes.len())
+                    .filter(|&j| bitangent_visible(fs, a, &nodes[j]))
+                    .map(|j| j as u32)
+                    .collect()
+            })
+            .collect();
+        Self::from_pairs(nodes, &lists)
+    }
+
+    fn from_pairs(nodes: &[PathNode], upper: &[Vec<u32>]) -> Self {
+        let n = nodes.len();
+        let mut deg = vec![0u32; n];
+        for (i, l) in upper.iter().enumerate() {
+            deg[i] += l.len() as u32;
+            for &j in l {
+                deg[j as usize] += 1;
+            }
+        }
+        let mut offsets = vec![0u32; n + 1];
+        for i in 0..n {
+            offsets[i + 1] = offsets[i] + deg[i];
+        }
+        let mut fill = offsets.clone();
+        let m = offsets[n] as usize;
+        let mut targets = vec![0u32; m];
+        for (i, l) in upper.iter().enumerate() {
+            for &j in l {
+                targets[fill[i] as usize] = j;
+                fill[i] += 1;
+                targets[fill[j as usize] as usize] = i as u32;
+                fill[j as usize] += 1;
+            }
+        }
+        for i in 0..n {
+            targets[offsets[i] as usize..offsets[i + 1] as usize].sort_unstable();
+        }
+        let lengths = (0..n)
+            .flat_map(|i| (offsets[i]..offsets[i + 1]).map(move |k| (i, k)))
+            .map(|(i, k)| dist(nodes[i].pos, nodes[targets[k as usize] as usize].pos))
+            .collect();
+        VisibilityGraph {
+            offsets,
+            targets,
+            lengths,
+        }
+    }
+
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Number of undirected edges.
+    pub fn edge_count(&self) -> usize {
+        self.targets.len() / 2
+    }
+
+    /// Neighbours of node `i` and the edge lengths, by increasing neighbour index.
+    pub fn neighbours(&self, i: usize) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let r = self.offsets[i] as usize..self.offsets[i + 1] as usize;
+        self.targets[r.clone()]
+            .iter()
+            .copied()
+            .zip(self.lengths[r].iter().copied())
+    }
+
+    /// The graph as a petgraph [`UnGraph`] with node positions as weights, for users who want
+    /// petgraph's own algorithms.
+    pub fn to_petgraph(&self, nodes: &[PathNode]) -> UnGraph<Coord<f64>, f64> {
+        let mut g = UnGraph::with_capacity(nodes.len(), self.edge_count());
+        for n in nodes {
+            g.add_node(n.pos);
+        }
+        for i in 0..self.node_count() {
+            for (j, w) in self.neighbours(i) {
+                if (j as usize) > i {
+                    g.add_edge(NodeIndex::new(i), NodeIndex::new(j as usize), w);
+                }
+            }
+        }
+        g
+    }
+}
+
+/// Euclidean distance.
+#[inline]
+pub fn dist(a: Coord<f64>, b: Coord<f64>) -> f64 {
+    (a.x - b.x).hypot(a.y - b.y)
+}

@@ -1,0 +1,16 @@
+#![doc = include_str!("../README.md")]
+
+mod error;
+mod obstacle;
+mod planner;
+mod registry;
+mod result;
+mod scene;
+mod view;
+
+pub use error::PlanError;
+pub use obstacle::{ObstacleOptions, ObstaclePlanner, Visibility};
+pub use planner::Planner;
+pub use registry::{PLANNERS, PlannerOptions, planner_by_name};
+pub use result::{Leg, LegKind, PlanResult, Status, polyline_length};
+pub use scene::Scene;

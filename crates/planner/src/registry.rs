@@ -1,0 +1,38 @@
+use crate::{ObstacleOptions, ObstaclePlanner, PlanError, Planner};
+use viaplan_map::Map;
+
+/// The planners this build knows, by the names the command line uses.
+pub const PLANNERS: &[&str] = &["obstacle"];
+
+/// Settings for any planner, by planner.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlannerOptions {
+    /// Settings of the obstacle planner.
+    pub obstacle: ObstacleOptions,
+}
+
+/// Prepares the planner called `name` for `map`.
+///
+/// # Errors
+/// [`PlanError::UnknownPlanner`] for a name not in [`PLANNERS`]; whatever preparing that
+/// planner can fail with.
+///
+/// ```
+/// let map = viaplan_map::Map::from_json_str(r#"{"obstacles": []}"#).unwrap();
+/// let p = viaplan_planner::planner_by_name("obstacle", &map, &Default::default()).unwrap();
+/// assert_eq!(p.name(), "obstacle");
+/// assert!(viaplan_planner::planner_by_name("teleport", &map, &Default::default()).is_err());
+/// ```
+pub fn planner_by_name(
+    name: &str,
+    map: &Map,
+    options: &PlannerOptions,
+) -> Result<Box<dyn Planner>, PlanError> {
+    match name {
+        "obstacle" => Ok(Box::new(ObstaclePlanner::new(map, &options.obstacle)?)),
+        _ => Err(PlanError::UnknownPlanner {
+            name: name.to_owned(),
+            available: PLANNERS.join(", "),
+        }),
+    }
+}

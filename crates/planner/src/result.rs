@@ -1,0 +1,108 @@
+use geo::Coord;
+use serde::Serialize;
+
+/// How a query ended (the statuses of Rankin & Crane's planner).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// A path was found.
+    Ok,
+    /// The start is not in free space (inside a grown obstacle, outside the dilated boundary,
+    /// or in a zero-width gap).
+    StartNotFree,
+    /// The goal is not in free space.
+    GoalNotFree,
+    /// Start and goal are free but not connected.
+    NoPath,
+}
+
+impl Status {
+    /// The status as written in results (`ok`, `start_not_free`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::StartNotFree => "start_not_free",
+            Status::GoalNotFree => "goal_not_free",
+            Status::NoPath => "no_path",
+        }
+    }
+}
+
+/// Whether a leg runs on a road or across open ground.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegKind {
+    /// Along a road centre-line.
+    Road,
+    /// Across open ground (collision-checked against the grown obstacles).
+    OffRoad,
+}
+
+/// A maximal run of the path of one kind.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Leg {
+    /// Road or off-road.
+    pub kind: LegKind,
+    /// Euclidean length of the leg.
+    pub length: f64,
+    /// The leg's via-points, first and last included.
+    #[serde(serialize_with = "ser_points")]
+    pub via_points: Vec<Coord<f64>>,
+}
+
+/// The answer to one query.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanResult {
+    /// How the query ended.
+    pub status: Status,
+    /// Euclidean length of the path (`None` without a path).
+    pub length: Option<f64>,
+    /// The cost the search minimised (equal to the length for the obstacle planner; off-road
+    /// legs weigh more in the road planners).
+    pub cost: Option<f64>,
+    /// The path from start to goal (empty without a path).
+    #[serde(serialize_with = "ser_points")]
+    pub via_points: Vec<Coord<f64>>,
+    /// The path in legs of one kind each.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub legs: Vec<Leg>,
+    /// Nodes expanded by the search.
+    pub expanded: usize,
+    /// Wall-clock seconds for this query.
+    pub seconds: f64,
+    /// Set when a pruning that does not guarantee the optimum was on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<&'static str>,
+}
+
+impl PlanResult {
+    /// A result without a path.
+    pub fn failed(status: Status, expanded: usize, seconds: f64) -> Self {
+        PlanResult {
+            status,
+            length: None,
+            cost: None,
+            via_points: vec![],
+            legs: vec![],
+            expanded,
+            seconds,
+            note: None,
+        }
+    }
+}
+
+fn ser_points<S: serde::Serializer>(pts: &[Coord<f64>], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(pts.len()))?;
+    for p in pts {
+        seq.serialize_element(&[p.x, p.y])?;
+    }
+    seq.end()
+}
+
+/// Length of a polyline.
+pub fn polyline_length(pts: &[Coord<f64>]) -> f64 {
+    pts.windows(2)
+        .map(|w| viaplan_graph::dist(w[0], w[1]))
+        .sum()
+}

@@ -1,0 +1,105 @@
+//! A query-local view of a prepared graph: the prepared nodes plus this query's start and goal,
+//! as a petgraph graph for the shared search. The prepared graph is only read.
+
+use petgraph::visit::{
+    Data, EdgeRef, GraphBase, GraphRef, IntoEdgeReferences, IntoEdges, IntoNeighbors, NodeIndexable,
+};
+
+/// An edge of a [`QueryView`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ViewEdge {
+    pub(crate) source: u32,
+    pub(crate) target: u32,
+    pub(crate) weight: f64,
+}
+
+impl EdgeRef for ViewEdge {
+    type NodeId = u32;
+    type EdgeId = (u32, u32);
+    type Weight = f64;
+    fn source(&self) -> u32 {
+        self.source
+    }
+    fn target(&self) -> u32 {
+        self.target
+    }
+    fn weight(&self) -> &f64 {
+        &self.weight
+    }
+    fn id(&self) -> (u32, u32) {
+        (self.source, self.target)
+    }
+}
+
+/// Where a view gets the edges out of a node.
+pub(crate) trait EdgeSource: Sync {
+    /// Number of nodes, start and goal included.
+    fn node_bound(&self) -> usize;
+    /// Appends the edges out of `node` to `out`.
+    fn edges_from(&self, node: u32, out: &mut Vec<ViewEdge>);
+}
+
+/// A petgraph view over an [`EdgeSource`].
+pub(crate) struct QueryView<'a, S: EdgeSource> {
+    pub(crate) source: &'a S,
+}
+
+impl<S: EdgeSource> Clone for QueryView<'_, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S: EdgeSource> Copy for QueryView<'_, S> {}
+
+impl<S: EdgeSource> GraphBase for QueryView<'_, S> {
+    type NodeId = u32;
+    type EdgeId = (u32, u32);
+}
+
+impl<S: EdgeSource> GraphRef for QueryView<'_, S> {}
+
+impl<S: EdgeSource> Data for QueryView<'_, S> {
+    type NodeWeight = ();
+    type EdgeWeight = f64;
+}
+
+impl<S: EdgeSource> NodeIndexable for QueryView<'_, S> {
+    fn node_bound(&self) -> usize {
+        self.source.node_bound()
+    }
+    fn to_index(&self, a: u32) -> usize {
+        a as usize
+    }
+    fn from_index(&self, i: usize) -> u32 {
+        i as u32
+    }
+}
+
+impl<S: EdgeSource> IntoEdges for QueryView<'_, S> {
+    type Edges = std::vec::IntoIter<ViewEdge>;
+    fn edges(self, a: u32) -> Self::Edges {
+        let mut v = Vec::new();
+        self.source.edges_from(a, &mut v);
+        v.into_iter()
+    }
+}
+
+impl<S: EdgeSource> IntoNeighbors for QueryView<'_, S> {
+    type Neighbors = std::iter::Map<std::vec::IntoIter<ViewEdge>, fn(ViewEdge) -> u32>;
+    fn neighbors(self, a: u32) -> Self::Neighbors {
+        self.edges(a).map(|e| e.target)
+    }
+}
+
+impl<S: EdgeSource> IntoEdgeReferences for QueryView<'_, S> {
+    type EdgeRef = ViewEdge;
+    type EdgeReferences = std::vec::IntoIter<ViewEdge>;
+    fn edge_references(self) -> Self::EdgeReferences {
+        let mut v = Vec::new();
+        for n in 0..self.source.node_bound() as u32 {
+            self.source.edges_from(n, &mut v);
+        }
+        v.into_iter()
+    }
+}

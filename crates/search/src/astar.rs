@@ -1,0 +1,216 @@
+use crate::EdgeFilter;
+use fixedbitset::FixedBitSet;
+use petgraph::algo::Measure;
+use petgraph::visit::{EdgeRef, IntoEdges, NodeIndexable};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// What a search found, and how much work it took.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchOutcome<N, K> {
+    /// The cheapest path from the start to a goal and its cost, if one exists.
+    pub path: Option<(K, Vec<N>)>,
+    /// Nodes closed (expanded) by the search.
+    pub expanded: usize,
+    /// Lazy edges checked with [`EdgeFilter::verify`].
+    pub verified: usize,
+}
+
+struct Entry<K, E> {
+    f: K,
+    g: K,
+    node: usize,
+    parent: usize,
+    edge: Option<E>,
+    lazy: bool,
+}
+
+impl<K: PartialOrd, E> PartialEq for Entry<K, E> {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl<K: PartialOrd, E> Eq for Entry<K, E> {}
+impl<K: PartialOrd, E> PartialOrd for Entry<K, E> {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl<K: PartialOrd, E> Ord for Entry<K, E> {
+    /// Reversed for a min-heap: smallest f first, ties broken by the smaller node index, then
+    /// by the larger g, then by the parent index: a total, deterministic order.
+    fn cmp(&self, other: &Self) -> Ordering {
+        let by_f = other.f.partial_cmp(&self.f).unwrap_or(Ordering::Equal);
+        by_f.then_with(|| other.node.cmp(&self.node))
+            .then_with(|| self.g.partial_cmp(&other.g).unwrap_or(Ordering::Equal))
+            .then_with(|| other.parent.cmp(&self.parent))
+    }
+}
+
+/// A* search from `start` to the first node for which `is_goal` holds.
+///
+/// # Arguments
+/// * `graph`: any petgraph graph (or view) with [`IntoEdges`] and [`NodeIndexable`].
+/// * `is_goal`: the goal test.
+/// * `edge_cost`: the non-negative cost of an edge.
+/// * `heuristic`: a lower bound of the cost from a node to the goal; consistent
+///   (`h(u) <= cost(u, v) + h(v)`) for the result to be optimal. With weighted edges scale it by
+///   the smallest cost per unit of whatever it measures.
+///
+/// # Returns
+/// A [`SearchOutcome`]: the path (start first) and its cost, or `None` when no goal is
+/// reachable, and the number of expanded nodes. Ties are broken by node index, so the result is
+/// the same on every run.
+///
+/// # Complexity
+/// O((V + E) log V) time and O(V) memory on top of the graph, for V nodes and E edges reached.
+///
+/// # Example
+/// ```
+/// use petgraph::graph::UnGraph;
+/// use petgraph::visit::EdgeRef;
+/// use viaplan_search::astar;
+///
+/// let g = UnGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (0, 2, 3.0)]);
+/// let out = astar(&g, 0.into(), |n| n.index() == 2, |e| *e.weight(), |_| 0.0);
+/// let (cost, path) = out.path.unwrap();
+/// assert_eq!(cost, 2.0);
+/// assert_eq!(path.iter().map(|n| n.index()).collect::<Vec<_>>(), [0, 1, 2]);
+/// ```
+pub fn astar<G, K, FG, FC, FH>(
+    graph: G,
+    start: G::NodeId,
+    is_goal: FG,
+    edge_cost: FC,
+    heuristic: FH,
+) -> SearchOutcome<G::NodeId, K>
+where
+    G: IntoEdges + NodeIndexable,
+    K: Measure + Copy,
+    FG: FnMut(G::NodeId) -> bool,
+    FC: FnMut(G::EdgeRef) -> K,
+    FH: FnMut(G::NodeId) -> K,
+{
+    astar_filtered(
+        graph,
+        start,
+        is_goal,
+        edge_cost,
+        heuristic,
+        &mut crate::NoFilter,
+    )
+}
+
+/// [`astar`] with an [`EdgeFilter`]: path-dependent pruning ([`EdgeFilter::admit`]) and lazy
+/// edges that are only checked when they would close their target ([`EdgeFilter::verify`]).
+///
+/// A lazy edge is queued at its cost without being checked; when it reaches the top of the
+/// queue it is verified, and if it fails the target stays open for other edges. With a
+/// consistent heuristic the result is the optimum over the edges that verify, exactly as if the
+/// failing edges had never been in the graph.
+pub fn astar_filtered<G, K, FG, FC, FH, F>(
+    graph: G,
+    start: G::NodeId,
+    mut is_goal: FG,
+    mut edge_cost: FC,
+    mut heuristic: FH,
+    filter: &mut F,
+) -> SearchOutcome<G::NodeId, K>
+where
+    G: IntoEdges + NodeIndexable,
+    K: Measure + Copy,
+    FG: FnMut(G::NodeId) -> bool,
+    FC: FnMut(G::EdgeRef) -> K,
+    FH: FnMut(G::NodeId) -> K,
+    F: EdgeFilter<G>,
+{
+    let n = graph.node_bound();
+    let mut closed = FixedBitSet::with_capacity(n);
+    // Best g among queued non-lazy entries; lazy entries neither prune nor get pruned by it.
+    let mut best_g: Vec<Option<K>> = vec![None; n];
+    let mut parent: Vec<usize> = vec![usize::MAX; n];
+    let mut g_closed: Vec<K> = vec![K::default(); n];
+    let mut heap = BinaryHeap::new();
+    let s = graph.to_index(start);
+    best_g[s] = Some(K::default());
+    heap.push(Entry {
+        f: heuristic(start),
+        g: K::default(),
+        node: s,
+        parent: usize::MAX,
+        edge: None,
+        lazy: false,
+    });
+    let (mut expanded, mut verified) = (0usize, 0usize);
+    while let Some(Entry {
+        g,
+        node,
+        parent: par,
+        edge,
+        lazy,
+        ..
+    }) = heap.pop()
+    {
+        if closed.contains(node) {
+            continue;
+        }
+        if lazy {
+            verified += 1;
+            if let Some(e) = &edge {
+                if !filter.verify(e) {
+                    continue;
+                }
+            }
+        }
+        closed.insert(node);
+        parent[node] = par;
+        g_closed[node] = g;
+        expanded += 1;
+        let id = graph.from_index(node);
+        if is_goal(id) {
+            let mut path = vec![id];
+            let mut cur = node;
+            while parent[cur] != usize::MAX {
+                cur = parent[cur];
+                path.push(graph.from_index(cur));
+            }
+            path.reverse();
+            return SearchOutcome {
+                path: Some((g, path)),
+                expanded,
+                verified,
+            };
+        }
+        let pred = (par != usize::MAX).then(|| graph.from_index(par));
+        for e in graph.edges(id) {
+            let t = graph.to_index(e.target());
+            if closed.contains(t) || !filter.admit(pred, &e) {
+                continue;
+            }
+            let ng = g + edge_cost(e);
+            let lazy = filter.is_lazy(&e);
+            if let Some(b) = best_g[t] {
+                if ng >= b {
+                    continue;
+                }
+            }
+            if !lazy {
+                best_g[t] = Some(ng);
+            }
+            let f = ng + heuristic(e.target());
+            heap.push(Entry {
+                f,
+                g: ng,
+                node: t,
+                parent: node,
+                edge: Some(e),
+                lazy,
+            });
+        }
+    }
+    SearchOutcome {
+        path: None,
+        expanded,
+        verified,
+    }
+}
