@@ -4,7 +4,7 @@
 use crate::cone::{Cone, Wedge};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
-use rstar::{AABB, RTree, RTreeObject, SelectionFunction};
+use rstar::{AABB, PointDistance, RTree, RTreeObject, SelectionFunction};
 use std::collections::HashMap;
 
 /// An edge of an obstacle or of the work-space boundary, directed so that the blocked side is on
@@ -17,6 +17,8 @@ pub struct BlockedEdge {
     pub b: Coord<f64>,
     /// Index of the start vertex in [`FreeSpace::vertices`].
     pub a_id: u32,
+    /// Index of the end vertex in [`FreeSpace::vertices`].
+    pub b_id: u32,
     /// The region (obstacle `i` is region `i`; boundary parts follow the obstacles).
     pub region: u32,
 }
@@ -25,12 +27,29 @@ pub struct BlockedEdge {
 struct EdgeItem {
     id: u32,
     env: AABB<[f64; 2]>,
+    a: [f64; 2],
+    b: [f64; 2],
 }
 
 impl RTreeObject for EdgeItem {
     type Envelope = AABB<[f64; 2]>;
     fn envelope(&self) -> Self::Envelope {
         self.env
+    }
+}
+
+impl PointDistance for EdgeItem {
+    fn distance_2(&self, p: &[f64; 2]) -> f64 {
+        let d = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
+        let w = [p[0] - self.a[0], p[1] - self.a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        let t = if len2 > 0.0 {
+            ((w[0] * d[0] + w[1] * d[1]) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (cx, cy) = (self.a[0] + t * d[0] - p[0], self.a[1] + t * d[1] - p[1]);
+        cx * cx + cy * cy
     }
 }
 
@@ -189,6 +208,7 @@ impl FreeSpace {
                     a: cur,
                     b: next,
                     a_id: vid[i],
+                    b_id: vid[(i + 1) % n],
                     region,
                 });
             }
@@ -234,6 +254,8 @@ impl FreeSpace {
             .map(|(i, e)| EdgeItem {
                 id: i as u32,
                 env: AABB::from_corners([e.a.x, e.a.y], [e.b.x, e.b.y]),
+                a: [e.a.x, e.a.y],
+                b: [e.b.x, e.b.y],
             })
             .collect();
         let tree = RTree::bulk_load(items);
@@ -414,6 +436,14 @@ impl FreeSpace {
             }
         }
         true
+    }
+
+    /// Indices into [`FreeSpace::edges`] in order of increasing distance from `x`, with the
+    /// squared distance (floating point: for ordering and culling, not for decisions).
+    pub fn edges_by_distance(&self, x: Coord<f64>) -> impl Iterator<Item = (u32, f64)> + '_ {
+        self.tree
+            .nearest_neighbor_iter_with_distance_2(&[x.x, x.y])
+            .map(|(item, d2)| (item.id, d2))
     }
 
     /// Number of obstacle regions.

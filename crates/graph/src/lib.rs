@@ -1,8 +1,10 @@
 #![doc = include_str!("../README.md")]
 
 mod node;
+mod sweep;
 mod tangent;
 mod visibility;
 
 pub use node::{PathNode, path_nodes};
+pub use sweep::{NodeTree, visible_candidates};
 pub use visibility::{VisibilityGraph, bitangent_visible, dist};

@@ -1,4 +1,4 @@
-use crate::PathNode;
+use crate::{NodeTree, PathNode, visible_candidates};
 use geo::Coord;
 use petgraph::graph::{NodeIndex, UnGraph};
 use rayon::prelude::*;
@@ -23,12 +23,42 @@ pub struct VisibilityGraph {
 }
 
 impl VisibilityGraph {
-    /// Builds the graph in parallel (rayon): each node tests the nodes after it that pass the
-    /// tangent filter at both ends, against the edges the R-tree finds near the segment.
+    /// Builds the graph in parallel (rayon): each node sweeps the nodes around it nearest first
+    /// ([`visible_candidates`]: angular shadows of nearer edges cull hidden nodes), and tests the
+    /// survivors that pass the tangent filter at both ends with the exact segment test.
     ///
     /// # Complexity
-    /// O(N^2) tangent tests for N nodes, and one exact segment test per bitangent pair.
-    pub fn build(fs: &FreeSpace, nodes: &[PathNode]) -> Self {
+    /// Per node, proportional to the nodes and edges up to the distance at which its view is
+    /// closed (times log n), instead of all N nodes; O(N^2 log N) in the worst case.
+    pub fn build(fs: &FreeSpace, nodes: &[PathNode], index: &NodeTree) -> Self {
+        let lists: Vec<Vec<u32>> = (0..nodes.len())
+            .into_par_iter()
+            .map(|i| {
+                let a = &nodes[i];
+                let mut out = Vec::new();
+                visible_candidates(
+                    fs,
+                    nodes,
+                    index,
+                    a.pos,
+                    &[(a.last, a.first)],
+                    Some(i as u32),
+                    |j| {
+                        if j as usize > i && bitangent_visible(fs, a, &nodes[j as usize]) {
+                            out.push(j);
+                        }
+                    },
+                );
+                out.sort_unstable();
+                out
+            })
+            .collect();
+        Self::from_pairs(nodes, &lists)
+    }
+
+    /// Builds the graph by testing every pair of nodes (no culling): the oracle the culled
+    /// [`VisibilityGraph::build`] is checked against.
+    pub fn build_brute_force(fs: &FreeSpace, nodes: &[PathNode]) -> Self {
         let lists: Vec<Vec<u32>> = (0..nodes.len())
             .into_par_iter()
             .map(|i| {

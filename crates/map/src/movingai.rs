@@ -231,21 +231,25 @@ impl Grid {
                 used[e] = true;
                 let (a, b, _) = edges[e];
                 ring.push(pos(a));
-                // Next edge out of b: at a pinch (two choices) take the left turn, which stays
-                // with the same cell.
+                // Next edge out of b. At a pinch (two blocked cells touching at a corner, two
+                // choices): if the cells belong to different components, turn left and stay
+                // with this cell, so the components stay apart; if to the same component, turn
+                // right and stay with the free cell, so the ring bounds one free region (the
+                // exterior and a hole then touch at the corner, but no ring touches itself).
                 let choices = &out_edges[&b];
                 let next = if choices.len() == 1 {
                     choices[0].0
                 } else {
                     let (pa, pb) = (pos(a), pos(b));
                     let d = (pb.x - pa.x, pb.y - pa.y);
-                    let left = (-d.1, d.0);
+                    let same = choices.iter().all(|c| c.1 == comp);
+                    let turn = if same { (d.1, -d.0) } else { (-d.1, d.0) };
                     choices
                         .iter()
                         .map(|c| c.0)
                         .find(|&c| {
                             let pc = pos(edges[c].1);
-                            (pc.x - pb.x, pc.y - pb.y) == left
+                            (pc.x - pb.x, pc.y - pb.y) == turn
                         })
                         .unwrap_or(choices[0].0)
                 };

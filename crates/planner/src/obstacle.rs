@@ -6,7 +6,7 @@ use crate::{PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace, FreeSpace};
-use viaplan_graph::{PathNode, VisibilityGraph, dist, path_nodes};
+use viaplan_graph::{NodeTree, PathNode, VisibilityGraph, dist, path_nodes, visible_candidates};
 use viaplan_map::{Map, Query};
 use viaplan_search::{EdgeFilter, astar_filtered};
 
@@ -50,6 +50,7 @@ pub struct ObstaclePlanner {
     cspace: ConfigSpace,
     nodes: Vec<PathNode>,
     node_pos: Vec<Coord<f64>>,
+    node_tree: NodeTree,
     graph: Option<VisibilityGraph>,
     prepare_seconds: f64,
 }
@@ -79,12 +80,14 @@ impl ObstaclePlanner {
             Visibility::OnDemand => false,
             Visibility::Auto => nodes.len() <= options.precompute_limit,
         };
-        let graph = precompute.then(|| VisibilityGraph::build(&cspace.free, &nodes));
+        let node_tree = NodeTree::new(&nodes);
+        let graph = precompute.then(|| VisibilityGraph::build(&cspace.free, &nodes, &node_tree));
         let node_pos = nodes.iter().map(|n| n.pos).collect();
         ObstaclePlanner {
             cspace,
             nodes,
             node_pos,
+            node_tree,
             graph,
             prepare_seconds: t0.elapsed().as_secs_f64(),
         }
@@ -221,13 +224,15 @@ impl EdgeSource for ObstacleQuery<'_> {
             target,
             weight: dist(a, b),
         };
+        let fs = self.p.free();
         if v == n {
-            for (j, node) in nodes.iter().enumerate() {
-                if node.tangent(self.s) {
-                    out.push(edge(v, j as u32, self.s, node.pos));
-                }
-            }
             out.push(edge(v, n + 1, self.s, self.g));
+            visible_candidates(fs, nodes, &self.p.node_tree, self.s, &[], None, |j| {
+                let node = &nodes[j as usize];
+                if node.tangent(self.s) {
+                    out.push(edge(v, j, self.s, node.pos));
+                }
+            });
             return;
         }
         if v > n {
@@ -241,11 +246,20 @@ impl EdgeSource for ObstacleQuery<'_> {
                 weight: w,
             })),
             None => {
-                for (j, b) in nodes.iter().enumerate() {
-                    if j as u32 != v && a.tangent(b.pos) && b.tangent(a.pos) {
-                        out.push(edge(v, j as u32, a.pos, b.pos));
-                    }
-                }
+                visible_candidates(
+                    fs,
+                    nodes,
+                    &self.p.node_tree,
+                    a.pos,
+                    &[(a.last, a.first)],
+                    Some(v),
+                    |j| {
+                        let b = &nodes[j as usize];
+                        if a.tangent(b.pos) && b.tangent(a.pos) {
+                            out.push(edge(v, j, a.pos, b.pos));
+                        }
+                    },
+                );
             }
         }
         if a.tangent(self.g) {
