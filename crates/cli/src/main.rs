@@ -63,22 +63,13 @@ fn main() {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Plan(args) => plan::run(&args),
-        Command::Import {
-            what:
-                Import::Movingai {
-                    map,
-                    scen,
-                    out,
-                    format,
-                },
-        } => {
+        Command::Import { what: Import::Movingai { map, scen, out, format } } => {
             let m = viaplan_map::import_movingai(&map, scen.as_deref())?;
             match format {
                 Format::Native => m.write(&out)?,
                 Format::Geojson => {
                     let text = serde_json::to_string(&m.to_geojson(vec![]))?;
-                    std::fs::write(&out, text + "\n")
-                        .with_context(|| format!("writing {}", out.display()))?;
+                    std::fs::write(&out, text + "\n").with_context(|| format!("writing {}", out.display()))?;
                 }
             }
             eprintln!(
@@ -88,11 +79,7 @@ fn run(cli: Cli) -> Result<()> {
                 m.obstacles
                     .iter()
                     .map(|o| o.polygon.exterior().0.len() - 1
-                        + o.polygon
-                            .interiors()
-                            .iter()
-                            .map(|h| h.0.len() - 1)
-                            .sum::<usize>())
+                        + o.polygon.interiors().iter().map(|h| h.0.len() - 1).sum::<usize>())
                     .sum::<usize>(),
                 m.queries.len()
             );

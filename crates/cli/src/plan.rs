@@ -62,8 +62,7 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     };
     options.obstacle.scaling_width = args.scaling_width;
     let t0 = Instant::now();
-    let planner = planner_by_name(&args.planner, &map, &options)
-        .with_context(|| format!("{}", args.map.display()))?;
+    let planner = planner_by_name(&args.planner, &map, &options).with_context(|| format!("{}", args.map.display()))?;
     let preprocess = t0.elapsed().as_secs_f64();
     let results = planner.plan_all(&map.queries);
     let scene = planner.scene();
@@ -79,9 +78,7 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     });
     let text = serde_json::to_string_pretty(&doc)?;
     match &args.out {
-        Some(p) => {
-            std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?
-        }
+        Some(p) => std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?,
         None => println!("{text}"),
     }
     if let Some(p) = &args.svg {
@@ -89,17 +86,11 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
         std::fs::write(p, picture).with_context(|| format!("writing {}", p.display()))?;
     }
     if let Some(p) = &args.geojson {
-        let paths = results
-            .iter()
-            .map(|r| path_feature(&r.via_points, r.length, r.status.as_str()))
-            .collect();
+        let paths = results.iter().map(|r| path_feature(&r.via_points, r.length, r.status.as_str())).collect();
         let text = serde_json::to_string(&map.to_geojson(paths))?;
         std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?;
     }
-    let ok = results
-        .iter()
-        .filter(|r| r.status == viaplan_planner::Status::Ok)
-        .count();
+    let ok = results.iter().filter(|r| r.status == viaplan_planner::Status::Ok).count();
     eprintln!(
         "planned {} queries ({} ok) on {} in {:.3} s preprocessing; {} path nodes{}",
         results.len(),
@@ -112,11 +103,7 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
             .map(|g| format!(", {} visibility edges", g.edge_count()))
             .unwrap_or_else(|| ", visibility on demand".into())
     );
-    for (what, p) in [
-        ("results", &args.out),
-        ("picture", &args.svg),
-        ("GeoJSON", &args.geojson),
-    ] {
+    for (what, p) in [("results", &args.out), ("picture", &args.svg), ("GeoJSON", &args.geojson)] {
         if let Some(p) = p {
             eprintln!("wrote {what} to {}", p.display());
         }

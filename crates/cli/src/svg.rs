@@ -16,11 +16,8 @@ struct Frame {
 impl Frame {
     fn px(&self, c: Coord<f64>) -> (f64, f64) {
         let x = (c.x - self.min.x) * self.scale + self.margin;
-        let y = if self.y_down {
-            (c.y - self.min.y) * self.scale
-        } else {
-            (self.max.y - c.y) * self.scale
-        } + self.margin
+        let y = if self.y_down { (c.y - self.min.y) * self.scale } else { (self.max.y - c.y) * self.scale }
+            + self.margin
             + 30.0;
         (x, y)
     }
@@ -46,35 +43,15 @@ fn extend(min: &mut Coord<f64>, max: &mut Coord<f64>, c: Coord<f64>) {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 /// Draws the map (original and grown obstacles, boundary), optionally the visibility graph,
 /// and every planned path with its start and goal.
-pub(crate) fn render(
-    map: &Map,
-    scene: &Scene<'_>,
-    results: &[PlanResult],
-    show_graph: bool,
-) -> String {
-    let (mut min, mut max) = (
-        Coord {
-            x: f64::INFINITY,
-            y: f64::INFINITY,
-        },
-        Coord {
-            x: f64::NEG_INFINITY,
-            y: f64::NEG_INFINITY,
-        },
-    );
-    let polys = map
-        .obstacles
-        .iter()
-        .map(|o| &o.polygon)
-        .chain(scene.grown)
-        .chain(map.boundary.iter());
+pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_graph: bool) -> String {
+    let (mut min, mut max) =
+        (Coord { x: f64::INFINITY, y: f64::INFINITY }, Coord { x: f64::NEG_INFINITY, y: f64::NEG_INFINITY });
+    let polys = map.obstacles.iter().map(|o| &o.polygon).chain(scene.grown).chain(map.boundary.iter());
     for p in polys {
         for c in &p.exterior().0 {
             extend(&mut min, &mut max, *c);
@@ -90,27 +67,12 @@ pub(crate) fn render(
     }
     let span = (max.x - min.x).max(max.y - min.y).max(1e-9);
     let pad = 0.02 * span;
-    min = Coord {
-        x: min.x - pad,
-        y: min.y - pad,
-    };
-    max = Coord {
-        x: max.x + pad,
-        y: max.y + pad,
-    };
+    min = Coord { x: min.x - pad, y: min.y - pad };
+    max = Coord { x: max.x + pad, y: max.y + pad };
     let target = 1000.0;
     let scale = target / (max.x - min.x).max(max.y - min.y);
-    let f = Frame {
-        min,
-        max,
-        scale,
-        margin: 10.0,
-        y_down: map.y_down,
-    };
-    let (w, h) = (
-        (max.x - min.x) * scale + 20.0,
-        (max.y - min.y) * scale + 80.0,
-    );
+    let f = Frame { min, max, scale, margin: 10.0, y_down: map.y_down };
+    let (w, h) = ((max.x - min.x) * scale + 20.0, (max.y - min.y) * scale + 80.0);
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -118,14 +80,8 @@ pub(crate) fn render(
     );
     let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
     let ok = results.iter().filter(|r| r.status == Status::Ok).count();
-    let lengths: Vec<String> = results
-        .iter()
-        .take(3)
-        .map(|r| {
-            r.length
-                .map_or(r.status.as_str().to_string(), |l| format!("{l:.4}"))
-        })
-        .collect();
+    let lengths: Vec<String> =
+        results.iter().take(3).map(|r| r.length.map_or(r.status.as_str().to_string(), |l| format!("{l:.4}"))).collect();
     let _ = writeln!(
         s,
         r#"<text x="10" y="20" font-size="15">viaplan: {} queries, {ok} ok, scaling width {}; lengths {}{}</text>"#,
@@ -137,11 +93,7 @@ pub(crate) fn render(
     // Free work space and boundary.
     match &map.boundary {
         Some(b) => {
-            let _ = writeln!(
-                s,
-                r##"<path d="{}" fill="#f4f1ea" stroke="#222" stroke-width="2"/>"##,
-                f.path_d(b)
-            );
+            let _ = writeln!(s, r##"<path d="{}" fill="#f4f1ea" stroke="#222" stroke-width="2"/>"##, f.path_d(b));
         }
         None => {
             let _ = writeln!(
@@ -193,15 +145,10 @@ pub(crate) fn render(
         }
         for n in scene.nodes {
             let (x, y) = f.px(*n);
-            let _ = writeln!(
-                s,
-                r##"<circle cx="{x:.1}" cy="{y:.1}" r="1.6" fill="#4a90d9"/>"##
-            );
+            let _ = writeln!(s, r##"<circle cx="{x:.1}" cy="{y:.1}" r="1.6" fill="#4a90d9"/>"##);
         }
     }
-    let colors = [
-        "#1f5fbf", "#d9480f", "#2b8a3e", "#862e9c", "#e67700", "#0b7285",
-    ];
+    let colors = ["#1f5fbf", "#d9480f", "#2b8a3e", "#862e9c", "#e67700", "#0b7285"];
     for (i, (r, q)) in results.iter().zip(&map.queries).enumerate() {
         let c = colors[i % colors.len()];
         if r.via_points.len() >= 2 {
@@ -241,18 +188,9 @@ pub(crate) fn render(
         );
     }
     let legend = "dark: obstacles; pink: grown obstacles (configuration space); lines: planned paths; green dot: start; red square: goal";
-    let _ = writeln!(
-        s,
-        r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{legend}</text>"##,
-        h - 22.0
-    );
+    let _ = writeln!(s, r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{legend}</text>"##, h - 22.0);
     if let Some(a) = &map.attribution {
-        let _ = writeln!(
-            s,
-            r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{}</text>"##,
-            h - 8.0,
-            escape(a)
-        );
+        let _ = writeln!(s, r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{}</text>"##, h - 8.0, escape(a));
     }
     s.push_str("</svg>\n");
     s

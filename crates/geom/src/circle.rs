@@ -19,10 +19,7 @@ pub fn circle_polygon(center: Coord<f64>, radius: f64, sides: usize) -> Polygon<
     let pts: Vec<Coord<f64>> = (0..sides)
         .map(|i| {
             let a = 2.0 * PI * i as f64 / sides as f64;
-            Coord {
-                x: center.x + r * a.cos(),
-                y: center.y + r * a.sin(),
-            }
+            Coord { x: center.x + r * a.cos(), y: center.y + r * a.sin() }
         })
         .collect();
     Polygon::new(LineString::from(pts), vec![])

@@ -27,10 +27,7 @@ enum ConeKind {
     Blocked,
     /// Rays sorted counter-clockwise (by the far points that define them); `free[i]` is the open
     /// sector from ray `i` to ray `i + 1`.
-    Sectors {
-        rays: Vec<Coord<f64>>,
-        free: Vec<bool>,
-    },
+    Sectors { rays: Vec<Coord<f64>>, free: Vec<bool> },
 }
 
 /// A blocked open wedge at the apex, from the ray towards `from` counter-clockwise to the ray
@@ -45,11 +42,7 @@ pub(crate) struct Wedge {
 /// `1` for [pi, 2 pi). Exact.
 #[inline]
 fn half(apex: Coord<f64>, t: Coord<f64>) -> u8 {
-    if t.y > apex.y || (t.y == apex.y && t.x > apex.x) {
-        0
-    } else {
-        1
-    }
+    if t.y > apex.y || (t.y == apex.y && t.x > apex.x) { 0 } else { 1 }
 }
 
 /// Exact counter-clockwise angular order of the directions `a - apex` and `b - apex`, starting
@@ -69,17 +62,11 @@ pub(crate) fn angle_cmp(apex: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> Order
 
 impl Cone {
     pub(crate) fn open(apex: Coord<f64>) -> Self {
-        Cone {
-            apex,
-            kind: ConeKind::Open,
-        }
+        Cone { apex, kind: ConeKind::Open }
     }
 
     pub(crate) fn blocked(apex: Coord<f64>) -> Self {
-        Cone {
-            apex,
-            kind: ConeKind::Blocked,
-        }
+        Cone { apex, kind: ConeKind::Blocked }
     }
 
     /// Builds the cone from the blocked wedges of every polygon whose boundary passes through
@@ -92,10 +79,7 @@ impl Cone {
         rays.sort_by(|a, b| angle_cmp(apex, *a, *b));
         rays.dedup_by(|a, b| angle_cmp(apex, *a, *b) == Ordering::Equal);
         let n = rays.len();
-        let idx = |t: Coord<f64>| {
-            rays.binary_search_by(|r| angle_cmp(apex, *r, t))
-                .unwrap_or(0)
-        };
+        let idx = |t: Coord<f64>| rays.binary_search_by(|r| angle_cmp(apex, *r, t)).unwrap_or(0);
         let mut free = vec![true; n];
         for w in wedges {
             let (i, j) = (idx(w.from), idx(w.to));
@@ -113,10 +97,7 @@ impl Cone {
         if free.iter().all(|f| !f) {
             return Cone::blocked(apex);
         }
-        Cone {
-            apex,
-            kind: ConeKind::Sectors { rays, free },
-        }
+        Cone { apex, kind: ConeKind::Sectors { rays, free } }
     }
 
     /// The point this cone describes.
@@ -141,8 +122,7 @@ impl Cone {
             ConeKind::Sectors { rays, free } => {
                 let n = rays.len();
                 // Index of the first ray strictly after t, counter-clockwise.
-                let pos =
-                    rays.partition_point(|r| angle_cmp(self.apex, *r, t) != Ordering::Greater);
+                let pos = rays.partition_point(|r| angle_cmp(self.apex, *r, t) != Ordering::Greater);
                 let on_ray = pos > 0 && angle_cmp(self.apex, rays[pos - 1], t) == Ordering::Equal;
                 // The sector containing t (or starting at the ray t lies on).
                 let s = (pos + n - 1) % n;
@@ -184,11 +164,7 @@ impl Cone {
         let n = rays.len();
         (0..n).find_map(|i| {
             let (a, b) = (rays[i], rays[(i + 1) % n]);
-            let reflex = if n == 1 {
-                true
-            } else {
-                orient(self.apex, a, b) < 0
-            };
+            let reflex = if n == 1 { true } else { orient(self.apex, a, b) < 0 };
             (free[i] && reflex).then_some((i, a, b))
         })
     }

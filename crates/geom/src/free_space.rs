@@ -23,12 +23,20 @@ pub struct BlockedEdge {
     pub region: u32,
 }
 
+/// An edge in the R-tree of a [`FreeSpace`]: its index into [`FreeSpace::edges`] and its box.
 #[derive(Debug, Clone, Copy)]
-struct EdgeItem {
+pub struct EdgeItem {
     id: u32,
     env: AABB<[f64; 2]>,
     a: [f64; 2],
     b: [f64; 2],
+}
+
+impl EdgeItem {
+    /// Index into [`FreeSpace::edges`].
+    pub fn id(&self) -> u32 {
+        self.id
+    }
 }
 
 impl RTreeObject for EdgeItem {
@@ -43,11 +51,7 @@ impl PointDistance for EdgeItem {
         let d = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
         let w = [p[0] - self.a[0], p[1] - self.a[1]];
         let len2 = d[0] * d[0] + d[1] * d[1];
-        let t = if len2 > 0.0 {
-            ((w[0] * d[0] + w[1] * d[1]) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let t = if len2 > 0.0 { ((w[0] * d[0] + w[1] * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
         let (cx, cy) = (self.a[0] + t * d[0] - p[0], self.a[1] + t * d[1] - p[1]);
         cx * cx + cy * cy
     }
@@ -65,12 +69,7 @@ struct SegmentSelection {
 impl SegmentSelection {
     fn new(p: Coord<f64>, q: Coord<f64>) -> Self {
         let d = [q.x - p.x, q.y - p.y];
-        let scale =
-            p.x.abs()
-                .max(p.y.abs())
-                .max(q.x.abs())
-                .max(q.y.abs())
-                .max(1.0);
+        let scale = p.x.abs().max(p.y.abs()).max(q.x.abs()).max(q.y.abs()).max(1.0);
         SegmentSelection {
             p: [p.x, p.y],
             inv: [1.0 / d[0], 1.0 / d[1]],
@@ -157,9 +156,7 @@ fn ring_coords(ls: &LineString<f64>) -> Vec<Coord<f64>> {
 
 fn signed_area2(r: &[Coord<f64>]) -> f64 {
     let n = r.len();
-    (0..n)
-        .map(|i| r[i].x * r[(i + 1) % n].y - r[(i + 1) % n].x * r[i].y)
-        .sum()
+    (0..n).map(|i| r[i].x * r[(i + 1) % n].y - r[(i + 1) % n].x * r[i].y).sum()
 }
 
 impl FreeSpace {
@@ -197,20 +194,8 @@ impl FreeSpace {
                 if cur == next {
                     continue;
                 }
-                corner_wedges[vid[i] as usize].push((
-                    Wedge {
-                        from: next,
-                        to: prev,
-                    },
-                    region,
-                ));
-                edges.push(BlockedEdge {
-                    a: cur,
-                    b: next,
-                    a_id: vid[i],
-                    b_id: vid[(i + 1) % n],
-                    region,
-                });
+                corner_wedges[vid[i] as usize].push((Wedge { from: next, to: prev }, region));
+                edges.push(BlockedEdge { a: cur, b: next, a_id: vid[i], b_id: vid[(i + 1) % n], region });
             }
         };
         let mut regions = 0u32;
@@ -259,36 +244,18 @@ impl FreeSpace {
             })
             .collect();
         let tree = RTree::bulk_load(items);
-        let max_x = vertices
-            .iter()
-            .map(|c| c.x)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let max_x = vertices.iter().map(|c| c.x).fold(f64::NEG_INFINITY, f64::max);
         let bbox = if vertices.is_empty() {
             None
         } else {
             let (mut lo, mut hi) = (vertices[0], vertices[0]);
             for v in &vertices {
-                lo = Coord {
-                    x: lo.x.min(v.x),
-                    y: lo.y.min(v.y),
-                };
-                hi = Coord {
-                    x: hi.x.max(v.x),
-                    y: hi.y.max(v.y),
-                };
+                lo = Coord { x: lo.x.min(v.x), y: lo.y.min(v.y) };
+                hi = Coord { x: hi.x.max(v.x), y: hi.y.max(v.y) };
             }
             Some(Rect::new(lo, hi))
         };
-        let mut fs = FreeSpace {
-            vertices,
-            cones: Vec::new(),
-            edges,
-            tree,
-            n_obstacles,
-            has_boundary,
-            max_x,
-            bbox,
-        };
+        let mut fs = FreeSpace { vertices, cones: Vec::new(), edges, tree, n_obstacles, has_boundary, max_x, bbox };
         let cones: Vec<Cone> = (0..fs.vertices.len())
             .map(|i| {
                 let corners: Vec<(Wedge, u32)> = std::mem::take(&mut corner_wedges[i]);
@@ -324,8 +291,7 @@ impl FreeSpace {
     fn strictly_blocked(&self, x: Coord<f64>, touching: &[u32]) -> bool {
         let boundary_touched = touching.iter().any(|&r| r >= self.n_obstacles);
         if let Some(bb) = self.bbox {
-            let outside_bbox =
-                x.x < bb.min().x || x.x > bb.max().x || x.y < bb.min().y || x.y > bb.max().y;
+            let outside_bbox = x.x < bb.min().x || x.x > bb.max().x || x.y < bb.min().y || x.y > bb.max().y;
             if outside_bbox {
                 return self.has_boundary; // no obstacle reaches it; outside any boundary
             }
@@ -426,12 +392,7 @@ impl FreeSpace {
                     return false;
                 }
             }
-            if oa == 0
-                && e.a != p
-                && e.a != q
-                && in_box(p, q, e.a)
-                && !self.cones[e.a_id as usize].passes(p, q)
-            {
+            if oa == 0 && e.a != p && e.a != q && in_box(p, q, e.a) && !self.cones[e.a_id as usize].passes(p, q) {
                 return false;
             }
         }
@@ -441,9 +402,12 @@ impl FreeSpace {
     /// Indices into [`FreeSpace::edges`] in order of increasing distance from `x`, with the
     /// squared distance (floating point: for ordering and culling, not for decisions).
     pub fn edges_by_distance(&self, x: Coord<f64>) -> impl Iterator<Item = (u32, f64)> + '_ {
-        self.tree
-            .nearest_neighbor_iter_with_distance_2(&[x.x, x.y])
-            .map(|(item, d2)| (item.id, d2))
+        self.tree.nearest_neighbor_iter_with_distance_2(&[x.x, x.y]).map(|(item, d2)| (item.id, d2))
+    }
+
+    /// The R-tree of all edges (for custom traversals such as visibility sweeps).
+    pub fn edge_tree(&self) -> &RTree<EdgeItem> {
+        &self.tree
     }
 
     /// Number of obstacle regions.

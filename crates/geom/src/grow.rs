@@ -65,11 +65,7 @@ impl ConfigSpace {
     /// # Errors
     /// [`GeomError::BoundaryCollapsed`] when nothing of the work space is left after dilation;
     /// [`GeomError::BadScalingWidth`] for a negative or non-finite `rs`.
-    pub fn new(
-        obstacles: &[Polygon<f64>],
-        boundary: Option<&Polygon<f64>>,
-        rs: f64,
-    ) -> Result<Self, GeomError> {
+    pub fn new(obstacles: &[Polygon<f64>], boundary: Option<&Polygon<f64>>, rs: f64) -> Result<Self, GeomError> {
         if !rs.is_finite() || rs < 0.0 {
             return Err(GeomError::BadScalingWidth { scaling_width: rs });
         }
@@ -92,12 +88,6 @@ impl ConfigSpace {
             }
         };
         let free = FreeSpace::new(&grown, boundary.as_deref());
-        Ok(ConfigSpace {
-            scaling_width: rs,
-            grown,
-            grown_from,
-            boundary,
-            free,
-        })
+        Ok(ConfigSpace { scaling_width: rs, grown, grown_from, boundary, free })
     }
 }

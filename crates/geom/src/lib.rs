@@ -12,6 +12,6 @@ pub use circle::circle_polygon;
 pub use classify::{Convexity, vertex_convexity};
 pub use cone::Cone;
 pub use error::GeomError;
-pub use free_space::{BlockedEdge, FreeSpace};
+pub use free_space::{BlockedEdge, EdgeItem, FreeSpace};
 pub use grow::{ConfigSpace, MITER_LIMIT, dilate_boundary, grow_obstacle};
 pub use predicates::{SegmentContact, on_open_segment, orient, segment_contact};

@@ -55,12 +55,7 @@ pub enum SegmentContact {
 /// assert_eq!(segment_contact(p(0., 0.), p(1., 0.), p(1., 0.), p(1., 1.)), SegmentContact::SharedEndpoint);
 /// assert_eq!(segment_contact(p(0., 0.), p(1., 0.), p(2., 0.), p(3., 0.)), SegmentContact::Disjoint);
 /// ```
-pub fn segment_contact(
-    a: Coord<f64>,
-    b: Coord<f64>,
-    c: Coord<f64>,
-    d: Coord<f64>,
-) -> SegmentContact {
+pub fn segment_contact(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>, d: Coord<f64>) -> SegmentContact {
     let o1 = orient(a, b, c);
     let o2 = orient(a, b, d);
     let o3 = orient(c, d, a);
@@ -76,10 +71,7 @@ pub fn segment_contact(
         return SegmentContact::Disjoint;
     }
     // They touch. Only a single shared endpoint is a "clean" contact.
-    let shared = [(a, c), (a, d), (b, c), (b, d)]
-        .iter()
-        .filter(|(u, v)| u == v)
-        .count();
+    let shared = [(a, c), (a, d), (b, c), (b, d)].iter().filter(|(u, v)| u == v).count();
     if shared == 1 {
         // Collinear overlap beyond the shared point? The other endpoints must not lie on the
         // other segment.

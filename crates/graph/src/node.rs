@@ -32,12 +32,7 @@ pub fn path_nodes(fs: &FreeSpace) -> Vec<PathNode> {
     (0..fs.vertices().len())
         .filter_map(|i| {
             let cone = fs.vertex_cone(i);
-            cone.reflex_sector().map(|(_, first, last)| PathNode {
-                pos: cone.apex(),
-                vertex: i as u32,
-                first,
-                last,
-            })
+            cone.reflex_sector().map(|(_, first, last)| PathNode { pos: cone.apex(), vertex: i as u32, first, last })
         })
         .collect()
 }

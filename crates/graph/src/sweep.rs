@@ -1,18 +1,22 @@
-//! Output-sensitive visibility: candidates in order of distance, culled by angular shadows.
+//! Output-sensitive visibility: an angular depth buffer of the edges around a point culls the
+//! nodes hidden behind them.
 
 use crate::PathNode;
 use geo::Coord;
-use rstar::RTree;
 use rstar::primitives::GeomWithData;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-use std::f64::consts::TAU;
-use viaplan_geom::{FreeSpace, orient};
+use rstar::{AABB, ParentNode, PointDistance, RTree, RTreeNode};
+use viaplan_geom::{EdgeItem, FreeSpace, orient};
 
-/// Angular margin (radians) by which a direction must lie inside a shadow to be culled; far
-/// above the error of `atan2`, so culling never hides a visible node.
+/// Number of angular bins of the depth buffer.
+const BINS: usize = 512;
+/// A full turn in pseudo-angle units.
+const TURN: f64 = 4.0;
+const BIN_W: f64 = TURN / BINS as f64;
+/// Margin (pseudo-angle units) by which a bin must lie inside an edge's angular extent, far above
+/// floating-point error, so culling never hides a visible node.
 const EPS: f64 = 1e-9;
-const NONE: u32 = u32::MAX;
+/// Relative margin on distances for the same reason.
+const REL: f64 = 1e-9;
 
 /// An R-tree over path-node positions.
 #[derive(Debug, Clone)]
@@ -23,126 +27,164 @@ pub struct NodeTree {
 impl NodeTree {
     /// Indexes the nodes by position.
     pub fn new(nodes: &[PathNode]) -> Self {
-        let items = nodes
-            .iter()
-            .enumerate()
-            .map(|(i, n)| GeomWithData::new([n.pos.x, n.pos.y], i as u32))
-            .collect();
-        NodeTree {
-            tree: RTree::bulk_load(items),
-        }
+        let items = nodes.iter().enumerate().map(|(i, n)| GeomWithData::new([n.pos.x, n.pos.y], i as u32)).collect();
+        NodeTree { tree: RTree::bulk_load(items) }
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Shadow {
-    lo: f64,
-    hi: f64,
-    lo_v: u32,
-    hi_v: u32,
-}
-
-/// Disjoint, sorted angular intervals of [0, 2 pi] in which everything beyond a known distance
-/// is hidden.
-#[derive(Debug, Default)]
-struct Shadows {
-    iv: Vec<Shadow>,
-}
-
-impl Shadows {
-    fn mergeable(a: &Shadow, b: &Shadow) -> bool {
-        // b starts inside a (a clear overlap), or exactly where a ends at the same vertex: two
-        // edges meeting at a vertex on opposite sides of the ray through it, which no path can
-        // pass (the vertex's cone separates the two directions).
-        b.lo < a.hi - EPS || (b.lo == a.hi && a.hi_v == b.lo_v && a.hi_v != NONE)
-    }
-
-    fn insert_linear(&mut self, s: Shadow) {
-        if s.hi - s.lo <= 2.0 * EPS {
-            return;
-        }
-        let mut i = self.iv.partition_point(|t| t.lo < s.lo);
-        self.iv.insert(i, s);
-        if i > 0 && Self::mergeable(&self.iv[i - 1], &self.iv[i]) {
-            i -= 1;
-            let b = self.iv.remove(i + 1);
-            let a = &mut self.iv[i];
-            if b.hi > a.hi {
-                a.hi = b.hi;
-                a.hi_v = b.hi_v;
-            }
-        }
-        while i + 1 < self.iv.len() && Self::mergeable(&self.iv[i], &self.iv[i + 1]) {
-            let b = self.iv.remove(i + 1);
-            let a = &mut self.iv[i];
-            if b.hi > a.hi {
-                a.hi = b.hi;
-                a.hi_v = b.hi_v;
-            }
-        }
-    }
-
-    /// Adds the counter-clockwise range from `lo` to `hi` (wrapping past 2 pi if `hi < lo`).
-    fn insert(&mut self, lo: f64, hi: f64, lo_v: u32, hi_v: u32) {
-        if lo <= hi {
-            self.insert_linear(Shadow { lo, hi, lo_v, hi_v });
-        } else {
-            self.insert_linear(Shadow {
-                lo,
-                hi: TAU,
-                lo_v,
-                hi_v: NONE,
-            });
-            self.insert_linear(Shadow {
-                lo: 0.0,
-                hi,
-                lo_v: NONE,
-                hi_v,
-            });
-        }
-    }
-
-    fn hides(&self, a: f64) -> bool {
-        let i = self.iv.partition_point(|t| t.lo <= a);
-        i > 0 && {
-            let s = &self.iv[i - 1];
-            a > s.lo + EPS && a < s.hi - EPS
-        }
-    }
-
-    fn full(&self) -> bool {
-        self.iv.len() == 1 && self.iv[0].lo <= EPS && self.iv[0].hi >= TAU - EPS
+/// A pseudo-angle of the direction `(dx, dy)`: in [0, 4), strictly increasing with the true
+/// counter-clockwise angle from +x; one division instead of an `atan2`.
+#[inline]
+fn pseudo(dx: f64, dy: f64) -> f64 {
+    let p = dy / (dx.abs() + dy.abs());
+    if dx < 0.0 {
+        2.0 - p
+    } else if dy < 0.0 {
+        4.0 + p
+    } else {
+        p
     }
 }
 
 #[inline]
 fn angle(x: Coord<f64>, t: Coord<f64>) -> f64 {
-    let a = (t.y - x.y).atan2(t.x - x.x);
-    if a < 0.0 { a + TAU } else { a }
+    pseudo(t.x - x.x, t.y - x.y)
 }
 
-#[derive(PartialEq)]
-struct Pending(f64, u32);
-impl Eq for Pending {}
-impl PartialOrd for Pending {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Pending {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+/// The direction of pseudo-angle `v` (not normalised).
+fn direction(v: f64) -> (f64, f64) {
+    if v <= 1.0 {
+        (1.0 - v, v)
+    } else if v <= 2.0 {
+        let p = 2.0 - v;
+        (-(1.0 - p), p)
+    } else if v <= 3.0 {
+        let p = 2.0 - v;
+        (-(1.0 + p), p)
+    } else {
+        let p = v - 4.0;
+        (1.0 + p, p)
     }
 }
 
-/// Calls `visit` with every path node that may be visible from `x`, nearest first.
+/// Bin boundary directions and their squared lengths, computed once.
+fn bin_dirs() -> &'static [(f64, f64, f64)] {
+    use std::sync::OnceLock;
+    static DIRS: OnceLock<Vec<(f64, f64, f64)>> = OnceLock::new();
+    DIRS.get_or_init(|| {
+        (0..=BINS)
+            .map(|k| {
+                let (dx, dy) = direction(k as f64 * BIN_W);
+                (dx, dy, dx * dx + dy * dy)
+            })
+            .collect()
+    })
+}
+
+/// For each angular bin, an upper bound of the squared distance beyond which everything in the
+/// bin is hidden: some edge spans the whole bin closer than that.
+struct DepthBuffer {
+    x: Coord<f64>,
+    depth: [f64; BINS],
+}
+
+impl DepthBuffer {
+    /// Bins that lie strictly inside the pseudo-angle range `lo..hi` (counter-clockwise,
+    /// wrapping past a full turn when `hi < lo`), as up to two index ranges.
+    fn inner_bins(lo: f64, hi: f64) -> [(usize, usize); 2] {
+        let span = |lo: f64, hi: f64| -> (usize, usize) {
+            let a = ((lo + EPS) / BIN_W).ceil().max(0.0) as usize;
+            let b = (((hi - EPS) / BIN_W).floor().max(0.0) as usize).min(BINS);
+            (a, b.max(a))
+        };
+        if lo <= hi { [span(lo, hi), (0, 0)] } else { [span(lo, TURN), span(0.0, hi)] }
+    }
+
+    /// Lets the edge `a b` (not through `x`) cast its shadow.
+    fn add_edge(&mut self, a: Coord<f64>, b: Coord<f64>) {
+        let x = self.x;
+        let (a, b) = match orient(x, a, b) {
+            1 => (a, b),
+            -1 => (b, a),
+            _ => return,
+        };
+        let (lo, hi) = (angle(x, a), angle(x, b));
+        let dirs = bin_dirs();
+        let (ex, ey) = (b.x - a.x, b.y - a.y);
+        let num = (a.x - x.x) * ey - (a.y - x.y) * ex;
+        for (s, e) in Self::inner_bins(lo, hi) {
+            for k in s..e {
+                // Squared distance along the bin's two boundary rays to the edge's line; the
+                // larger bounds the whole bin (distance to a line is convex in the angle).
+                let hit = |d: &(f64, f64, f64)| {
+                    let den = d.0 * ey - d.1 * ex;
+                    let t = num / den;
+                    t * t * d.2
+                };
+                let r = hit(&dirs[k]).max(hit(&dirs[k + 1]));
+                if r < self.depth[k] {
+                    self.depth[k] = r;
+                }
+            }
+        }
+    }
+
+    /// Marks the bins strictly inside the blocked wedge from `from` to `to` as hidden.
+    fn block(&mut self, from: Coord<f64>, to: Coord<f64>) {
+        for (s, e) in Self::inner_bins(angle(self.x, from), angle(self.x, to)) {
+            for d in &mut self.depth[s..e] {
+                *d = -1.0;
+            }
+        }
+    }
+
+    /// Everything at squared distance at least `d2` in the pseudo-angle range of `bins` is hidden.
+    fn hidden(&self, bins: [(usize, usize); 2], d2: f64) -> bool {
+        bins.iter().all(|&(s, e)| self.depth[s..e].iter().all(|&r| r * (1.0 + REL) < d2))
+    }
+
+    /// The bins a box covers as seen from `x` (outside it), or `None` when `x` is inside.
+    fn box_bins(&self, b: &AABB<[f64; 2]>) -> Option<[(usize, usize); 2]> {
+        let x = self.x;
+        let (lo, hi) = (b.lower(), b.upper());
+        if x.x >= lo[0] && x.x <= hi[0] && x.y >= lo[1] && x.y <= hi[1] {
+            return None;
+        }
+        let c = angle(x, Coord { x: 0.5 * (lo[0] + hi[0]), y: 0.5 * (lo[1] + hi[1]) });
+        let (mut rmin, mut rmax) = (0.0f64, 0.0f64);
+        for (px, py) in [(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1])] {
+            let mut r = pseudo(px - x.x, py - x.y) - c;
+            if r > 2.0 {
+                r -= TURN;
+            } else if r < -2.0 {
+                r += TURN;
+            }
+            rmin = rmin.min(r);
+            rmax = rmax.max(r);
+        }
+        let (mut a, mut z) = (c + rmin, c + rmax);
+        if a < 0.0 {
+            a += TURN;
+        }
+        if z >= TURN {
+            z -= TURN;
+        }
+        // Every bin the range touches (not only inner ones): all must be hidden.
+        let bin = |v: f64| ((v / BIN_W).floor() as usize).min(BINS - 1);
+        let (ba, bz) = (bin(a), bin(z));
+        Some(if ba <= bz && a <= z { [(ba, bz + 1), (0, 0)] } else { [(ba, BINS), (0, bz + 1)] })
+    }
+}
+
+/// Calls `visit` with every path node that may be visible from `x`.
 ///
-/// Nodes and edges are taken in order of distance; an edge whose far end is nearer than a node
-/// casts an angular shadow, and a node strictly inside a shadow is skipped: the segment to it
-/// would properly cross that edge. The sweep ends when the shadows close the whole circle.
-/// Culling is conservative: the nodes passed to `visit` still need the exact segment test, and
-/// no visible node is ever skipped. `blocked` lists counter-clockwise angle ranges `(from, to)`
-/// known to be blocked at `x` (the corner of the node at `x`); `skip` is a node never visited.
+/// First an angular depth buffer is filled from the edges around `x` (walking the edge R-tree
+/// nearest child first and skipping subtrees already hidden); then the node R-tree is walked and
+/// a node is skipped when an edge spans its direction's bin closer than the node, because the
+/// segment to it would properly cross that edge. Culling is conservative: the nodes passed to
+/// `visit` still need the exact segment test, and no visible node is ever skipped. `blocked`
+/// lists counter-clockwise wedges `(from, to)` known to be blocked at `x` (the corner of the node
+/// at `x`); `skip` is a node never visited.
 pub fn visible_candidates(
     fs: &FreeSpace,
     nodes: &[PathNode],
@@ -152,51 +194,58 @@ pub fn visible_candidates(
     skip: Option<u32>,
     mut visit: impl FnMut(u32),
 ) {
-    let mut sh = Shadows::default();
+    let mut zb = DepthBuffer { x, depth: [f64::INFINITY; BINS] };
     for &(from, to) in blocked {
-        sh.insert(angle(x, from), angle(x, to), NONE, NONE);
+        zb.block(from, to);
     }
+    let px = [x.x, x.y];
     let edges = fs.edges();
-    let mut near = fs.edges_by_distance(x).peekable();
-    let mut pending: BinaryHeap<Pending> = BinaryHeap::new();
-    for item in index
-        .tree
-        .nearest_neighbor_iter_with_distance_2(&[x.x, x.y])
-    {
-        let (node, d2) = (item.0.data, item.1);
-        if Some(node) == skip {
-            continue;
-        }
-        while let Some(&(id, ed2)) = near.peek() {
-            if ed2 > d2 {
-                break;
-            }
-            near.next();
-            let e = &edges[id as usize];
-            if e.a == x || e.b == x {
+    let mut stack: Vec<&ParentNode<EdgeItem>> = vec![fs.edge_tree().root()];
+    while let Some(p) = stack.pop() {
+        if let Some(bins) = zb.box_bins(&p.envelope()) {
+            if zb.hidden(bins, p.envelope().distance_2(&px)) {
                 continue;
             }
-            let da = (e.a.x - x.x).powi(2) + (e.a.y - x.y).powi(2);
-            let db = (e.b.x - x.x).powi(2) + (e.b.y - x.y).powi(2);
-            pending.push(Pending(da.max(db), id));
         }
-        while let Some(top) = pending.peek() {
-            if top.0 * (1.0 + 1e-9) >= d2 {
-                break;
-            }
-            let e = &edges[pending.pop().map_or(0, |p| p.1) as usize];
-            match orient(x, e.a, e.b) {
-                1 => sh.insert(angle(x, e.a), angle(x, e.b), e.a_id, e.b_id),
-                -1 => sh.insert(angle(x, e.b), angle(x, e.a), e.b_id, e.a_id),
-                _ => {}
-            }
-            if sh.full() {
-                return;
+        let mut parents: Vec<(f64, &ParentNode<EdgeItem>)> = Vec::new();
+        for c in p.children() {
+            match c {
+                RTreeNode::Leaf(l) => {
+                    let e = &edges[l.id() as usize];
+                    if e.a != x && e.b != x {
+                        zb.add_edge(e.a, e.b);
+                    }
+                }
+                RTreeNode::Parent(q) => parents.push((q.envelope().distance_2(&px), q)),
             }
         }
-        let p = nodes[node as usize].pos;
-        if p != x && !sh.hides(angle(x, p)) {
-            visit(node);
+        // Nearest last, so it is walked first.
+        parents.sort_by(|a, b| b.0.total_cmp(&a.0));
+        stack.extend(parents.into_iter().map(|(_, q)| q));
+    }
+    let mut nstack = vec![index.tree.root()];
+    while let Some(p) = nstack.pop() {
+        if let Some(bins) = zb.box_bins(&p.envelope()) {
+            if zb.hidden(bins, p.envelope().distance_2(&px)) {
+                continue;
+            }
+        }
+        for c in p.children() {
+            match c {
+                RTreeNode::Leaf(l) => {
+                    let node = l.data;
+                    let pos = nodes[node as usize].pos;
+                    if Some(node) == skip || pos == x {
+                        continue;
+                    }
+                    let k = ((angle(x, pos) / BIN_W).floor() as usize).min(BINS - 1);
+                    if zb.depth[k] * (1.0 + REL) < l.distance_2(&px) {
+                        continue;
+                    }
+                    visit(node);
+                }
+                RTreeNode::Parent(q) => nstack.push(q),
+            }
         }
     }
 }

@@ -36,19 +36,11 @@ impl VisibilityGraph {
             .map(|i| {
                 let a = &nodes[i];
                 let mut out = Vec::new();
-                visible_candidates(
-                    fs,
-                    nodes,
-                    index,
-                    a.pos,
-                    &[(a.last, a.first)],
-                    Some(i as u32),
-                    |j| {
-                        if j as usize > i && bitangent_visible(fs, a, &nodes[j as usize]) {
-                            out.push(j);
-                        }
-                    },
-                );
+                visible_candidates(fs, nodes, index, a.pos, &[(a.last, a.first)], Some(i as u32), |j| {
+                    if j as usize > i && bitangent_visible(fs, a, &nodes[j as usize]) {
+                        out.push(j);
+                    }
+                });
                 out.sort_unstable();
                 out
             })
@@ -63,10 +55,7 @@ impl VisibilityGraph {
             .into_par_iter()
             .map(|i| {
                 let a = &nodes[i];
-                (i + 1..nodes.len())
-                    .filter(|&j| bitangent_visible(fs, a, &nodes[j]))
-                    .map(|j| j as u32)
-                    .collect()
+                (i + 1..nodes.len()).filter(|&j| bitangent_visible(fs, a, &nodes[j])).map(|j| j as u32).collect()
             })
             .collect();
         Self::from_pairs(nodes, &lists)
@@ -103,11 +92,7 @@ impl VisibilityGraph {
             .flat_map(|i| (offsets[i]..offsets[i + 1]).map(move |k| (i, k)))
             .map(|(i, k)| dist(nodes[i].pos, nodes[targets[k as usize] as usize].pos))
             .collect();
-        VisibilityGraph {
-            offsets,
-            targets,
-            lengths,
-        }
+        VisibilityGraph { offsets, targets, lengths }
     }
 
     /// Number of nodes.
@@ -123,10 +108,7 @@ impl VisibilityGraph {
     /// Neighbours of node `i` and the edge lengths, by increasing neighbour index.
     pub fn neighbours(&self, i: usize) -> impl Iterator<Item = (u32, f64)> + '_ {
         let r = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        self.targets[r.clone()]
-            .iter()
-            .copied()
-            .zip(self.lengths[r].iter().copied())
+        self.targets[r.clone()].iter().copied().zip(self.lengths[r].iter().copied())
     }
 
     /// The graph as a petgraph [`UnGraph`] with node positions as weights, for users who want

@@ -14,10 +14,7 @@ pub enum MapError {
         source: std::io::Error,
     },
     /// The text is not valid JSON.
-    #[error(
-        "{}not valid JSON at line {line}, column {column}: {message}",
-        prefix(path)
-    )]
+    #[error("{}not valid JSON at line {line}, column {column}: {message}", prefix(path))]
     Syntax {
         /// The file, when the text came from one.
         path: Option<PathBuf>,
@@ -43,21 +40,8 @@ impl MapError {
     pub fn in_file(self, file: impl Into<PathBuf>) -> Self {
         let file = Some(file.into());
         match self {
-            MapError::Syntax {
-                line,
-                column,
-                message,
-                ..
-            } => MapError::Syntax {
-                path: file,
-                line,
-                column,
-                message,
-            },
-            MapError::Invalid { problems, .. } => MapError::Invalid {
-                path: file,
-                problems,
-            },
+            MapError::Syntax { line, column, message, .. } => MapError::Syntax { path: file, line, column, message },
+            MapError::Invalid { problems, .. } => MapError::Invalid { path: file, problems },
             other => other,
         }
     }
@@ -72,9 +56,7 @@ impl MapError {
 }
 
 fn prefix(path: &Option<PathBuf>) -> String {
-    path.as_ref()
-        .map(|p| format!("{}: ", p.display()))
-        .unwrap_or_default()
+    path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default()
 }
 
 fn list(problems: &[Problem]) -> String {
@@ -100,19 +82,12 @@ pub struct Problem {
 
 impl Problem {
     pub(crate) fn new(at: impl Into<String>, what: impl Into<String>) -> Self {
-        Problem {
-            at: at.into(),
-            what: what.into(),
-        }
+        Problem { at: at.into(), what: what.into() }
     }
 }
 
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.at.is_empty() {
-            write!(f, "{}", self.what)
-        } else {
-            write!(f, "{}: {}", self.at, self.what)
-        }
+        if self.at.is_empty() { write!(f, "{}", self.what) } else { write!(f, "{}: {}", self.at, self.what) }
     }
 }

@@ -133,14 +133,8 @@ impl Query {
     /// ```
     pub fn new(start: [f64; 2], goal: [f64; 2]) -> Self {
         Query {
-            start: Coord {
-                x: start[0],
-                y: start[1],
-            },
-            goal: Coord {
-                x: goal[0],
-                y: goal[1],
-            },
+            start: Coord { x: start[0], y: start[1] },
+            goal: Coord { x: goal[0], y: goal[1] },
             start_heading: None,
             goal_heading: None,
             direction: Direction::Forward,

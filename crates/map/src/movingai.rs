@@ -34,10 +34,7 @@ pub struct Scenario {
 }
 
 fn invalid(problems: Vec<Problem>) -> MapError {
-    MapError::Invalid {
-        path: None,
-        problems,
-    }
+    MapError::Invalid { path: None, problems }
 }
 
 impl Grid {
@@ -66,11 +63,7 @@ impl Grid {
                             format!("{k} \"{v}\" is not a whole number"),
                         )])
                     })?;
-                    if k == "height" {
-                        height = Some(n)
-                    } else {
-                        width = Some(n)
-                    }
+                    if k == "height" { height = Some(n) } else { width = Some(n) }
                 }
                 (None, _) => {}
                 _ => {
@@ -82,16 +75,10 @@ impl Grid {
             }
         }
         let (Some(width), Some(height)) = (width, height) else {
-            return Err(invalid(vec![Problem::new(
-                "header",
-                "needs \"height H\", \"width W\" and \"map\" lines",
-            )]));
+            return Err(invalid(vec![Problem::new("header", "needs \"height H\", \"width W\" and \"map\" lines")]));
         };
         if width == 0 || height == 0 || width.saturating_mul(height) > 100_000_000 {
-            return Err(invalid(vec![Problem::new(
-                "header",
-                format!("a {width} x {height} grid is not usable"),
-            )]));
+            return Err(invalid(vec![Problem::new("header", format!("a {width} x {height} grid is not usable"))]));
         }
         let mut blocked = Vec::with_capacity(width * height);
         let mut problems = Vec::new();
@@ -99,10 +86,7 @@ impl Grid {
         for (i, line) in lines {
             if rows == height {
                 if !line.trim().is_empty() {
-                    problems.push(Problem::new(
-                        format!("line {}", i + 1),
-                        format!("more than {height} rows"),
-                    ));
+                    problems.push(Problem::new(format!("line {}", i + 1), format!("more than {height} rows")));
                 }
                 break;
             }
@@ -132,19 +116,12 @@ impl Grid {
             rows += 1;
         }
         if rows < height {
-            problems.push(Problem::new(
-                "map",
-                format!("has {rows} rows, the header says {height}"),
-            ));
+            problems.push(Problem::new("map", format!("has {rows} rows, the header says {height}")));
         }
         if !problems.is_empty() {
             return Err(invalid(problems));
         }
-        Ok(Grid {
-            width,
-            height,
-            blocked,
-        })
+        Ok(Grid { width, height, blocked })
     }
 
     fn at(&self, x: i64, y: i64) -> bool {
@@ -214,10 +191,7 @@ impl Grid {
                 }
             }
         }
-        let pos = |k: usize| Coord {
-            x: (k % (w as usize + 1)) as f64,
-            y: (k / (w as usize + 1)) as f64,
-        };
+        let pos = |k: usize| Coord { x: (k % (w as usize + 1)) as f64, y: (k / (w as usize + 1)) as f64 };
         let mut used = vec![false; edges.len()];
         let mut rings: Vec<Vec<Vec<Coord<f64>>>> = vec![Vec::new(); ncomp as usize];
         for e0 in 0..edges.len() {
@@ -267,10 +241,7 @@ impl Grid {
                 // The exterior is the one counter-clockwise ring; the rest bound free pockets.
                 let ext_i = rs.iter().position(|r| signed_area2(r) > 0.0).unwrap_or(0);
                 let ext = rs.swap_remove(ext_i);
-                Polygon::new(
-                    LineString::from(ext),
-                    rs.into_iter().map(LineString::from).collect(),
-                )
+                Polygon::new(LineString::from(ext), rs.into_iter().map(LineString::from).collect())
             })
             .collect()
     }
@@ -279,19 +250,13 @@ impl Grid {
     /// component of blocked cells, with `y_down` set for pictures.
     pub fn to_map(&self) -> Map {
         let (w, h) = (self.width as f64, self.height as f64);
-        let boundary = Polygon::new(
-            LineString::from(vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]),
-            vec![],
-        );
+        let boundary = Polygon::new(LineString::from(vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]), vec![]);
         Map {
             boundary: Some(boundary),
             obstacles: self
                 .obstacle_polygons()
                 .into_iter()
-                .map(|polygon| Obstacle {
-                    polygon,
-                    shape: Shape::Polygon,
-                })
+                .map(|polygon| Obstacle { polygon, shape: Shape::Polygon })
                 .collect(),
             y_down: true,
             ..Map::default()
@@ -323,33 +288,18 @@ pub fn parse_scenarios(text: &str) -> Result<Vec<Scenario>, MapError> {
         if line.is_empty() || line.starts_with("version") {
             continue;
         }
-        let f: Vec<&str> = line
-            .split('\t')
-            .flat_map(|s| s.split(' '))
-            .filter(|s| !s.is_empty())
-            .collect();
-        let nums: Option<Vec<f64>> = if f.len() >= 9 {
-            f[f.len() - 5..].iter().map(|s| s.parse().ok()).collect()
-        } else {
-            None
-        };
+        let f: Vec<&str> = line.split('\t').flat_map(|s| s.split(' ')).filter(|s| !s.is_empty()).collect();
+        let nums: Option<Vec<f64>> =
+            if f.len() >= 9 { f[f.len() - 5..].iter().map(|s| s.parse().ok()).collect() } else { None };
         match nums {
-            Some(n) => out.push(Scenario {
-                start: [n[0], n[1]],
-                goal: [n[2], n[3]],
-                octile_length: n[4],
-            }),
+            Some(n) => out.push(Scenario { start: [n[0], n[1]], goal: [n[2], n[3]], octile_length: n[4] }),
             None => problems.push(Problem::new(
                 format!("line {}", i + 1),
                 "expected 9 fields: bucket map width height sx sy gx gy length",
             )),
         }
     }
-    if problems.is_empty() {
-        Ok(out)
-    } else {
-        Err(invalid(problems))
-    }
+    if problems.is_empty() { Ok(out) } else { Err(invalid(problems)) }
 }
 
 /// Imports a Moving AI map (and, optionally, its scenarios as queries).
@@ -358,21 +308,13 @@ pub fn parse_scenarios(text: &str) -> Result<Vec<Scenario>, MapError> {
 /// [`MapError::Io`] for unreadable files, [`MapError::Invalid`] (with the file name) for
 /// malformed ones.
 pub fn import_movingai(map: impl AsRef<Path>, scen: Option<&Path>) -> Result<Map, MapError> {
-    let read = |p: &Path| {
-        std::fs::read_to_string(p).map_err(|source| MapError::Io {
-            path: p.to_owned(),
-            source,
-        })
-    };
+    let read = |p: &Path| std::fs::read_to_string(p).map_err(|source| MapError::Io { path: p.to_owned(), source });
     let map_path = map.as_ref();
     let grid = Grid::parse(&read(map_path)?).map_err(|e| e.in_file(map_path))?;
     let mut m = grid.to_map();
     m.attribution = Some(format!(
         "Moving AI Lab benchmark map {} (N. Sturtevant, Benchmarks for Grid-Based Pathfinding, 2012)",
-        map_path
-            .file_name()
-            .map(|f| f.to_string_lossy().into_owned())
-            .unwrap_or_default()
+        map_path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()
     ));
     if let Some(s) = scen {
         let scen = parse_scenarios(&read(s)?).map_err(|e| e.in_file(s))?;

@@ -1,9 +1,7 @@
 //! The native JSON map format (see `docs/map-format.md`).
 
 use crate::validate::{build_polygon, clean_ring};
-use crate::{
-    Direction, Map, MapError, Obstacle, Problem, Query, Road, Shape, Vehicle, VehicleKind,
-};
+use crate::{Direction, Map, MapError, Obstacle, Problem, Query, Road, Shape, Vehicle, VehicleKind};
 use geo::{Coord, Polygon};
 use serde_json::{Map as JsonObject, Value, json};
 use std::path::Path;
@@ -20,10 +18,7 @@ impl Map {
     /// coordinate) for a map that cannot be used.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Map, MapError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| MapError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path).map_err(|source| MapError::Io { path: path.to_owned(), source })?;
         Map::from_json_str(&text).map_err(|e| e.in_file(path))
     }
 
@@ -72,12 +67,7 @@ impl Map {
         if self.y_down {
             doc.insert("y_down".into(), json!(true));
         }
-        doc.insert(
-            "boundary".into(),
-            self.boundary
-                .as_ref()
-                .map_or(Value::Null, |b| ring(b.exterior())),
-        );
+        doc.insert("boundary".into(), self.boundary.as_ref().map_or(Value::Null, |b| ring(b.exterior())));
         let obstacles: Vec<Value> = self
             .obstacles
             .iter()
@@ -100,10 +90,7 @@ impl Map {
                 .iter()
                 .map(|r| {
                     let mut o = JsonObject::new();
-                    o.insert(
-                        "points".into(),
-                        r.points.iter().map(|c| json!([c.x, c.y])).collect(),
-                    );
+                    o.insert("points".into(), r.points.iter().map(|c| json!([c.x, c.y])).collect());
                     if r.oneway {
                         o.insert("oneway".into(), json!(true));
                     }
@@ -155,10 +142,7 @@ impl Map {
     pub fn write(&self, path: impl AsRef<Path>) -> Result<(), MapError> {
         let path = path.as_ref();
         let text = serde_json::to_string(&self.to_json()).unwrap_or_default();
-        std::fs::write(path, text + "\n").map_err(|source| MapError::Io {
-            path: path.to_owned(),
-            source,
-        })
+        std::fs::write(path, text + "\n").map_err(|source| MapError::Io { path: path.to_owned(), source })
     }
 }
 
@@ -167,10 +151,7 @@ pub(crate) fn coord(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<
     let arr = match v.as_array() {
         Some(a) if a.len() == 2 || a.len() == 3 => a,
         _ => {
-            problems.push(Problem::new(
-                at,
-                format!("expected a coordinate [x, y], found {}", short(v)),
-            ));
+            problems.push(Problem::new(at, format!("expected a coordinate [x, y], found {}", short(v))));
             return None;
         }
     };
@@ -179,17 +160,11 @@ pub(crate) fn coord(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<
         match arr[k].as_f64() {
             Some(f) if f.is_finite() => xy[k] = f,
             Some(f) => {
-                problems.push(Problem::new(
-                    at,
-                    format!("coordinate {name} is {f}, not a finite number"),
-                ));
+                problems.push(Problem::new(at, format!("coordinate {name} is {f}, not a finite number")));
                 return None;
             }
             None => {
-                problems.push(Problem::new(
-                    at,
-                    format!("coordinate {name} is {}, not a number", short(&arr[k])),
-                ));
+                problems.push(Problem::new(at, format!("coordinate {name} is {}, not a number", short(&arr[k]))));
                 return None;
             }
         }
@@ -200,70 +175,36 @@ pub(crate) fn coord(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<
 /// Reads a list of coordinates (a ring or a polyline), naming each vertex in problems.
 pub(crate) fn coords(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Vec<Coord<f64>>> {
     let Some(arr) = v.as_array() else {
-        problems.push(Problem::new(
-            at,
-            format!("expected a list of [x, y] vertices, found {}", short(v)),
-        ));
+        problems.push(Problem::new(at, format!("expected a list of [x, y] vertices, found {}", short(v))));
         return None;
     };
     let before = problems.len();
-    let pts: Vec<Coord<f64>> = arr
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| coord(c, &format!("{at}, vertex {i}"), problems))
-        .collect();
+    let pts: Vec<Coord<f64>> =
+        arr.iter().enumerate().filter_map(|(i, c)| coord(c, &format!("{at}, vertex {i}"), problems)).collect();
     (problems.len() == before).then_some(pts)
 }
 
 fn short(v: &Value) -> String {
     let s = v.to_string();
-    if s.len() > 40 {
-        format!(
-            "{}...",
-            &s[..s.char_indices().nth(37).map_or(s.len(), |(i, _)| i)]
-        )
-    } else {
-        s
-    }
+    if s.len() > 40 { format!("{}...", &s[..s.char_indices().nth(37).map_or(s.len(), |(i, _)| i)]) } else { s }
 }
 
-fn number(
-    v: &Value,
-    at: &str,
-    what: &str,
-    positive: bool,
-    problems: &mut Vec<Problem>,
-) -> Option<f64> {
+fn number(v: &Value, at: &str, what: &str, positive: bool, problems: &mut Vec<Problem>) -> Option<f64> {
     match v.as_f64() {
         Some(f) if f.is_finite() && (!positive || f > 0.0) => Some(f),
         _ => {
-            let need = if positive {
-                "a positive number"
-            } else {
-                "a finite number"
-            };
-            problems.push(Problem::new(
-                at,
-                format!("{what} must be {need}, found {}", short(v)),
-            ));
+            let need = if positive { "a positive number" } else { "a finite number" };
+            problems.push(Problem::new(at, format!("{what} must be {need}, found {}", short(v))));
             None
         }
     }
 }
 
 /// Reads a polygon given as rings (exterior first).
-pub(crate) fn polygon_from_rings(
-    rings: &[Value],
-    at: &str,
-    problems: &mut Vec<Problem>,
-) -> Option<Polygon<f64>> {
+pub(crate) fn polygon_from_rings(rings: &[Value], at: &str, problems: &mut Vec<Problem>) -> Option<Polygon<f64>> {
     let mut cleaned = Vec::new();
     for (r, ring) in rings.iter().enumerate() {
-        let name = if r == 0 {
-            at.to_string()
-        } else {
-            format!("{at}, hole {}", r - 1)
-        };
+        let name = if r == 0 { at.to_string() } else { format!("{at}, hole {}", r - 1) };
         let pts = coords(ring, &name, problems)?;
         cleaned.push(clean_ring(&pts, &name, problems)?);
     }
@@ -276,64 +217,36 @@ pub(crate) fn polygon_from_rings(
 
 fn obstacle(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Obstacle> {
     if let Some(c) = v.get("circle") {
-        let center = coord(
-            c.get("center").unwrap_or(&Value::Null),
-            &format!("{at}, center"),
-            problems,
-        );
-        let radius = number(
-            c.get("radius").unwrap_or(&Value::Null),
-            at,
-            "radius",
-            true,
-            problems,
-        );
+        let center = coord(c.get("center").unwrap_or(&Value::Null), &format!("{at}, center"), problems);
+        let radius = number(c.get("radius").unwrap_or(&Value::Null), at, "radius", true, problems);
         let sides = match c.get("sides") {
             None => Some(DEFAULT_CIRCLE_SIDES),
             Some(s) => match s.as_u64() {
                 Some(n) if (3..=100_000).contains(&n) => Some(n as usize),
                 _ => {
-                    problems.push(Problem::new(
-                        at,
-                        format!("sides must be a whole number from 3, found {}", short(s)),
-                    ));
+                    problems.push(Problem::new(at, format!("sides must be a whole number from 3, found {}", short(s))));
                     None
                 }
             },
         };
         let (center, radius, sides) = (center?, radius?, sides?);
         let polygon = viaplan_geom::circle_polygon(center, radius, sides);
-        return Some(Obstacle {
-            polygon,
-            shape: Shape::Circle {
-                center,
-                radius,
-                sides,
-            },
-        });
+        return Some(Obstacle { polygon, shape: Shape::Circle { center, radius, sides } });
     }
     if let Some(rings) = v.get("polygon") {
         let Some(rings) = rings.as_array() else {
             problems.push(Problem::new(at, "\"polygon\" must be a list of rings"));
             return None;
         };
-        return polygon_from_rings(rings, at, problems).map(|polygon| Obstacle {
-            polygon,
-            shape: Shape::Polygon,
-        });
+        return polygon_from_rings(rings, at, problems).map(|polygon| Obstacle { polygon, shape: Shape::Polygon });
     }
     if v.is_array() {
-        return polygon_from_rings(std::slice::from_ref(v), at, problems).map(|polygon| Obstacle {
-            polygon,
-            shape: Shape::Polygon,
-        });
+        return polygon_from_rings(std::slice::from_ref(v), at, problems)
+            .map(|polygon| Obstacle { polygon, shape: Shape::Polygon });
     }
     problems.push(Problem::new(
         at,
-        format!(
-            "expected a ring [[x, y], ...], {{\"circle\": ...}} or {{\"polygon\": ...}}, found {}",
-            short(v)
-        ),
+        format!("expected a ring [[x, y], ...], {{\"circle\": ...}} or {{\"polygon\": ...}}, found {}", short(v)),
     ));
     None
 }
@@ -347,30 +260,17 @@ fn road(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Road> {
             o.get("name").and_then(Value::as_str).map(str::to_owned),
         ),
         _ => {
-            problems.push(Problem::new(
-                at,
-                format!(
-                    "expected a polyline or {{\"points\": ...}}, found {}",
-                    short(v)
-                ),
-            ));
+            problems.push(Problem::new(at, format!("expected a polyline or {{\"points\": ...}}, found {}", short(v))));
             return None;
         }
     };
     let mut points = coords(pts_v, at, problems)?;
     points.dedup();
     if points.len() < 2 {
-        problems.push(Problem::new(
-            at,
-            format!("has {} distinct points, needs at least 2", points.len()),
-        ));
+        problems.push(Problem::new(at, format!("has {} distinct points, needs at least 2", points.len())));
         return None;
     }
-    Some(Road {
-        points,
-        oneway,
-        name,
-    })
+    Some(Road { points, oneway, name })
 }
 
 fn vehicle(v: &Value, problems: &mut Vec<Problem>) -> Option<Vehicle> {
@@ -400,40 +300,19 @@ fn vehicle(v: &Value, problems: &mut Vec<Problem>) -> Option<Vehicle> {
     };
     let scaling_width = match (get("scaling_width"), get("safety_margin")) {
         (Some(s), _) => number(s, at, "scaling_width", false, problems)?,
-        (None, Some(m)) => Vehicle::scaling_width_for(
-            width,
-            length,
-            number(m, at, "safety_margin", false, problems)?,
-        ),
+        (None, Some(m)) => Vehicle::scaling_width_for(width, length, number(m, at, "safety_margin", false, problems)?),
         (None, None) => Vehicle::scaling_width_for(width, length, 0.0),
     };
     if scaling_width < 0.0 {
-        problems.push(Problem::new(
-            at,
-            format!("scaling_width must not be negative, found {scaling_width}"),
-        ));
+        problems.push(Problem::new(at, format!("scaling_width must not be negative, found {scaling_width}")));
         return None;
     }
-    Some(Vehicle {
-        kind,
-        width,
-        length,
-        min_turning_radius,
-        scaling_width,
-    })
+    Some(Vehicle { kind, width, length, min_turning_radius, scaling_width })
 }
 
 fn query(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Query> {
-    let start = coord(
-        v.get("start").unwrap_or(&Value::Null),
-        &format!("{at}, start"),
-        problems,
-    );
-    let goal = coord(
-        v.get("goal").unwrap_or(&Value::Null),
-        &format!("{at}, goal"),
-        problems,
-    );
+    let start = coord(v.get("start").unwrap_or(&Value::Null), &format!("{at}, start"), problems);
+    let goal = coord(v.get("goal").unwrap_or(&Value::Null), &format!("{at}, goal"), problems);
     let heading = |k: &str, problems: &mut Vec<Problem>| -> Result<Option<f64>, ()> {
         match v.get(k).filter(|x| !x.is_null()) {
             None => Ok(None),
@@ -446,33 +325,18 @@ fn query(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Query> {
         None | Some("forward") => Some(Direction::Forward),
         Some("reverse") => Some(Direction::Reverse),
         Some(other) => {
-            problems.push(Problem::new(
-                at,
-                format!("direction \"{other}\" is not forward or reverse"),
-            ));
+            problems.push(Problem::new(at, format!("direction \"{other}\" is not forward or reverse")));
             None
         }
     };
-    Some(Query {
-        start: start?,
-        goal: goal?,
-        start_heading: sh.ok()?,
-        goal_heading: gh.ok()?,
-        direction: direction?,
-    })
+    Some(Query { start: start?, goal: goal?, start_heading: sh.ok()?, goal_heading: gh.ok()?, direction: direction? })
 }
 
 fn from_value(doc: &Value) -> Result<Map, MapError> {
     let mut problems = Vec::new();
     let Some(obj) = doc.as_object() else {
-        problems.push(Problem::new(
-            "",
-            "the document must be a JSON object with \"obstacles\" and \"queries\"",
-        ));
-        return Err(MapError::Invalid {
-            path: None,
-            problems,
-        });
+        problems.push(Problem::new("", "the document must be a JSON object with \"obstacles\" and \"queries\""));
+        return Err(MapError::Invalid { path: None, problems });
     };
     let boundary = match obj.get("boundary") {
         None | Some(Value::Null) => None,
@@ -489,10 +353,7 @@ fn from_value(doc: &Value) -> Result<Map, MapError> {
             None | Some(Value::Null) => vec![],
             Some(Value::Array(a)) => a.clone(),
             Some(other) => {
-                problems.push(Problem::new(
-                    key,
-                    format!("must be a list, found {}", short(other)),
-                ));
+                problems.push(Problem::new(key, format!("must be a list, found {}", short(other))));
                 vec![]
             }
         }
@@ -517,10 +378,7 @@ fn from_value(doc: &Value) -> Result<Map, MapError> {
         Some(v) => vehicle(v, &mut problems),
     };
     if !problems.is_empty() {
-        return Err(MapError::Invalid {
-            path: None,
-            problems,
-        });
+        return Err(MapError::Invalid { path: None, problems });
     }
     Ok(Map {
         boundary,
@@ -528,10 +386,7 @@ fn from_value(doc: &Value) -> Result<Map, MapError> {
         roads,
         vehicle,
         queries,
-        attribution: obj
-            .get("attribution")
-            .and_then(Value::as_str)
-            .map(str::to_owned),
+        attribution: obj.get("attribution").and_then(Value::as_str).map(str::to_owned),
         y_down: obj.get("y_down").and_then(Value::as_bool).unwrap_or(false),
     })
 }

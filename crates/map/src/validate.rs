@@ -8,11 +8,7 @@ use viaplan_geom::{SegmentContact, orient, segment_contact};
 /// vertices that lie exactly on the straight line between their neighbours, and checks that at
 /// least 3 distinct vertices remain and that the ring encloses area. Problems go to `problems`
 /// under the name `at`; returns `None` when the ring is unusable.
-pub(crate) fn clean_ring(
-    raw: &[Coord<f64>],
-    at: &str,
-    problems: &mut Vec<Problem>,
-) -> Option<Vec<Coord<f64>>> {
+pub(crate) fn clean_ring(raw: &[Coord<f64>], at: &str, problems: &mut Vec<Problem>) -> Option<Vec<Coord<f64>>> {
     let mut pts: Vec<Coord<f64>> = Vec::with_capacity(raw.len());
     for &c in raw {
         if pts.last() != Some(&c) {
@@ -26,10 +22,7 @@ pub(crate) fn clean_ring(
     distinct.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     distinct.dedup();
     if distinct.len() < 3 {
-        problems.push(Problem::new(
-            at,
-            format!("has {} distinct vertices, needs at least 3", distinct.len()),
-        ));
+        problems.push(Problem::new(at, format!("has {} distinct vertices, needs at least 3", distinct.len())));
         return None;
     }
     // Drop straight-through vertices (exactly collinear and between their neighbours); a
@@ -41,25 +34,16 @@ pub(crate) fn clean_ring(
         let mut keep = Vec::with_capacity(n);
         for i in 0..n {
             let (a, b, c) = (pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
-            let straight =
-                orient(a, b, c) == 0 && (b.x - a.x) * (c.x - b.x) + (b.y - a.y) * (c.y - b.y) > 0.0;
+            let straight = orient(a, b, c) == 0 && (b.x - a.x) * (c.x - b.x) + (b.y - a.y) * (c.y - b.y) > 0.0;
             keep.push(!straight);
         }
         if keep.iter().any(|k| !k) && keep.iter().filter(|k| **k).count() >= 3 {
-            pts = pts
-                .iter()
-                .zip(&keep)
-                .filter(|(_, k)| **k)
-                .map(|(p, _)| *p)
-                .collect();
+            pts = pts.iter().zip(&keep).filter(|(_, k)| **k).map(|(p, _)| *p).collect();
             changed = true;
         }
     }
     if signed_area2(&pts) == 0.0 && pts.windows(3).all(|w| orient(w[0], w[1], w[2]) == 0) {
-        problems.push(Problem::new(
-            at,
-            "encloses no area (all vertices are collinear)",
-        ));
+        problems.push(Problem::new(at, "encloses no area (all vertices are collinear)"));
         return None;
     }
     Some(pts)
@@ -79,11 +63,7 @@ pub(crate) fn signed_area2(pts: &[Coord<f64>]) -> f64 {
 /// Reports every place where the rings of one polygon cross, overlap, or a ring touches itself.
 /// Different rings of the polygon may touch at a single shared vertex (as OGC allows).
 /// `names[i]` names ring `i` in messages. Runs in O(n log n + k) with an x-sorted sweep.
-pub(crate) fn check_simple(
-    rings: &[Vec<Coord<f64>>],
-    names: &[String],
-    problems: &mut Vec<Problem>,
-) -> bool {
+pub(crate) fn check_simple(rings: &[Vec<Coord<f64>>], names: &[String], problems: &mut Vec<Problem>) -> bool {
     struct E {
         ring: usize,
         idx: usize,
@@ -97,14 +77,7 @@ pub(crate) fn check_simple(
         let n = ring.len();
         for i in 0..n {
             let (a, b) = (ring[i], ring[(i + 1) % n]);
-            edges.push(E {
-                ring: r,
-                idx: i,
-                a,
-                b,
-                x0: a.x.min(b.x),
-                x1: a.x.max(b.x),
-            });
+            edges.push(E { ring: r, idx: i, a, b, x0: a.x.min(b.x), x1: a.x.max(b.x) });
         }
     }
     edges.sort_by(|p, q| p.x0.total_cmp(&q.x0));
@@ -139,21 +112,11 @@ pub(crate) fn check_simple(
                 if reported < 5 {
                     let (ea, fa) = (e.idx.min(f.idx), e.idx.max(f.idx));
                     let what = if e.ring == f.ring {
-                        format!(
-                            "is self-intersecting: edge {ea} and edge {fa} meet near ({}, {})",
-                            f.a.x, f.a.y
-                        )
+                        format!("is self-intersecting: edge {ea} and edge {fa} meet near ({}, {})", f.a.x, f.a.y)
                     } else {
-                        format!(
-                            "{} and {} intersect near ({}, {})",
-                            names[e.ring], names[f.ring], f.a.x, f.a.y
-                        )
+                        format!("{} and {} intersect near ({}, {})", names[e.ring], names[f.ring], f.a.x, f.a.y)
                     };
-                    let at = if e.ring == f.ring {
-                        names[e.ring].clone()
-                    } else {
-                        String::new()
-                    };
+                    let at = if e.ring == f.ring { names[e.ring].clone() } else { String::new() };
                     problems.push(Problem::new(at, what));
                 }
                 reported += 1;
@@ -161,10 +124,7 @@ pub(crate) fn check_simple(
         }
     }
     if reported > 5 {
-        problems.push(Problem::new(
-            names[0].clone(),
-            format!("{} more intersections not listed", reported - 5),
-        ));
+        problems.push(Problem::new(names[0].clone(), format!("{} more intersections not listed", reported - 5)));
     }
     ok
 }
@@ -176,15 +136,8 @@ pub(crate) fn build_polygon(
     at: &str,
     problems: &mut Vec<Problem>,
 ) -> Option<Polygon<f64>> {
-    let names: Vec<String> = (0..rings.len())
-        .map(|i| {
-            if i == 0 {
-                at.to_string()
-            } else {
-                format!("{at}, hole {}", i - 1)
-            }
-        })
-        .collect();
+    let names: Vec<String> =
+        (0..rings.len()).map(|i| if i == 0 { at.to_string() } else { format!("{at}, hole {}", i - 1) }).collect();
     if !check_simple(&rings, &names, problems) {
         return None;
     }
@@ -199,10 +152,7 @@ pub(crate) fn build_polygon(
         // exterior decides.
         let inside = hole.iter().find_map(|&p| point_in_ring(p, &ext));
         if inside == Some(false) {
-            problems.push(Problem::new(
-                format!("{at}, hole {h}"),
-                "lies outside the polygon's exterior ring",
-            ));
+            problems.push(Problem::new(format!("{at}, hole {h}"), "lies outside the polygon's exterior ring"));
             return None;
         }
         if signed_area2(&hole) > 0.0 {

@@ -36,11 +36,7 @@ pub struct ObstacleOptions {
 
 impl Default for ObstacleOptions {
     fn default() -> Self {
-        ObstacleOptions {
-            visibility: Visibility::Auto,
-            precompute_limit: 6000,
-            scaling_width: None,
-        }
+        ObstacleOptions { visibility: Visibility::Auto, precompute_limit: 50_000, scaling_width: None }
     }
 }
 
@@ -63,11 +59,8 @@ impl ObstaclePlanner {
     /// [`PlanError::Geometry`] when the work space vanishes after dilation.
     pub fn new(map: &Map, options: &ObstacleOptions) -> Result<Self, PlanError> {
         let t0 = Instant::now();
-        let rs = options
-            .scaling_width
-            .unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
-        let obstacles: Vec<Polygon<f64>> =
-            map.obstacles.iter().map(|o| o.polygon.clone()).collect();
+        let rs = options.scaling_width.unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
+        let obstacles: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
         let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
         Ok(Self::from_config_space(cspace, options, t0))
     }
@@ -83,14 +76,7 @@ impl ObstaclePlanner {
         let node_tree = NodeTree::new(&nodes);
         let graph = precompute.then(|| VisibilityGraph::build(&cspace.free, &nodes, &node_tree));
         let node_pos = nodes.iter().map(|n| n.pos).collect();
-        ObstaclePlanner {
-            cspace,
-            nodes,
-            node_pos,
-            node_tree,
-            graph,
-            prepare_seconds: t0.elapsed().as_secs_f64(),
-        }
+        ObstaclePlanner { cspace, nodes, node_pos, node_tree, graph, prepare_seconds: t0.elapsed().as_secs_f64() }
     }
 
     /// The prepared configuration space.
@@ -138,24 +124,11 @@ impl Planner for ObstaclePlanner {
             r.seconds = t0.elapsed().as_secs_f64();
             return r;
         }
-        let q = ObstacleQuery {
-            p: self,
-            s,
-            g,
-            cs,
-            cg,
-        };
+        let q = ObstacleQuery { p: self, s, g, cs, cg };
         let n = self.nodes.len() as u32;
         let view = QueryView { source: &q };
         let mut filter = ObstacleFilter { q: &q };
-        let out = astar_filtered(
-            view,
-            n,
-            |v| v == n + 1,
-            |e: ViewEdge| e.weight,
-            |v| dist(q.pos(v), g),
-            &mut filter,
-        );
+        let out = astar_filtered(view, n, |v| v == n + 1, |e: ViewEdge| e.weight, |v| dist(q.pos(v), g), &mut filter);
         let seconds = t0.elapsed().as_secs_f64();
         match out.path {
             None => PlanResult::failed(Status::NoPath, out.expanded, seconds),
@@ -219,11 +192,8 @@ impl EdgeSource for ObstacleQuery<'_> {
     fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
         let nodes = &self.p.nodes;
         let n = nodes.len() as u32;
-        let edge = |source: u32, target: u32, a: Coord<f64>, b: Coord<f64>| ViewEdge {
-            source,
-            target,
-            weight: dist(a, b),
-        };
+        let edge =
+            |source: u32, target: u32, a: Coord<f64>, b: Coord<f64>| ViewEdge { source, target, weight: dist(a, b) };
         let fs = self.p.free();
         if v == n {
             out.push(edge(v, n + 1, self.s, self.g));
@@ -240,26 +210,16 @@ impl EdgeSource for ObstacleQuery<'_> {
         }
         let a = &nodes[v as usize];
         match &self.p.graph {
-            Some(graph) => out.extend(graph.neighbours(v as usize).map(|(t, w)| ViewEdge {
-                source: v,
-                target: t,
-                weight: w,
-            })),
+            Some(graph) => {
+                out.extend(graph.neighbours(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }))
+            }
             None => {
-                visible_candidates(
-                    fs,
-                    nodes,
-                    &self.p.node_tree,
-                    a.pos,
-                    &[(a.last, a.first)],
-                    Some(v),
-                    |j| {
-                        let b = &nodes[j as usize];
-                        if a.tangent(b.pos) && b.tangent(a.pos) {
-                            out.push(edge(v, j, a.pos, b.pos));
-                        }
-                    },
-                );
+                visible_candidates(fs, nodes, &self.p.node_tree, a.pos, &[(a.last, a.first)], Some(v), |j| {
+                    let b = &nodes[j as usize];
+                    if a.tangent(b.pos) && b.tangent(a.pos) {
+                        out.push(edge(v, j, a.pos, b.pos));
+                    }
+                });
             }
         }
         if a.tangent(self.g) {
@@ -276,9 +236,7 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
     fn admit(&mut self, pred: Option<u32>, e: &ViewEdge) -> bool {
         let n = self.q.p.nodes.len() as u32;
         match pred {
-            Some(p) if e.source < n => {
-                self.q.p.nodes[e.source as usize].taut(self.q.pos(p), self.q.pos(e.target))
-            }
+            Some(p) if e.source < n => self.q.p.nodes[e.source as usize].taut(self.q.pos(p), self.q.pos(e.target)),
             _ => true,
         }
     }

@@ -23,16 +23,9 @@ pub struct PlannerOptions {
 /// assert_eq!(p.name(), "obstacle");
 /// assert!(viaplan_planner::planner_by_name("teleport", &map, &Default::default()).is_err());
 /// ```
-pub fn planner_by_name(
-    name: &str,
-    map: &Map,
-    options: &PlannerOptions,
-) -> Result<Box<dyn Planner>, PlanError> {
+pub fn planner_by_name(name: &str, map: &Map, options: &PlannerOptions) -> Result<Box<dyn Planner>, PlanError> {
     match name {
         "obstacle" => Ok(Box::new(ObstaclePlanner::new(map, &options.obstacle)?)),
-        _ => Err(PlanError::UnknownPlanner {
-            name: name.to_owned(),
-            available: PLANNERS.join(", "),
-        }),
+        _ => Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") }),
     }
 }

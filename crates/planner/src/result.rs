@@ -78,16 +78,7 @@ pub struct PlanResult {
 impl PlanResult {
     /// A result without a path.
     pub fn failed(status: Status, expanded: usize, seconds: f64) -> Self {
-        PlanResult {
-            status,
-            length: None,
-            cost: None,
-            via_points: vec![],
-            legs: vec![],
-            expanded,
-            seconds,
-            note: None,
-        }
+        PlanResult { status, length: None, cost: None, via_points: vec![], legs: vec![], expanded, seconds, note: None }
     }
 }
 
@@ -102,7 +93,5 @@ fn ser_points<S: serde::Serializer>(pts: &[Coord<f64>], s: S) -> Result<S::Ok, S
 
 /// Length of a polyline.
 pub fn polyline_length(pts: &[Coord<f64>]) -> f64 {
-    pts.windows(2)
-        .map(|w| viaplan_graph::dist(w[0], w[1]))
-        .sum()
+    pts.windows(2).map(|w| viaplan_graph::dist(w[0], w[1])).sum()
 }

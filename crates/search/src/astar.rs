@@ -91,14 +91,7 @@ where
     FC: FnMut(G::EdgeRef) -> K,
     FH: FnMut(G::NodeId) -> K,
 {
-    astar_filtered(
-        graph,
-        start,
-        is_goal,
-        edge_cost,
-        heuristic,
-        &mut crate::NoFilter,
-    )
+    astar_filtered(graph, start, is_goal, edge_cost, heuristic, &mut crate::NoFilter)
 }
 
 /// [`astar`] with an [`EdgeFilter`]: path-dependent pruning ([`EdgeFilter::admit`]) and lazy
@@ -133,24 +126,9 @@ where
     let mut heap = BinaryHeap::new();
     let s = graph.to_index(start);
     best_g[s] = Some(K::default());
-    heap.push(Entry {
-        f: heuristic(start),
-        g: K::default(),
-        node: s,
-        parent: usize::MAX,
-        edge: None,
-        lazy: false,
-    });
+    heap.push(Entry { f: heuristic(start), g: K::default(), node: s, parent: usize::MAX, edge: None, lazy: false });
     let (mut expanded, mut verified) = (0usize, 0usize);
-    while let Some(Entry {
-        g,
-        node,
-        parent: par,
-        edge,
-        lazy,
-        ..
-    }) = heap.pop()
-    {
+    while let Some(Entry { g, node, parent: par, edge, lazy, .. }) = heap.pop() {
         if closed.contains(node) {
             continue;
         }
@@ -175,11 +153,7 @@ where
                 path.push(graph.from_index(cur));
             }
             path.reverse();
-            return SearchOutcome {
-                path: Some((g, path)),
-                expanded,
-                verified,
-            };
+            return SearchOutcome { path: Some((g, path)), expanded, verified };
         }
         let pred = (par != usize::MAX).then(|| graph.from_index(par));
         for e in graph.edges(id) {
@@ -198,19 +172,8 @@ where
                 best_g[t] = Some(ng);
             }
             let f = ng + heuristic(e.target());
-            heap.push(Entry {
-                f,
-                g: ng,
-                node: t,
-                parent: node,
-                edge: Some(e),
-                lazy,
-            });
+            heap.push(Entry { f, g: ng, node: t, parent: node, edge: Some(e), lazy });
         }
     }
-    SearchOutcome {
-        path: None,
-        expanded,
-        verified,
-    }
+    SearchOutcome { path: None, expanded, verified }
 }
