@@ -1,0 +1,97 @@
+//! A* against petgraph's Dijkstra on random graphs.
+
+use petgraph::graph::{NodeIndex, UnGraph};
+use petgraph::visit::{EdgeRef, IntoEdges};
+use proptest::prelude::*;
+use viaplan_search::{EdgeFilter, astar, astar_filtered};
+
+fn graph() -> impl Strategy<Value = (Vec<(f64, f64)>, Vec<(usize, usize, f64)>)> {
+    (2usize..30).prop_flat_map(|n| {
+        let pts = prop::collection::vec((0.0..100.0f64, 0.0..100.0f64), n);
+        let edges = prop::collection::vec((0..n, 0..n, 1.0..3.0f64), 0..n * 4);
+        (pts, edges)
+    })
+}
+
+fn build(pts: &[(f64, f64)], edges: &[(usize, usize, f64)]) -> UnGraph<(f64, f64), f64> {
+    let mut g = UnGraph::new_undirected();
+    for p in pts {
+        g.add_node(*p);
+    }
+    for &(a, b, f) in edges {
+        if a != b {
+            let (pa, pb) = (pts[a], pts[b]);
+            // Weight >= Euclidean length, so the Euclidean heuristic is consistent.
+            g.add_edge(NodeIndex::new(a), NodeIndex::new(b), f * (pa.0 - pb.0).hypot(pa.1 - pb.1));
+        }
+    }
+    g
+}
+
+struct DropOdd;
+impl<G: IntoEdges<EdgeId = petgraph::graph::EdgeIndex>> EdgeFilter<G> for DropOdd {
+    fn is_lazy(&mut self, _: &G::EdgeRef) -> bool {
+        true
+    }
+    fn verify(&mut self, e: &G::EdgeRef) -> bool {
+        e.id().index() % 2 == 0
+    }
+}
+
+proptest! {
+    #[test]
+    fn astar_cost_equals_dijkstra((pts, edges) in graph(), goal_pick in 0usize..1000) {
+        let g = build(&pts, &edges);
+        let goal = NodeIndex::new(goal_pick % pts.len());
+        let dist = petgraph::algo::dijkstra(&g, NodeIndex::new(0), Some(goal), |e| *e.weight());
+        let h = |n: NodeIndex| { let (a, b) = (g[n], g[goal]); (a.0 - b.0).hypot(a.1 - b.1) };
+        let out = astar(&g, NodeIndex::new(0), |n| n == goal, |e| *e.weight(), h);
+        match (dist.get(&goal), out.path) {
+            (Some(d), Some((c, path))) => {
+                prop_assert!((d - c).abs() <= 1e-9 * d.max(1.0), "dijkstra {d} astar {c}");
+                prop_assert_eq!(path[0], NodeIndex::new(0));
+                prop_assert_eq!(*path.last().unwrap(), goal);
+                let along: f64 = path.windows(2).map(|w| {
+                    g.edges_connecting(w[0], w[1]).map(|e| *e.weight()).fold(f64::INFINITY, f64::min)
+                }).sum();
+                prop_assert!((along - c).abs() <= 1e-9 * c.max(1.0));
+            }
+            (None, None) => {}
+            (d, p) => prop_assert!(false, "dijkstra {:?} vs astar {:?}", d, p),
+        }
+    }
+
+    #[test]
+    fn lazy_edges_that_fail_are_as_if_absent((pts, edges) in graph(), goal_pick in 0usize..1000) {
+        let g = build(&pts, &edges);
+        let goal = NodeIndex::new(goal_pick % pts.len());
+        // The oracle: the graph without the odd edges.
+        let mut even = g.clone();
+        even.retain_edges(|_, e| e.index() % 2 == 0);
+        // retain_edges renumbers; rebuild from the original ids instead.
+        let mut kept = UnGraph::<(f64, f64), f64>::new_undirected();
+        for p in &pts { kept.add_node(*p); }
+        for e in g.edge_references() {
+            if e.id().index() % 2 == 0 { kept.add_edge(e.source(), e.target(), *e.weight()); }
+        }
+        let dist = petgraph::algo::dijkstra(&kept, NodeIndex::new(0), Some(goal), |e| *e.weight());
+        let h = |n: NodeIndex| { let (a, b) = (g[n], g[goal]); (a.0 - b.0).hypot(a.1 - b.1) };
+        let out = astar_filtered(&g, NodeIndex::new(0), |n| n == goal, |e| *e.weight(), h, &mut DropOdd);
+        match (dist.get(&goal), out.path) {
+            (Some(d), Some((c, _))) => prop_assert!((d - c).abs() <= 1e-9 * d.max(1.0), "dijkstra {d} astar {c}"),
+            (None, None) => {}
+            (d, p) => prop_assert!(false, "dijkstra {:?} vs astar {:?}", d, p),
+        }
+    }
+}
+
+#[test]
+fn ties_are_broken_the_same_way_every_time() {
+    // A square: two equal paths 0-1-3 and 0-2-3.
+    let g = UnGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 3, 1.0), (0, 2, 1.0), (2, 3, 1.0)]);
+    let first = astar(&g, 0.into(), |n| n.index() == 3, |e| *e.weight(), |_| 0.0);
+    for _ in 0..10 {
+        assert_eq!(astar(&g, 0.into(), |n| n.index() == 3, |e| *e.weight(), |_| 0.0), first);
+    }
+    assert_eq!(first.path.expect("path").1.iter().map(|n| n.index()).collect::<Vec<_>>(), [0, 1, 3]);
+}
