@@ -1,1 +1,99 @@
-fn main() {}
+//! `viaplan-bench MAP.json [--repeat R] [--visibility auto|precomputed|on-demand] [--max-queries N]`
+//!
+//! Prepares the obstacle planner `R` times (median), times every query `R` times (median per
+//! query), and prints one JSON object: sizes, preprocessing seconds, median and p95 query
+//! seconds, peak resident memory and the lengths. Run it in release, one map per process (the
+//! peak memory is the process's). `cargo xtask bench` runs it on the fixtures.
+
+use anyhow::{Context, Result, bail};
+use serde_json::json;
+use std::time::Instant;
+use viaplan_map::Map;
+use viaplan_planner::{ObstacleOptions, ObstaclePlanner, Planner, Visibility};
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
+}
+
+fn p95(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() { f64::NAN } else { v[((v.len() - 1) as f64 * 0.95).round() as usize] }
+}
+
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(-1.0, |kb| kb / 1024.0)
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(path) = args.first() else {
+        bail!("usage: viaplan-bench MAP.json [--repeat R] [--visibility V] [--max-queries N]")
+    };
+    let opt = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1));
+    let repeat: usize = opt("--repeat").map_or(Ok(3), |s| s.parse()).context("--repeat")?;
+    let visibility = match opt("--visibility").map(String::as_str) {
+        None | Some("auto") => Visibility::Auto,
+        Some("precomputed") => Visibility::Precomputed,
+        Some("on-demand") => Visibility::OnDemand,
+        Some(other) => bail!("unknown visibility {other}"),
+    };
+    let mut map = Map::from_path(path)?;
+    if let Some(n) = opt("--max-queries") {
+        map.queries.truncate(n.parse().context("--max-queries")?);
+    }
+    let options = ObstacleOptions { visibility, ..Default::default() };
+    let mut prep = Vec::new();
+    let mut planner = None;
+    for _ in 0..repeat.max(1) {
+        let t0 = Instant::now();
+        let p = ObstaclePlanner::new(&map, &options)?;
+        prep.push(t0.elapsed().as_secs_f64());
+        planner = Some(p);
+    }
+    let planner = planner.context("no planner")?;
+    let mut per_query = Vec::new();
+    let mut lengths = Vec::new();
+    let mut expanded = Vec::new();
+    for q in &map.queries {
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..repeat.max(1) {
+            let t0 = Instant::now();
+            let r = planner.plan(q);
+            times.push(t0.elapsed().as_secs_f64());
+            last = Some(r);
+        }
+        let r = last.context("no result")?;
+        lengths.push(r.length);
+        expanded.push(r.expanded as f64);
+        per_query.push(median(&mut times));
+    }
+    let vertices: usize = map
+        .obstacles
+        .iter()
+        .map(|o| o.polygon.exterior().0.len() - 1 + o.polygon.interiors().iter().map(|h| h.0.len() - 1).sum::<usize>())
+        .sum();
+    let out = json!({
+        "map": path,
+        "vertices": vertices,
+        "obstacles": map.obstacles.len(),
+        "nodes": planner.nodes().len(),
+        "edges": planner.graph().map(|g| g.edge_count()),
+        "visibility": if planner.graph().is_some() { "precomputed" } else { "on_demand" },
+        "queries": map.queries.len(),
+        "preprocess_s": median(&mut prep),
+        "query_median_s": median(&mut per_query.clone()),
+        "query_p95_s": p95(&mut per_query),
+        "expanded_median": median(&mut expanded),
+        "peak_rss_mb": peak_rss_mb(),
+        "lengths": lengths,
+    });
+    println!("{out}");
+    Ok(())
+}

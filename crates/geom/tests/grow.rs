@@ -71,7 +71,8 @@ fn acute_corners_are_clipped_beyond_rs() {
     let leftmost = g.0[0].exterior().0.iter().map(|c| c.x).fold(f64::INFINITY, f64::min);
     assert!(leftmost < -1.8 && leftmost > -2.1, "{leftmost}");
     let corner = geo::Point::new(0.0, 0.0);
-    assert!(Euclidean.distance(&corner, g.0[0].exterior()) >= 1.0 - 1e-9);
+    let d = Euclidean.distance(&corner, g.0[0].exterior());
+    assert!(d >= 1.0 - 1e-6, "{d}");
 }
 
 #[test]

@@ -68,6 +68,7 @@ fn aurora_all_2990_pairs() {
 }
 
 #[test]
+#[allow(clippy::approx_constant, reason = "1.41421 is the printed reference value, not an approximation of sqrt 2")]
 fn the_six_digit_rule() {
     assert!(matches(std::f64::consts::SQRT_2, 1.41421));
     assert!(matches(1025.5849770356613, 1025.585));

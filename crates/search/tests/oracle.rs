@@ -5,7 +5,10 @@ use petgraph::visit::{EdgeRef, IntoEdges};
 use proptest::prelude::*;
 use viaplan_search::{EdgeFilter, astar, astar_filtered};
 
-fn graph() -> impl Strategy<Value = (Vec<(f64, f64)>, Vec<(usize, usize, f64)>)> {
+type Points = Vec<(f64, f64)>;
+type Edges = Vec<(usize, usize, f64)>;
+
+fn graph() -> impl Strategy<Value = (Points, Edges)> {
     (2usize..30).prop_flat_map(|n| {
         let pts = prop::collection::vec((0.0..100.0f64, 0.0..100.0f64), n);
         let edges = prop::collection::vec((0..n, 0..n, 1.0..3.0f64), 0..n * 4);
@@ -50,7 +53,7 @@ proptest! {
             (Some(d), Some((c, path))) => {
                 prop_assert!((d - c).abs() <= 1e-9 * d.max(1.0), "dijkstra {d} astar {c}");
                 prop_assert_eq!(path[0], NodeIndex::new(0));
-                prop_assert_eq!(*path.last().unwrap(), goal);
+                prop_assert_eq!(path.last().copied(), Some(goal));
                 let along: f64 = path.windows(2).map(|w| {
                     g.edges_connecting(w[0], w[1]).map(|e| *e.weight()).fold(f64::INFINITY, f64::min)
                 }).sum();
@@ -66,9 +69,6 @@ proptest! {
         let g = build(&pts, &edges);
         let goal = NodeIndex::new(goal_pick % pts.len());
         // The oracle: the graph without the odd edges.
-        let mut even = g.clone();
-        even.retain_edges(|_, e| e.index() % 2 == 0);
-        // retain_edges renumbers; rebuild from the original ids instead.
         let mut kept = UnGraph::<(f64, f64), f64>::new_undirected();
         for p in &pts { kept.add_node(*p); }
         for e in g.edge_references() {

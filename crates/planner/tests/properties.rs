@@ -1,0 +1,192 @@
+//! Property tests of the obstacle planner against oracles that share none of its shortcuts.
+
+use geo::{Contains, Coord, LineString, Polygon};
+use petgraph::graph::{NodeIndex, UnGraph};
+use proptest::prelude::*;
+use viaplan_geom::{FreeSpace, orient};
+use viaplan_map::{Map, Obstacle, Query, Shape};
+use viaplan_planner::{ObstacleOptions, ObstaclePlanner, Planner, Status, Visibility};
+
+fn rect(x: f64, y: f64, w: f64, h: f64) -> Vec<Coord<f64>> {
+    vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }]
+}
+
+/// Rectangles and right triangles on a coarse lattice (so obstacles touch, overlap, share edges
+/// and line up), inside the box [0, 20]^2, with query points on the same lattice.
+fn scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
+    let obstacles = prop::collection::vec((0i32..18, 0i32..18, 1i32..5, 1i32..5, 0u8..3), 0..14);
+    let pts = prop::collection::vec((0i32..=40, 0i32..=40, 0i32..=40, 0i32..=40), 1..5);
+    (obstacles, pts).prop_map(|(obs, pts)| {
+        let obstacles = obs
+            .into_iter()
+            .map(|(x, y, w, h, kind)| {
+                let (x, y, w, h) = (x as f64, y as f64, w as f64, h as f64);
+                let ring = match kind {
+                    0 => rect(x, y, w, h),
+                    1 => vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x, y: y + h }],
+                    _ => vec![Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }],
+                };
+                Obstacle { polygon: Polygon::new(LineString::from(ring), vec![]), shape: Shape::Polygon }
+            })
+            .collect();
+        let map = Map {
+            boundary: Some(Polygon::new(LineString::from(rect(0.0, 0.0, 20.0, 20.0)), vec![])),
+            obstacles,
+            ..Map::default()
+        };
+        let queries = pts
+            .into_iter()
+            .map(|(a, b, c, d)| Query::new([a as f64 * 0.5, b as f64 * 0.5], [c as f64 * 0.5, d as f64 * 0.5]))
+            .collect();
+        (map, queries)
+    })
+}
+
+fn planner(map: &Map, visibility: Visibility) -> ObstaclePlanner {
+    ObstaclePlanner::new(map, &ObstacleOptions { visibility, ..Default::default() }).expect("prepare")
+}
+
+/// Dijkstra on the full visibility graph: one node per free sector of every vertex (a path may
+/// pass a vertex only within one free sector, else it squeezes through a zero-width gap), start
+/// and goal (any sector), every pair joined when the segment is free. No node selection,
+/// tangent filter, taut filter, culling or lazy edges.
+fn brute_force(fs: &FreeSpace, s: Coord<f64>, g: Coord<f64>) -> Option<f64> {
+    let mut pts: Vec<Coord<f64>> = vec![s, g];
+    pts.extend(fs.vertices().iter().copied().filter(|&v| fs.point_free(v)));
+    let cones: Vec<_> = pts.iter().map(|&p| fs.cone_at(p)).collect();
+    if !cones[0].is_free() || !cones[1].is_free() {
+        return None;
+    }
+    if s == g {
+        return Some(0.0);
+    }
+    let mut graph = UnGraph::<(), f64>::new_undirected();
+    let mut ids: std::collections::HashMap<(usize, usize), NodeIndex> = std::collections::HashMap::new();
+    let start = graph.add_node(());
+    let goal = graph.add_node(());
+    let mut node = |graph: &mut UnGraph<(), f64>, i: usize, sector: usize| match i {
+        0 => start,
+        1 => goal,
+        _ => *ids.entry((i, sector)).or_insert_with(|| graph.add_node(())),
+    };
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            let (Some(si), Some(sj)) = (cones[i].free_sector(pts[j]), cones[j].free_sector(pts[i])) else { continue };
+            if fs.segment_free(pts[i], &cones[i], pts[j], &cones[j]) {
+                let (a, b) = (node(&mut graph, i, si), node(&mut graph, j, sj));
+                graph.add_edge(a, b, (pts[i].x - pts[j].x).hypot(pts[i].y - pts[j].y));
+            }
+        }
+    }
+    petgraph::algo::dijkstra(&graph, start, Some(goal), |e| *e.weight()).get(&goal).copied()
+}
+
+/// An independent check that a path stays in the closed free space: no segment properly
+/// crosses an obstacle edge (all edges, no index), and no point sampled along it lies strictly
+/// inside an obstacle (geo's `Contains`) or outside the boundary.
+fn path_is_free(map: &Map, path: &[Coord<f64>]) -> Result<(), String> {
+    for w in path.windows(2) {
+        let (p, q) = (w[0], w[1]);
+        for (k, o) in map.obstacles.iter().enumerate() {
+            let ring = &o.polygon.exterior().0;
+            for e in ring.windows(2) {
+                let (a, b) = (e[0], e[1]);
+                if orient(p, q, a) * orient(p, q, b) < 0 && orient(a, b, p) * orient(a, b, q) < 0 {
+                    return Err(format!("segment {p:?}-{q:?} crosses obstacle {k}"));
+                }
+            }
+            for i in 0..=32 {
+                let t = i as f64 / 32.0;
+                let x = geo::Point::new(p.x + t * (q.x - p.x), p.y + t * (q.y - p.y));
+                if o.polygon.contains(&x) {
+                    return Err(format!("segment {p:?}-{q:?} enters obstacle {k} at {x:?}"));
+                }
+                if let Some(b) = &map.boundary {
+                    if !b.contains(&x) && !b.exterior().contains(&x) {
+                        return Err(format!("segment {p:?}-{q:?} leaves the boundary at {x:?}"));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    #[test]
+    fn optimal_valid_symmetric_and_mode_independent((map, queries) in scene()) {
+        let pre = planner(&map, Visibility::Precomputed);
+        let ond = planner(&map, Visibility::OnDemand);
+        let fs = &pre.config_space().free;
+        for q in &queries {
+            let r = pre.plan(q);
+            let oracle = brute_force(fs, q.start, q.goal);
+            match (r.status, r.length, oracle) {
+                (Status::Ok, Some(l), Some(o)) => prop_assert!((l - o).abs() <= 1e-9 * o.max(1.0), "{q:?}: planner {l}, oracle {o}"),
+                (Status::NoPath, None, None) | (Status::StartNotFree, None, None) | (Status::GoalNotFree, None, None) => {}
+                (st, l, o) => prop_assert!(false, "{:?}: planner {:?} {:?}, oracle {:?}", q, st, l, o),
+            }
+            if let Some(l) = r.length {
+                let straight = (q.start.x - q.goal.x).hypot(q.start.y - q.goal.y);
+                prop_assert!(l >= straight * (1.0 - 1e-12));
+                prop_assert_eq!(r.via_points[0], q.start);
+                prop_assert_eq!(*r.via_points.last().expect("non-empty"), q.goal);
+                if let Err(e) = path_is_free(&map, &r.via_points) {
+                    prop_assert!(false, "{}", e);
+                }
+            }
+            let back = pre.plan(&Query::new([q.goal.x, q.goal.y], [q.start.x, q.start.y]));
+            match (r.length, back.length) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * a.max(1.0), "a->b {a}, b->a {b}"),
+                (None, None) => {}
+                (a, b) => prop_assert!(false, "a->b {:?}, b->a {:?}", a, b),
+            }
+            let other = ond.plan(q);
+            prop_assert_eq!(other.status, r.status);
+            match (r.length, other.length) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * a.max(1.0), "precomputed {a}, on demand {b}"),
+                (a, b) => prop_assert_eq!(a, b),
+            }
+        }
+    }
+
+    #[test]
+    fn grown_paths_keep_their_clearance((map, queries) in scene(), rs in 0.1..0.6f64) {
+        let p = ObstaclePlanner::new(&map, &ObstacleOptions { scaling_width: Some(rs), ..Default::default() }).expect("prepare");
+        for q in &queries {
+            let r = p.plan(q);
+            if r.status != Status::Ok {
+                continue;
+            }
+            // Every via-point and sampled point keeps the scaling width from every original
+            // obstacle (up to the growing's snapping).
+            for w in r.via_points.windows(2) {
+                for i in 0..=16 {
+                    let t = i as f64 / 16.0;
+                    let x = geo::Point::new(w[0].x + t * (w[1].x - w[0].x), w[0].y + t * (w[1].y - w[0].y));
+                    for o in &map.obstacles {
+                        use geo::{Distance, Euclidean};
+                        let d = if o.polygon.contains(&x) { 0.0 } else { Euclidean.distance(&x, o.polygon.exterior()) };
+                        prop_assert!(d >= rs * (1.0 - 1e-6) - 1e-9, "point {:?} is {} from an obstacle, rs {}", x, d, rs);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn results_are_identical_in_parallel_and_alone() {
+    let map =
+        Map::from_path(format!("{}/../../fixtures/edge/overlap.json", env!("CARGO_MANIFEST_DIR"))).expect("fixture");
+    let p = planner(&map, Visibility::Precomputed);
+    let many: Vec<Query> = map.queries.iter().cycle().take(64).copied().collect();
+    let par = p.plan_all(&many);
+    for (q, r) in many.iter().zip(&par) {
+        let alone = p.plan(q);
+        assert_eq!(alone.via_points, r.via_points);
+        assert_eq!(alone.length, r.length);
+    }
+}

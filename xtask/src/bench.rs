@@ -1,0 +1,168 @@
+//! `cargo xtask bench`: viaplan on the benchmark fixtures and aurora, and, where the peer
+//! harness of `../shared/peers` is installed (`$PEERS_HOME`, default `~/.cache/peers`), the
+//! peers on the same files, in one table. Times are medians on this machine; nothing asserts a
+//! time.
+
+use crate::run;
+use anyhow::{Context, Result};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+struct Row {
+    who: String,
+    env: String,
+    vertices: String,
+    prep: String,
+    median: String,
+    p95: String,
+    rss: String,
+    note: String,
+}
+
+fn secs(v: Option<f64>) -> String {
+    match v {
+        None => "-".into(),
+        Some(s) if s < 1e-3 => format!("{:.1} us", s * 1e6),
+        Some(s) if s < 1.0 => format!("{:.2} ms", s * 1e3),
+        Some(s) => format!("{s:.2} s"),
+    }
+}
+
+fn json_of(out: &[u8]) -> Result<Value> {
+    Ok(serde_json::from_str(std::str::from_utf8(out)?.trim().lines().last().unwrap_or("{}"))?)
+}
+
+fn num(v: &Value, k: &str) -> Option<f64> {
+    v.get(k).and_then(Value::as_f64)
+}
+
+pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
+    let quick = args.iter().any(|a| a == "--quick");
+    let no_peers = args.iter().any(|a| a == "--no-peers");
+    let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    run(cargo.current_dir(root).args(["build", "--quiet", "--release", "-p", "viaplan-bench", "-p", "viaplan-cli"]))?;
+    let bin = root.join("target/release");
+    let tmp = root.join("target/bench");
+    std::fs::create_dir_all(&tmp)?;
+    // Aurora as a map file (with its 2,990 queries; the bench uses a sample).
+    let aurora = tmp.join("aurora.json");
+    run(Command::new(bin.join("viaplan"))
+        .args(["import", "movingai"])
+        .arg(root.join("fixtures/movingai/aurora.map"))
+        .arg("--scen")
+        .arg(root.join("fixtures/movingai/aurora.scen"))
+        .arg("--out")
+        .arg(&aurora))?;
+    let mut envs: Vec<(String, PathBuf, &str)> = vec![
+        ("v1000".into(), root.join("fixtures/bench/v1000.json"), "precomputed"),
+        ("v10000".into(), root.join("fixtures/bench/v10000.json"), "precomputed"),
+    ];
+    if !quick {
+        envs.push(("v50000".into(), root.join("fixtures/bench/v50000.json"), "precomputed"));
+        envs.push(("aurora".into(), aurora.clone(), "precomputed"));
+    }
+    let mut rows = Vec::new();
+    for (name, path, vis) in &envs {
+        let mut cmd = Command::new(bin.join("viaplan-bench"));
+        cmd.arg(path).args([
+            "--visibility",
+            vis,
+            "--repeat",
+            if name == "v50000" || name == "aurora" { "1" } else { "5" },
+        ]);
+        if name == "aurora" {
+            cmd.args(["--max-queries", "2990"]);
+        }
+        eprintln!("$ {cmd:?}");
+        let out = cmd.output().context("viaplan-bench")?;
+        if !out.status.success() {
+            eprintln!("{}", String::from_utf8_lossy(&out.stderr));
+            continue;
+        }
+        let v = json_of(&out.stdout)?;
+        rows.push(Row {
+            who: "viaplan".into(),
+            env: name.clone(),
+            vertices: num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
+            prep: secs(num(&v, "preprocess_s")),
+            median: secs(num(&v, "query_median_s")),
+            p95: secs(num(&v, "query_p95_s")),
+            rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+            note: format!(
+                "{} nodes, {} edges, {} queries",
+                num(&v, "nodes").unwrap_or(0.0),
+                num(&v, "edges").map_or("on demand".into(), |e| format!("{e:.0}")),
+                num(&v, "queries").unwrap_or(0.0)
+            ),
+        });
+    }
+    let peers_home = std::env::var("PEERS_HOME")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(std::env::var("HOME").unwrap_or_default()).join(".cache/peers"));
+    let py = peers_home.join("venv/bin/python");
+    let harness = root.join("../shared/peers/run_peer.py");
+    if !no_peers && py.exists() && harness.exists() {
+        for (name, path, _) in envs.iter().filter(|e| e.0 != "aurora") {
+            for peer in ["extremitypathfinder", "polyanya"] {
+                if peer == "extremitypathfinder" && name != "v1000" {
+                    rows.push(Row {
+                        who: peer.into(),
+                        env: name.clone(),
+                        vertices: "-".into(),
+                        prep: "-".into(),
+                        median: "-".into(),
+                        p95: "-".into(),
+                        rss: "-".into(),
+                        note: "not run: > 300 s to preprocess at 10,000 vertices (peers/README.md)".into(),
+                    });
+                    continue;
+                }
+                let out_file = tmp.join(format!("{name}.{peer}.json"));
+                let mut cmd = Command::new(&py);
+                cmd.arg(&harness).arg(peer).arg(path).arg("-o").arg(&out_file).args([
+                    "--no-paths",
+                    "--repeat",
+                    "3",
+                    "--time-limit",
+                    "600",
+                ]);
+                cmd.env("PEERS_HOME", &peers_home);
+                eprintln!("$ {cmd:?}");
+                if !cmd.status().map(|s| s.success()).unwrap_or(false) {
+                    continue;
+                }
+                let v: Value = serde_json::from_str(&std::fs::read_to_string(&out_file)?)?;
+                rows.push(Row {
+                    who: peer.into(),
+                    env: name.clone(),
+                    vertices: num(&v, "n_vertices").map_or("-".into(), |x| format!("{x:.0}")),
+                    prep: secs(num(&v, "preprocess_s")),
+                    median: secs(v.get("query_s").and_then(|q| num(q, "median"))),
+                    p95: secs(v.get("query_s").and_then(|q| num(q, "p95"))),
+                    rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+                    note: if v.get("timed_out").and_then(Value::as_bool) == Some(true) {
+                        "timed out".into()
+                    } else {
+                        String::new()
+                    },
+                });
+            }
+        }
+    } else if !no_peers {
+        eprintln!("peers not installed ({} missing): run ../shared/peers/setup.sh to compare", py.display());
+    }
+    let mut table = String::from(
+        "| planner | map | vertices | preprocess | query median | query p95 | peak RSS | notes |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        table += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            r.who, r.env, r.vertices, r.prep, r.median, r.p95, r.rss, r.note
+        );
+    }
+    println!("{table}");
+    std::fs::write(tmp.join("bench.md"), &table)?;
+    eprintln!("table written to {}", tmp.join("bench.md").display());
+    Ok(())
+}
