@@ -34,6 +34,13 @@ pub(crate) struct PlanArgs {
     /// Override the vehicle's scaling width (grow obstacles by this much).
     #[arg(long)]
     scaling_width: Option<f64>,
+    /// The paper's critical-angle pruning: never move more than DEG degrees away from the
+    /// direction to the goal (faster; the length is then not guaranteed optimal).
+    #[arg(long, value_name = "DEG")]
+    critical_angle: Option<f64>,
+    /// A start inside a grown obstacle leaves it by the shortest way out (never into one).
+    #[arg(long)]
+    leave_obstacles: bool,
     /// Plan only the first N queries.
     #[arg(long)]
     limit: Option<usize>,
@@ -61,6 +68,8 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
         VisibilityArg::OnDemand => Visibility::OnDemand,
     };
     options.obstacle.scaling_width = args.scaling_width;
+    options.obstacle.critical_angle = args.critical_angle;
+    options.obstacle.leave_obstacles = args.leave_obstacles;
     let t0 = Instant::now();
     let planner = planner_by_name(&args.planner, &map, &options).with_context(|| format!("{}", args.map.display()))?;
     let preprocess = t0.elapsed().as_secs_f64();

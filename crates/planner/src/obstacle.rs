@@ -32,11 +32,26 @@ pub struct ObstacleOptions {
     pub precompute_limit: usize,
     /// Overrides the map's scaling width (the vehicle's `scaling_width`; 0 without a vehicle).
     pub scaling_width: Option<f64>,
+    /// The paper's critical-angle pruning, off by default: never move in a direction more than
+    /// this many degrees away from the direction to the goal. Faster on open maps, but the
+    /// length is no longer guaranteed optimal (a detour that must first head away from the goal
+    /// is longer or not found); results then carry a note saying so.
+    pub critical_angle: Option<f64>,
+    /// A start inside a grown obstacle (or outside the dilated boundary) leaves it by the
+    /// shortest way out, to the nearest free point, and plans on from there. Paths never enter
+    /// an obstacle; a goal that is not free stays `goal_not_free`. Off by default.
+    pub leave_obstacles: bool,
 }
 
 impl Default for ObstacleOptions {
     fn default() -> Self {
-        ObstacleOptions { visibility: Visibility::Auto, precompute_limit: 50_000, scaling_width: None }
+        ObstacleOptions {
+            visibility: Visibility::Auto,
+            precompute_limit: 50_000,
+            scaling_width: None,
+            critical_angle: None,
+            leave_obstacles: false,
+        }
     }
 }
 
@@ -49,6 +64,9 @@ pub struct ObstaclePlanner {
     node_tree: NodeTree,
     graph: Option<VisibilityGraph>,
     prepare_seconds: f64,
+    /// Cosine of the critical angle, when that pruning is on.
+    critical_cos: Option<f64>,
+    leave_obstacles: bool,
 }
 
 impl ObstaclePlanner {
@@ -76,7 +94,16 @@ impl ObstaclePlanner {
         let node_tree = NodeTree::new(&nodes);
         let graph = precompute.then(|| VisibilityGraph::build(&cspace.free, &nodes, &node_tree));
         let node_pos = nodes.iter().map(|n| n.pos).collect();
-        ObstaclePlanner { cspace, nodes, node_pos, node_tree, graph, prepare_seconds: t0.elapsed().as_secs_f64() }
+        ObstaclePlanner {
+            cspace,
+            nodes,
+            node_pos,
+            node_tree,
+            graph,
+            prepare_seconds: t0.elapsed().as_secs_f64(),
+            critical_cos: options.critical_angle.map(|deg| deg.clamp(0.0, 180.0).to_radians().cos()),
+            leave_obstacles: options.leave_obstacles,
+        }
     }
 
     /// The prepared configuration space.
@@ -97,6 +124,34 @@ impl ObstaclePlanner {
     fn free(&self) -> &FreeSpace {
         &self.cspace.free
     }
+
+    /// The nearest free point to `s` on the edges of the blocked region: where a start inside
+    /// an obstacle leaves it by the shortest way. Edges are taken nearest first; the closest
+    /// point of each (nudged off the edge by a few ulps to its free side, where rounding left
+    /// it inside) and its ends are tried.
+    fn exit_point(&self, s: Coord<f64>) -> Option<Coord<f64>> {
+        let fs = self.free();
+        if fs.bbox().is_none() {
+            return None;
+        }
+        for (id, _) in fs.edges_by_distance(s).take(100_000) {
+            let e = &fs.edges()[id as usize];
+            let (dx, dy) = (e.b.x - e.a.x, e.b.y - e.a.y);
+            let len2 = dx * dx + dy * dy;
+            let t = (((s.x - e.a.x) * dx + (s.y - e.a.y) * dy) / len2).clamp(0.0, 1.0);
+            let c = Coord { x: e.a.x + t * dx, y: e.a.y + t * dy };
+            // The free side of an edge is its right.
+            let scale = c.x.abs().max(c.y.abs()).max(1.0) * f64::EPSILON / len2.sqrt();
+            let nudged = (1..=4).map(|k| {
+                let f = scale * (1u64 << (4 * k)) as f64;
+                Coord { x: c.x + dy * f, y: c.y - dx * f }
+            });
+            if let Some(p) = std::iter::once(c).chain(nudged).chain([e.a, e.b]).find(|&p| fs.point_free(p)) {
+                return Some(p);
+            }
+        }
+        None
+    }
 }
 
 impl Planner for ObstaclePlanner {
@@ -106,11 +161,19 @@ impl Planner for ObstaclePlanner {
 
     fn plan(&self, query: &Query) -> PlanResult {
         let t0 = Instant::now();
-        let (s, g) = (query.start, query.goal);
+        let (mut s, g) = (query.start, query.goal);
         let fs = self.free();
-        let cs = fs.cone_at(s);
+        let mut cs = fs.cone_at(s);
+        let mut lead_in = None;
         if !cs.is_free() {
-            return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64());
+            match self.leave_obstacles.then(|| self.exit_point(s)).flatten() {
+                Some(exit) => {
+                    lead_in = Some(s);
+                    s = exit;
+                    cs = fs.cone_at(s);
+                }
+                None => return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64()),
+            }
         }
         let cg = if g == s { cs.clone() } else { fs.cone_at(g) };
         if !cg.is_free() {
@@ -118,9 +181,9 @@ impl Planner for ObstaclePlanner {
         }
         if s == g {
             let mut r = PlanResult::failed(Status::Ok, 0, 0.0);
-            r.length = Some(0.0);
-            r.cost = Some(0.0);
-            r.via_points = vec![s, g];
+            r.via_points = lead_in.into_iter().chain([s, g]).collect();
+            r.length = Some(crate::polyline_length(&r.via_points));
+            r.cost = r.length;
             r.seconds = t0.elapsed().as_secs_f64();
             return r;
         }
@@ -133,7 +196,7 @@ impl Planner for ObstaclePlanner {
         match out.path {
             None => PlanResult::failed(Status::NoPath, out.expanded, seconds),
             Some((_, ids)) => {
-                let via: Vec<Coord<f64>> = ids.iter().map(|&v| q.pos(v)).collect();
+                let via: Vec<Coord<f64>> = lead_in.into_iter().chain(ids.iter().map(|&v| q.pos(v))).collect();
                 let length = crate::polyline_length(&via);
                 PlanResult {
                     status: Status::Ok,
@@ -143,7 +206,9 @@ impl Planner for ObstaclePlanner {
                     legs: vec![],
                     expanded: out.expanded,
                     seconds,
-                    note: None,
+                    note: self
+                        .critical_cos
+                        .map(|_| "critical-angle pruning was on: the length is not guaranteed optimal"),
                 }
             }
         }
@@ -235,6 +300,14 @@ struct ObstacleFilter<'a, 'b> {
 impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a, 'b> {
     fn admit(&mut self, pred: Option<u32>, e: &ViewEdge) -> bool {
         let n = self.q.p.nodes.len() as u32;
+        if let Some(cos) = self.q.p.critical_cos {
+            let (a, b, g) = (self.q.pos(e.source), self.q.pos(e.target), self.q.g);
+            let (u, w) = ((b.x - a.x, b.y - a.y), (g.x - a.x, g.y - a.y));
+            let norm = u.0.hypot(u.1) * w.0.hypot(w.1);
+            if e.target != n + 1 && norm > 0.0 && (u.0 * w.0 + u.1 * w.1) < cos * norm {
+                return false;
+            }
+        }
         match pred {
             Some(p) if e.source < n => self.q.p.nodes[e.source as usize].taut(self.q.pos(p), self.q.pos(e.target)),
             _ => true,

@@ -1,0 +1,115 @@
+//! The `viaplan` binary end to end.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn viaplan() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_viaplan"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("viaplan-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d.join(name)
+}
+
+#[test]
+fn plan_prints_results_and_writes_svg_and_geojson() {
+    let (svg, gj) = (tmp("plan.svg"), tmp("plan.geojson"));
+    let out = viaplan()
+        .arg("plan")
+        .arg(root().join("fixtures/default.json"))
+        .arg("--svg")
+        .arg(&svg)
+        .arg("--geojson")
+        .arg(&gj)
+        .arg("--show-graph")
+        .output()
+        .expect("run");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert!(doc["preprocess_seconds"].as_f64().is_some());
+    let results = doc["results"].as_array().expect("results");
+    assert_eq!(results.len(), 3);
+    for r in results {
+        assert_eq!(r["status"], "ok");
+        assert!(r["length"].as_f64().expect("length") > 0.0);
+        assert!(r["expanded"].as_u64().is_some() && r["seconds"].as_f64().is_some());
+        assert!(r["via_points"].as_array().expect("points").len() >= 2);
+    }
+    let picture = std::fs::read_to_string(&svg).expect("svg");
+    assert!(picture.starts_with("<svg") && picture.contains("<polyline") && picture.contains("Moving AI"));
+    let g: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&gj).expect("geojson")).expect("json");
+    let paths: Vec<_> =
+        g["features"].as_array().expect("features").iter().filter(|f| f["properties"]["role"] == "path").collect();
+    assert_eq!(paths.len(), 3);
+    assert_eq!(paths[0]["geometry"]["type"], "LineString");
+    assert_eq!(paths[0]["properties"]["status"], "ok");
+}
+
+#[test]
+fn statuses_do_not_change_the_exit_code() {
+    let out = viaplan().arg("plan").arg(root().join("fixtures/edge/start_inside_obstacle.json")).output().expect("run");
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["results"][0]["status"], "start_not_free");
+    assert_eq!(doc["results"][1]["status"], "goal_not_free");
+    assert!(doc["results"][0]["length"].is_null());
+}
+
+#[test]
+fn unusable_maps_exit_non_zero_naming_file_and_problem() {
+    let cases = [
+        ("bad.json", "{\"obstacles\": [", "not valid JSON at line 1"),
+        ("short.json", r#"{"obstacles": [[[0, 0], [1, 0]]]}"#, "obstacle 0: has 2 distinct vertices"),
+        ("cross.json", r#"{"obstacles": [[[0, 0], [2, 2], [2, 0], [0, 2]]]}"#, "obstacle 0: is self-intersecting"),
+        ("flat.json", r#"{"boundary": [[0, 0], [1, 1], [2, 2]]}"#, "boundary: encloses no area"),
+        (
+            "nan.json",
+            r#"{"queries": [{"start": ["NaN", 0], "goal": [1, 1]}]}"#,
+            "query 0, start: coordinate x is \"NaN\", not a number",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let f = tmp(name);
+        std::fs::write(&f, text).expect("write");
+        let out = viaplan().arg("plan").arg(&f).output().expect("run");
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(&f.display().to_string()), "{name}: {err}");
+        assert!(err.contains(want), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    let out = viaplan().args(["plan", "/no/such/map.json"]).output().expect("run");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/no/such/map.json"));
+}
+
+#[test]
+fn import_movingai_writes_a_plannable_map() {
+    let out_map = tmp("arena.json");
+    let m = root().join("fixtures/movingai");
+    let st = viaplan()
+        .args(["import", "movingai"])
+        .arg(m.join("arena.map"))
+        .arg("--scen")
+        .arg(m.join("arena.scen"))
+        .arg("--out")
+        .arg(&out_map)
+        .status()
+        .expect("run");
+    assert!(st.success());
+    let out = viaplan().arg("plan").arg(&out_map).args(["--limit", "5"]).output().expect("run");
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["results"].as_array().expect("results").len(), 5);
+    let bad = tmp("bad.map");
+    std::fs::write(&bad, "type octile\nheight 1\nwidth 2\nmap\n.?\n").expect("write");
+    let out = viaplan().args(["import", "movingai"]).arg(&bad).arg("--out").arg(tmp("x.json")).output().expect("run");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("line 5, column 2: unknown cell '?'"));
+}
