@@ -131,9 +131,7 @@ impl ObstaclePlanner {
     /// it inside) and its ends are tried.
     fn exit_point(&self, s: Coord<f64>) -> Option<Coord<f64>> {
         let fs = self.free();
-        if fs.bbox().is_none() {
-            return None;
-        }
+        fs.bbox()?;
         for (id, _) in fs.edges_by_distance(s).take(100_000) {
             let e = &fs.edges()[id as usize];
             let (dx, dy) = (e.b.x - e.a.x, e.b.y - e.a.y);
