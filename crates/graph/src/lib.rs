@@ -1,10 +1,12 @@
 #![doc = include_str!("../README.md")]
 
 mod node;
+mod road;
 mod sweep;
 mod tangent;
 mod visibility;
 
 pub use node::{PathNode, path_nodes};
+pub use road::{RoadLine, RoadNetwork};
 pub use sweep::{NodeTree, visible_candidates};
 pub use visibility::{VisibilityGraph, bitangent_visible, dist};
