@@ -25,9 +25,12 @@ pub(crate) struct PlanArgs {
     /// Draw the visibility graph in the SVG.
     #[arg(long)]
     show_graph: bool,
-    /// Which planner.
-    #[arg(long, default_value = "obstacle")]
-    planner: String,
+    /// Which planner: obstacle or roads (default: roads when the map has roads, else obstacle).
+    #[arg(long)]
+    planner: Option<String>,
+    /// Off-road legs cost their length times this factor (roads planner).
+    #[arg(long, default_value_t = 2.0)]
+    off_road_factor: f64,
     /// How visibility is found.
     #[arg(long, value_enum, default_value_t = VisibilityArg::Auto)]
     visibility: VisibilityArg,
@@ -70,8 +73,11 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     options.obstacle.scaling_width = args.scaling_width;
     options.obstacle.critical_angle = args.critical_angle;
     options.obstacle.leave_obstacles = args.leave_obstacles;
+    options.roads.off_road_factor = args.off_road_factor;
+    options.roads.scaling_width = args.scaling_width;
+    let name = args.planner.clone().unwrap_or_else(|| if map.roads.is_empty() { "obstacle" } else { "roads" }.into());
     let t0 = Instant::now();
-    let planner = planner_by_name(&args.planner, &map, &options).with_context(|| format!("{}", args.map.display()))?;
+    let planner = planner_by_name(&name, &map, &options).with_context(|| format!("{}", args.map.display()))?;
     let preprocess = t0.elapsed().as_secs_f64();
     let results = planner.plan_all(&map.queries);
     let scene = planner.scene();

@@ -148,10 +148,43 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
             let _ = writeln!(s, r##"<circle cx="{x:.1}" cy="{y:.1}" r="1.6" fill="#4a90d9"/>"##);
         }
     }
+    if !map.roads.is_empty() {
+        let mut d = String::new();
+        let mut d1 = String::new();
+        for r in &map.roads {
+            let target = if r.oneway { &mut d1 } else { &mut d };
+            for (i, p) in r.points.iter().enumerate() {
+                let (x, y) = f.px(*p);
+                let _ = write!(target, "{}{x:.1} {y:.1}", if i == 0 { "M" } else { "L" });
+            }
+        }
+        let _ =
+            writeln!(s, r##"<path d="{d}" fill="none" stroke="#b8b8b8" stroke-width="2" stroke-linecap="round"/>"##);
+        let _ =
+            writeln!(s, r##"<path d="{d1}" fill="none" stroke="#c9b27c" stroke-width="2" stroke-linecap="round"/>"##);
+    }
     let colors = ["#1f5fbf", "#d9480f", "#2b8a3e", "#862e9c", "#e67700", "#0b7285"];
     for (i, (r, q)) in results.iter().zip(&map.queries).enumerate() {
         let c = colors[i % colors.len()];
-        if r.via_points.len() >= 2 {
+        if !r.legs.is_empty() {
+            for leg in &r.legs {
+                let pts: Vec<String> = leg
+                    .via_points
+                    .iter()
+                    .map(|p| {
+                        let (x, y) = f.px(*p);
+                        format!("{x:.2},{y:.2}")
+                    })
+                    .collect();
+                let dash =
+                    if leg.kind == viaplan_planner::LegKind::OffRoad { r#" stroke-dasharray="7 5""# } else { "" };
+                let _ = writeln!(
+                    s,
+                    r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="3"{dash} stroke-linejoin="round"/>"#,
+                    pts.join(" ")
+                );
+            }
+        } else if r.via_points.len() >= 2 {
             let pts: Vec<String> = r
                 .via_points
                 .iter()
@@ -187,7 +220,11 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
             gy - 6.0
         );
     }
-    let legend = "dark: obstacles; pink: grown obstacles (configuration space); lines: planned paths; green dot: start; red square: goal";
+    let legend = if map.roads.is_empty() {
+        "dark: obstacles; pink: grown obstacles (configuration space); lines: planned paths; green dot: start; red square: goal"
+    } else {
+        "dark: buildings/obstacles; grey: roads (tan: one-way); solid: on-road legs; dashed: off-road legs; green dot: start; red square: goal"
+    };
     let _ = writeln!(s, r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{legend}</text>"##, h - 22.0);
     if let Some(a) = &map.attribution {
         let _ = writeln!(s, r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{}</text>"##, h - 8.0, escape(a));

@@ -78,7 +78,12 @@ impl RoadNetwork {
                 if w[0] != w[1] {
                     let id = ends.len();
                     ends.push((w[0], w[1]));
-                    segs.push(Seg { id, road: r, index: i, env: AABB::from_corners([w[0].x, w[0].y], [w[1].x, w[1].y]) });
+                    segs.push(Seg {
+                        id,
+                        road: r,
+                        index: i,
+                        env: AABB::from_corners([w[0].x, w[0].y], [w[1].x, w[1].y]),
+                    });
                 }
             }
         }

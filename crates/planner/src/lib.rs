@@ -5,6 +5,7 @@ mod obstacle;
 mod planner;
 mod registry;
 mod result;
+mod roads;
 mod scene;
 mod view;
 
@@ -13,4 +14,5 @@ pub use obstacle::{ObstacleOptions, ObstaclePlanner, Visibility};
 pub use planner::Planner;
 pub use registry::{PLANNERS, PlannerOptions, planner_by_name};
 pub use result::{Leg, LegKind, PlanResult, Status, polyline_length};
+pub use roads::{RoadsOptions, RoadsPlanner};
 pub use scene::Scene;

@@ -1,14 +1,16 @@
-use crate::{ObstacleOptions, ObstaclePlanner, PlanError, Planner};
+use crate::{ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions, RoadsPlanner};
 use viaplan_map::Map;
 
 /// The planners this build knows, by the names the command line uses.
-pub const PLANNERS: &[&str] = &["obstacle"];
+pub const PLANNERS: &[&str] = &["obstacle", "roads"];
 
 /// Settings for any planner, by planner.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PlannerOptions {
     /// Settings of the obstacle planner.
     pub obstacle: ObstacleOptions,
+    /// Settings of the roads planner.
+    pub roads: RoadsOptions,
 }
 
 /// Prepares the planner called `name` for `map`.
@@ -26,6 +28,7 @@ pub struct PlannerOptions {
 pub fn planner_by_name(name: &str, map: &Map, options: &PlannerOptions) -> Result<Box<dyn Planner>, PlanError> {
     match name {
         "obstacle" => Ok(Box::new(ObstaclePlanner::new(map, &options.obstacle)?)),
+        "roads" => Ok(Box::new(RoadsPlanner::new(map, &options.roads)?)),
         _ => Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") }),
     }
 }

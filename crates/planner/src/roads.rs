@@ -1,0 +1,290 @@
+//! Rankin & Crane's roads planner: the shortest route along a network of road centre-lines,
+//! with off-road legs from the start and to the goal.
+
+use crate::view::{EdgeSource, QueryView, ViewEdge};
+use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene, Status};
+use geo::{Coord, Polygon};
+use std::collections::HashMap;
+use std::time::Instant;
+use viaplan_geom::{Cone, ConfigSpace};
+use viaplan_graph::{RoadLine, RoadNetwork, dist};
+use viaplan_map::{Map, Query};
+use viaplan_search::{EdgeFilter, astar_filtered};
+
+/// Settings of the roads planner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoadsOptions {
+    /// Off-road legs cost their length times this factor (road legs cost their length).
+    pub off_road_factor: f64,
+    /// Overrides the map's scaling width for the collision checks of off-road legs.
+    pub scaling_width: Option<f64>,
+}
+
+impl Default for RoadsOptions {
+    fn default() -> Self {
+        RoadsOptions { off_road_factor: 2.0, scaling_width: None }
+    }
+}
+
+/// The roads planner, prepared for one map.
+#[derive(Debug, Clone)]
+pub struct RoadsPlanner {
+    cspace: ConfigSpace,
+    net: RoadNetwork,
+    factor: f64,
+    prepare_seconds: f64,
+}
+
+impl RoadsPlanner {
+    /// Builds the road network (intersections found automatically) and the configuration
+    /// space in which off-road legs are checked.
+    ///
+    /// # Errors
+    /// [`PlanError::Unsupported`] for a map without roads or a factor that is not a positive
+    /// number; [`PlanError::Geometry`] when the work space vanishes after dilation.
+    pub fn new(map: &Map, options: &RoadsOptions) -> Result<Self, PlanError> {
+        let t0 = Instant::now();
+        if map.roads.is_empty() {
+            return Err(PlanError::Unsupported { planner: "roads", reason: "the map has no roads".into() });
+        }
+        if !(options.off_road_factor.is_finite() && options.off_road_factor > 0.0) {
+            return Err(PlanError::Unsupported {
+                planner: "roads",
+                reason: format!("the off-road factor must be a positive number, not {}", options.off_road_factor),
+            });
+        }
+        let rs = options.scaling_width.unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
+        let obstacles: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
+        let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
+        let lines: Vec<RoadLine> =
+            map.roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
+        let net = RoadNetwork::build(&lines);
+        Ok(RoadsPlanner { cspace, net, factor: options.off_road_factor, prepare_seconds: t0.elapsed().as_secs_f64() })
+    }
+
+    /// The road network.
+    pub fn network(&self) -> &RoadNetwork {
+        &self.net
+    }
+}
+
+/// Where a query point joins one road: the chain edge `k`, the parameter along it, the point.
+#[derive(Debug, Clone, Copy)]
+struct Join {
+    k: usize,
+    t: f64,
+    p: Coord<f64>,
+}
+
+struct RoadsQuery<'a> {
+    p: &'a RoadsPlanner,
+    s: Coord<f64>,
+    g: Coord<f64>,
+    cs: Cone,
+    cg: Cone,
+    starts: Vec<Option<Join>>,
+    goals: Vec<Option<Join>>,
+    /// Road node -> (goal connector, cost along the road).
+    to_goal: HashMap<u32, Vec<(u32, f64)>>,
+}
+
+impl RoadsQuery<'_> {
+    fn n(&self) -> u32 {
+        self.p.net.node_count() as u32
+    }
+    fn roads(&self) -> u32 {
+        self.p.net.road_count() as u32
+    }
+    fn pos(&self, v: u32) -> Coord<f64> {
+        let (n, r) = (self.n(), self.roads());
+        if v < n {
+            self.p.net.nodes()[v as usize]
+        } else if v == n {
+            self.s
+        } else if v == n + 1 {
+            self.g
+        } else if v < n + 2 + r {
+            self.starts[(v - n - 2) as usize].map_or(self.s, |j| j.p)
+        } else {
+            self.goals[(v - n - 2 - r) as usize].map_or(self.g, |j| j.p)
+        }
+    }
+    fn off_road(&self, e: &ViewEdge) -> bool {
+        let n = self.n();
+        e.source == n || e.target == n + 1
+    }
+}
+
+impl EdgeSource for RoadsQuery<'_> {
+    fn node_bound(&self) -> usize {
+        self.p.net.node_count() + 2 + 2 * self.p.net.road_count()
+    }
+
+    fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        let (n, r) = (self.n(), self.roads());
+        let net = &self.p.net;
+        let mut push = |source: u32, target: u32, weight: f64| out.push(ViewEdge { source, target, weight });
+        if v < n {
+            for (t, w) in net.out_edges(v as usize) {
+                push(v, t, w);
+            }
+            if let Some(list) = self.to_goal.get(&v) {
+                for &(t, w) in list {
+                    push(v, t, w);
+                }
+            }
+        } else if v == n {
+            for (i, j) in self.starts.iter().enumerate() {
+                if let Some(j) = j {
+                    push(v, n + 2 + i as u32, self.p.factor * dist(self.s, j.p));
+                }
+            }
+        } else if v < n + 2 + r && v > n + 1 {
+            let road = (v - n - 2) as usize;
+            let Some(j) = self.starts[road] else { return };
+            let chain = net.chain(road);
+            let (a, b) = (chain[j.k], chain[j.k + 1]);
+            push(v, b, dist(j.p, net.nodes()[b as usize]));
+            if !net.is_oneway(road) {
+                push(v, a, dist(j.p, net.nodes()[a as usize]));
+            }
+            // Start and goal on the same stretch of the same road.
+            if let Some(gj) = self.goals[road] {
+                if gj.k == j.k && (gj.t >= j.t || !net.is_oneway(road)) {
+                    push(v, n + 2 + r + road as u32, dist(j.p, gj.p));
+                }
+            }
+        } else if v >= n + 2 + r {
+            let road = (v - n - 2 - r) as usize;
+            if let Some(j) = self.goals[road] {
+                push(v, n + 1, self.p.factor * dist(j.p, self.g));
+            }
+        }
+    }
+}
+
+struct RoadsFilter<'a, 'b> {
+    q: &'a RoadsQuery<'b>,
+}
+
+impl<'a, 'b> EdgeFilter<QueryView<'a, RoadsQuery<'b>>> for RoadsFilter<'a, 'b> {
+    fn is_lazy(&mut self, e: &ViewEdge) -> bool {
+        self.q.off_road(e)
+    }
+
+    fn verify(&mut self, e: &ViewEdge) -> bool {
+        let q = self.q;
+        let fs = &q.p.cspace.free;
+        let (a, b) = (q.pos(e.source), q.pos(e.target));
+        if e.source == q.n() {
+            let cb = fs.cone_at(b);
+            cb.is_free() && fs.segment_free(a, &q.cs, b, &cb)
+        } else {
+            let ca = fs.cone_at(a);
+            ca.is_free() && fs.segment_free(a, &ca, b, &q.cg)
+        }
+    }
+}
+
+impl Planner for RoadsPlanner {
+    fn name(&self) -> &'static str {
+        "roads"
+    }
+
+    fn plan(&self, query: &Query) -> PlanResult {
+        let t0 = Instant::now();
+        let (s, g) = (query.start, query.goal);
+        let fs = &self.cspace.free;
+        let cs = fs.cone_at(s);
+        if !cs.is_free() {
+            return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64());
+        }
+        let cg = fs.cone_at(g);
+        if !cg.is_free() {
+            return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
+        }
+        let net = &self.net;
+        let join = |p: Coord<f64>| -> Vec<Option<Join>> {
+            (0..net.road_count()).map(|r| net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p })).collect()
+        };
+        let (starts, goals) = (join(s), join(g));
+        let (n, roads) = (net.node_count() as u32, net.road_count() as u32);
+        let mut to_goal: HashMap<u32, Vec<(u32, f64)>> = HashMap::new();
+        for (r, j) in goals.iter().enumerate() {
+            let Some(j) = j else { continue };
+            let chain = net.chain(r);
+            let (a, b) = (chain[j.k], chain[j.k + 1]);
+            let target = n + 2 + roads + r as u32;
+            to_goal.entry(a).or_default().push((target, dist(net.nodes()[a as usize], j.p)));
+            if !net.is_oneway(r) {
+                to_goal.entry(b).or_default().push((target, dist(net.nodes()[b as usize], j.p)));
+            }
+        }
+        let q = RoadsQuery { p: self, s, g, cs, cg, starts, goals, to_goal };
+        let view = QueryView { source: &q };
+        let mut filter = RoadsFilter { q: &q };
+        let per_unit = self.factor.min(1.0);
+        let out = astar_filtered(
+            view,
+            n,
+            |v| v == n + 1,
+            |e: ViewEdge| e.weight,
+            |v| per_unit * dist(q.pos(v), g),
+            &mut filter,
+        );
+        let seconds = t0.elapsed().as_secs_f64();
+        let Some((cost, ids)) = out.path else {
+            return PlanResult::failed(Status::NoPath, out.expanded, seconds);
+        };
+        let pts: Vec<Coord<f64>> = ids.iter().map(|&v| q.pos(v)).collect();
+        let kinds: Vec<LegKind> =
+            ids.windows(2).map(|w| if w[0] == n || w[1] == n + 1 { LegKind::OffRoad } else { LegKind::Road }).collect();
+        let (via, legs) = legs_of(&pts, &kinds);
+        let length = crate::polyline_length(&via);
+        PlanResult {
+            status: Status::Ok,
+            length: Some(length),
+            cost: Some(cost),
+            via_points: via,
+            legs,
+            expanded: out.expanded,
+            seconds,
+            note: None,
+        }
+    }
+
+    fn scene(&self) -> Scene<'_> {
+        Scene {
+            grown: &self.cspace.grown,
+            boundary: self.cspace.boundary.as_deref(),
+            nodes: self.net.nodes(),
+            graph: None,
+            prepare_seconds: self.prepare_seconds,
+            scaling_width: self.cspace.scaling_width,
+        }
+    }
+}
+
+/// Drops repeated points and groups the path's edges into legs of one kind.
+pub(crate) fn legs_of(pts: &[Coord<f64>], kinds: &[LegKind]) -> (Vec<Coord<f64>>, Vec<Leg>) {
+    let mut via = vec![pts[0]];
+    let mut legs: Vec<Leg> = Vec::new();
+    for (i, &kind) in kinds.iter().enumerate() {
+        let (a, b) = (pts[i], pts[i + 1]);
+        if a == b {
+            continue;
+        }
+        via.push(b);
+        match legs.last_mut() {
+            Some(l) if l.kind == kind => {
+                l.length += dist(a, b);
+                l.via_points.push(b);
+            }
+            _ => legs.push(Leg { kind, length: dist(a, b), via_points: vec![a, b] }),
+        }
+    }
+    if via.len() == 1 {
+        via.push(pts[pts.len() - 1]);
+    }
+    (via, legs)
+}
