@@ -1,0 +1,183 @@
+//! The roads planner.
+
+use geo::{Coord, coord};
+use petgraph::graph::{DiGraph, NodeIndex};
+use proptest::prelude::*;
+use viaplan_graph::{RoadLine, RoadNetwork};
+use viaplan_map::{Map, Query, Road};
+use viaplan_planner::{LegKind, Planner, RoadsOptions, RoadsPlanner, Status};
+
+fn c(x: f64, y: f64) -> Coord<f64> {
+    coord! {x: x, y: y}
+}
+
+fn planner(text: &str, factor: f64) -> RoadsPlanner {
+    let map = Map::from_json_str(text).expect("map");
+    RoadsPlanner::new(&map, &RoadsOptions { off_road_factor: factor, ..Default::default() }).expect("prepare")
+}
+
+const TWO_ROADS: &str = r#"{"boundary": [[0,0],[100,0],[100,60],[0,60]],
+    "roads": [[[0,50],[100,50]], [[0,10],[100,10]]]}"#;
+
+#[test]
+fn joins_the_closest_point_of_every_road_and_the_factor_decides() {
+    // Start and goal at y = 25: the lower road (15 away) is nearer than the upper (25 away).
+    let q = Query::new([10.0, 25.0], [90.0, 25.0]);
+    let r = planner(TWO_ROADS, 2.0).plan(&q);
+    assert_eq!(r.status, Status::Ok);
+    assert_eq!(r.cost, Some(2.0 * 15.0 + 80.0 + 2.0 * 15.0));
+    assert_eq!(r.via_points, vec![c(10., 25.), c(10., 10.), c(90., 10.), c(90., 25.)]);
+    let kinds: Vec<LegKind> = r.legs.iter().map(|l| l.kind).collect();
+    assert_eq!(kinds, [LegKind::OffRoad, LegKind::Road, LegKind::OffRoad]);
+    // A start nearer the upper road: it joins the upper road, the goal still the lower one? No:
+    // both legs must use one connected road network; with a cross road both are reachable.
+    let map = TWO_ROADS.replace("]]]}", "]], [[50,0],[50,60]]]}");
+    let q = Query::new([10.0, 45.0], [90.0, 15.0]);
+    let r = planner(&map, 2.0).plan(&q);
+    assert_eq!(r.via_points[1], c(10., 50.), "joins the road closest to the start");
+    assert_eq!(r.via_points[r.via_points.len() - 2], c(90., 10.), "leaves at the road closest to the goal");
+    // With a factor of 10 the off-road legs dominate even more; with 1.0 the route is the same
+    // here, but the cost differs.
+    assert!(planner(&map, 10.0).plan(&q).cost > r.cost);
+}
+
+#[test]
+fn the_factor_changes_the_route() {
+    // A far road that is a straight run, and a near road with a long detour.
+    let map = r#"{"roads": [[[0,0],[0,-40],[100,-40],[100,0]], [[0,30],[100,30]]]}"#;
+    let q = Query::new([0.0, 5.0], [100.0, 5.0]);
+    // Factor 1: off to the upper road (25 each way) and along it: 25 + 100 + 25 = 150, against
+    // 5 + 180 + 5 = 190 on the near loop.
+    let cheap = planner(map, 1.0).plan(&q);
+    assert_eq!(cheap.cost, Some(150.0));
+    // Factor 5: the near loop costs 25 + 180 + 25 = 230 < 125 + 100 + 125 = 350.
+    let dear = planner(map, 5.0).plan(&q);
+    assert_eq!(dear.cost, Some(230.0));
+    assert_ne!(cheap.via_points, dear.via_points);
+}
+
+#[test]
+fn one_way_roads_are_respected() {
+    let map = r#"{"roads": [{"points": [[0,0],[100,0]], "oneway": true}, [[0,0],[0,40],[100,40],[100,0]]]}"#;
+    let p = planner(map, 2.0);
+    let with = p.plan(&Query::new([10.0, -1.0], [90.0, -1.0]));
+    assert_eq!(with.cost, Some(2.0 + 80.0 + 2.0));
+    let against = p.plan(&Query::new([90.0, -1.0], [10.0, -1.0]));
+    // Back along the two-way loop: 1 + 10 + 40 + 100 + 40 + 10 + 1 off-road legs doubled.
+    assert_eq!(against.cost, Some(2.0 + 10.0 + 40.0 + 100.0 + 40.0 + 10.0 + 2.0));
+}
+
+#[test]
+fn off_road_legs_are_collision_checked() {
+    // A wall between the start and the near road: the start must join the far road.
+    let map = r#"{"obstacles": [[[-50,4],[50,4],[50,6],[-50,6]]],
+                  "roads": [[[-100,0],[100,0]], [[-100,20],[100,20]]]}"#;
+    let r = planner(map, 2.0).plan(&Query::new([0.0, 8.0], [10.0, 8.0]));
+    assert_eq!(r.status, Status::Ok);
+    assert_eq!(r.via_points[1], c(0., 20.));
+    let blocked = r#"{"obstacles": [[[-5,-5],[5,-5],[5,5],[-5,5]]], "roads": [[[-100,50],[100,50]]]}"#;
+    assert_eq!(planner(blocked, 2.0).plan(&Query::new([0.0, 0.0], [10.0, 60.0])).status, Status::StartNotFree);
+}
+
+#[test]
+fn a_map_without_roads_is_refused() {
+    let map = Map::from_json_str(r#"{"obstacles": []}"#).expect("map");
+    let e = RoadsPlanner::new(&map, &Default::default()).expect_err("no roads").to_string();
+    assert!(e.contains("no roads"), "{e}");
+}
+
+/// The oracle: for every pair of roads (one joined from the start, one left for the goal), put
+/// the join points into the road polylines, rebuild the network, and run petgraph's Dijkstra.
+fn oracle(roads: &[Road], s: Coord<f64>, g: Coord<f64>, factor: f64) -> Option<f64> {
+    let lines: Vec<RoadLine> = roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
+    let base = RoadNetwork::build(&lines);
+    let mut best: Option<f64> = None;
+    for r1 in 0..roads.len() {
+        for r2 in 0..roads.len() {
+            let (Some((_, _, p1)), Some((_, _, p2))) = (base.closest_on_road(r1, s), base.closest_on_road(r2, g))
+            else {
+                continue;
+            };
+            let mut split = lines.clone();
+            for (r, p) in [(r1, p1), (r2, p2)] {
+                let pts = &split[r].points;
+                let k = (0..pts.len() - 1)
+                    .min_by(|&i, &j| seg_dist(pts[i], pts[i + 1], p).total_cmp(&seg_dist(pts[j], pts[j + 1], p)))
+                    .expect("a segment");
+                split[r].points.insert(k + 1, p);
+                split[r].points.dedup();
+            }
+            let net = RoadNetwork::build(&split);
+            let mut gr = DiGraph::<(), f64>::new();
+            for _ in 0..net.node_count() {
+                gr.add_node(());
+            }
+            for u in 0..net.node_count() {
+                for (v, w) in net.out_edges(u) {
+                    gr.add_edge(NodeIndex::new(u), NodeIndex::new(v as usize), w);
+                }
+            }
+            let find = |p: Coord<f64>| {
+                net.nodes().iter().position(|&q| (q.x - p.x).hypot(q.y - p.y) < 1e-9).map(NodeIndex::new)
+            };
+            let (Some(a), Some(b)) = (find(p1), find(p2)) else { continue };
+            let d = petgraph::algo::dijkstra(&gr, a, Some(b), |e| *e.weight());
+            if let Some(&along) = d.get(&b) {
+                let cost = factor * (s.x - p1.x).hypot(s.y - p1.y) + along + factor * (g.x - p2.x).hypot(g.y - p2.y);
+                best = Some(best.map_or(cost, |b: f64| b.min(cost)));
+            }
+        }
+    }
+    best
+}
+
+fn seg_dist(a: Coord<f64>, b: Coord<f64>, p: Coord<f64>) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let t = (((p.x - a.x) * dx + (p.y - a.y) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+    (a.x + t * dx - p.x).hypot(a.y + t * dy - p.y)
+}
+
+/// A road that runs back over its own line has no single closest point (both passes attain
+/// it); the planner joins the first pass, so such roads are left out of the comparison.
+fn retraces(points: &[Coord<f64>]) -> bool {
+    let segs: Vec<(Coord<f64>, Coord<f64>)> = points.windows(2).map(|w| (w[0], w[1])).collect();
+    segs.iter().enumerate().any(|(i, a)| {
+        segs[i + 1..].iter().any(|b| {
+            viaplan_geom::orient(a.0, a.1, b.0) == 0
+                && viaplan_geom::orient(a.0, a.1, b.1) == 0
+                && viaplan_geom::segment_contact(a.0, a.1, b.0, b.1) == viaplan_geom::SegmentContact::Other
+        })
+    })
+}
+
+fn roads() -> impl Strategy<Value = Vec<Road>> {
+    prop::collection::vec((prop::collection::vec((0i32..12, 0i32..12), 2..5), any::<bool>()), 1..6).prop_map(|v| {
+        v.into_iter()
+            .filter_map(|(pts, oneway)| {
+                let mut points: Vec<Coord<f64>> = pts.into_iter().map(|(x, y)| c(x as f64, y as f64)).collect();
+                points.dedup();
+                (points.len() >= 2 && !retraces(&points)).then_some(Road { points, oneway, name: None })
+            })
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+    #[test]
+    fn costs_equal_dijkstra_on_the_same_weighted_graph(
+        roads in roads(), s in (0i32..24, 0i32..24), g in (0i32..24, 0i32..24), factor in 1.0..4.0f64,
+    ) {
+        prop_assume!(!roads.is_empty());
+        let map = Map { roads: roads.clone(), ..Map::default() };
+        let p = RoadsPlanner::new(&map, &RoadsOptions { off_road_factor: factor, ..Default::default() }).expect("prepare");
+        let (s, g) = (c(s.0 as f64 * 0.5, s.1 as f64 * 0.5), c(g.0 as f64 * 0.5, g.1 as f64 * 0.5));
+        let r = p.plan(&Query::new([s.x, s.y], [g.x, g.y]));
+        let want = oracle(&roads, s, g, factor);
+        match (r.cost, want) {
+            (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * b.max(1.0), "planner {a}, oracle {b}"),
+            (None, None) => {}
+            (a, b) => prop_assert!(false, "planner {:?}, oracle {:?}", a, b),
+        }
+    }
+}
