@@ -28,6 +28,21 @@ enum Command {
 
 #[derive(Subcommand)]
 enum Import {
+    /// An OpenStreetMap extract (`.osm.pbf`): car roads (with one-way flags) and buildings,
+    /// projected to metres about the extract's centre.
+    Osm {
+        /// The `.osm.pbf` file.
+        file: PathBuf,
+        /// Where to write the map.
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Keep only what has a node inside MIN_LON,MIN_LAT,MAX_LON,MAX_LAT.
+        #[arg(long, value_delimiter = ',', num_args = 4, value_name = "MIN_LON,MIN_LAT,MAX_LON,MAX_LAT")]
+        bbox: Option<Vec<f64>>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Native)]
+        format: Format,
+    },
     /// A Moving AI benchmark grid (`.map`), with its scenarios (`.scen`) as queries.
     Movingai {
         /// The `.map` file.
@@ -60,18 +75,43 @@ fn main() {
     }
 }
 
+fn write_map(m: &viaplan_map::Map, out: &std::path::Path, format: Format) -> Result<()> {
+    match format {
+        Format::Native => m.write(out)?,
+        Format::Geojson => {
+            let text = serde_json::to_string(&m.to_geojson(vec![]))?;
+            std::fs::write(out, text + "\n").with_context(|| format!("writing {}", out.display()))?;
+        }
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Plan(args) => plan::run(&args),
+        Command::Import { what: Import::Osm { file, out, bbox, format } } => {
+            let bar = indicatif::ProgressBar::new_spinner().with_message(format!("reading {}", file.display()));
+            bar.enable_steady_tick(std::time::Duration::from_millis(120));
+            let options = viaplan_map::OsmOptions { bbox: bbox.map(|b| [b[0], b[1], b[2], b[3]]) };
+            let result = viaplan_map::import_osm(&file, &options);
+            bar.finish_and_clear();
+            let (m, report) = result?;
+            write_map(&m, &out, format)?;
+            eprintln!(
+                "wrote {}: {} roads ({} one-way), {} buildings; dropped {} invalid buildings, {} incomplete roads. {}",
+                out.display(),
+                report.roads,
+                report.oneway,
+                report.buildings,
+                report.dropped_buildings,
+                report.dropped_roads,
+                viaplan_map::OSM_ATTRIBUTION
+            );
+            Ok(())
+        }
         Command::Import { what: Import::Movingai { map, scen, out, format } } => {
             let m = viaplan_map::import_movingai(&map, scen.as_deref())?;
-            match format {
-                Format::Native => m.write(&out)?,
-                Format::Geojson => {
-                    let text = serde_json::to_string(&m.to_geojson(vec![]))?;
-                    std::fs::write(&out, text + "\n").with_context(|| format!("writing {}", out.display()))?;
-                }
-            }
+            write_map(&m, &out, format)?;
             eprintln!(
                 "wrote {}: {} obstacles, {} vertices, {} queries",
                 out.display(),
