@@ -27,7 +27,13 @@ pub struct NodeTree {
 impl NodeTree {
     /// Indexes the nodes by position.
     pub fn new(nodes: &[PathNode]) -> Self {
-        let items = nodes.iter().enumerate().map(|(i, n)| GeomWithData::new([n.pos.x, n.pos.y], i as u32)).collect();
+        let pts: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
+        Self::from_points(&pts)
+    }
+
+    /// Indexes any points (item `i` is point `i`).
+    pub fn from_points(points: &[Coord<f64>]) -> Self {
+        let items = points.iter().enumerate().map(|(i, p)| GeomWithData::new([p.x, p.y], i as u32)).collect();
         NodeTree { tree: RTree::bulk_load(items) }
     }
 }
@@ -176,7 +182,7 @@ impl DepthBuffer {
     }
 }
 
-/// Calls `visit` with every path node that may be visible from `x`.
+/// Calls `visit` with every point of `points` (indexed by `index`) that may be visible from `x`.
 ///
 /// First an angular depth buffer is filled from the edges around `x` (walking the edge R-tree
 /// nearest child first and skipping subtrees already hidden); then the node R-tree is walked and
@@ -187,7 +193,7 @@ impl DepthBuffer {
 /// at `x`); `skip` is a node never visited.
 pub fn visible_candidates(
     fs: &FreeSpace,
-    nodes: &[PathNode],
+    points: &[Coord<f64>],
     index: &NodeTree,
     x: Coord<f64>,
     blocked: &[(Coord<f64>, Coord<f64>)],
@@ -234,7 +240,7 @@ pub fn visible_candidates(
             match c {
                 RTreeNode::Leaf(l) => {
                     let node = l.data;
-                    let pos = nodes[node as usize].pos;
+                    let pos = points[node as usize];
                     if Some(node) == skip || pos == x {
                         continue;
                     }

@@ -31,12 +31,13 @@ impl VisibilityGraph {
     /// Per node, proportional to the nodes and edges up to the distance at which its view is
     /// closed (times log n), instead of all N nodes; O(N^2 log N) in the worst case.
     pub fn build(fs: &FreeSpace, nodes: &[PathNode], index: &NodeTree) -> Self {
+        let pos: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
         let lists: Vec<Vec<u32>> = (0..nodes.len())
             .into_par_iter()
             .map(|i| {
                 let a = &nodes[i];
                 let mut out = Vec::new();
-                visible_candidates(fs, nodes, index, a.pos, &[(a.last, a.first)], Some(i as u32), |j| {
+                visible_candidates(fs, &pos, index, a.pos, &[(a.last, a.first)], Some(i as u32), |j| {
                     if j as usize > i && bitangent_visible(fs, a, &nodes[j as usize]) {
                         out.push(j);
                     }

@@ -58,11 +58,11 @@ impl Default for ObstacleOptions {
 /// The obstacle-avoiding planner, prepared for one map.
 #[derive(Debug, Clone)]
 pub struct ObstaclePlanner {
-    cspace: ConfigSpace,
-    nodes: Vec<PathNode>,
-    node_pos: Vec<Coord<f64>>,
-    node_tree: NodeTree,
-    graph: Option<VisibilityGraph>,
+    pub(crate) cspace: ConfigSpace,
+    pub(crate) nodes: Vec<PathNode>,
+    pub(crate) node_pos: Vec<Coord<f64>>,
+    pub(crate) node_tree: NodeTree,
+    pub(crate) graph: Option<VisibilityGraph>,
     prepare_seconds: f64,
     /// Cosine of the critical angle, when that pruning is on.
     critical_cos: Option<f64>,
@@ -260,7 +260,7 @@ impl EdgeSource for ObstacleQuery<'_> {
         let fs = self.p.free();
         if v == n {
             out.push(edge(v, n + 1, self.s, self.g));
-            visible_candidates(fs, nodes, &self.p.node_tree, self.s, &[], None, |j| {
+            visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, self.s, &[], None, |j| {
                 let node = &nodes[j as usize];
                 if node.tangent(self.s) {
                     out.push(edge(v, j, self.s, node.pos));
@@ -277,12 +277,20 @@ impl EdgeSource for ObstacleQuery<'_> {
                 out.extend(graph.neighbours(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }))
             }
             None => {
-                visible_candidates(fs, nodes, &self.p.node_tree, a.pos, &[(a.last, a.first)], Some(v), |j| {
-                    let b = &nodes[j as usize];
-                    if a.tangent(b.pos) && b.tangent(a.pos) {
-                        out.push(edge(v, j, a.pos, b.pos));
-                    }
-                });
+                visible_candidates(
+                    fs,
+                    &self.p.node_pos,
+                    &self.p.node_tree,
+                    a.pos,
+                    &[(a.last, a.first)],
+                    Some(v),
+                    |j| {
+                        let b = &nodes[j as usize];
+                        if a.tangent(b.pos) && b.tangent(a.pos) {
+                            out.push(edge(v, j, a.pos, b.pos));
+                        }
+                    },
+                );
             }
         }
         if a.tangent(self.g) {

@@ -70,10 +70,115 @@ impl RoadsPlanner {
 
 /// Where a query point joins one road: the chain edge `k`, the parameter along it, the point.
 #[derive(Debug, Clone, Copy)]
-struct Join {
+pub(crate) struct Join {
     k: usize,
     t: f64,
-    p: Coord<f64>,
+    pub(crate) p: Coord<f64>,
+}
+
+/// One query's joins to every road: start connector `first + r` and goal connector
+/// `first + roads + r` for road `r`, and which road nodes lead on to which goal connector.
+pub(crate) struct Joins {
+    first: u32,
+    roads: u32,
+    pub(crate) starts: Vec<Option<Join>>,
+    pub(crate) goals: Vec<Option<Join>>,
+    /// Road node -> (goal connector, cost along the road).
+    to_goal: HashMap<u32, Vec<(u32, f64)>>,
+}
+
+impl Joins {
+    /// The closest point of every road to `s` and to `g`; connectors are numbered from `first`.
+    pub(crate) fn new(net: &RoadNetwork, s: Coord<f64>, g: Coord<f64>, first: u32) -> Self {
+        let join = |p: Coord<f64>| -> Vec<Option<Join>> {
+            (0..net.road_count()).map(|r| net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p })).collect()
+        };
+        let (starts, goals) = (join(s), join(g));
+        let roads = net.road_count() as u32;
+        let mut to_goal: HashMap<u32, Vec<(u32, f64)>> = HashMap::new();
+        for (r, j) in goals.iter().enumerate() {
+            let Some(j) = j else { continue };
+            let chain = net.chain(r);
+            let (a, b) = (chain[j.k], chain[j.k + 1]);
+            let target = first + roads + r as u32;
+            to_goal.entry(a).or_default().push((target, dist(net.nodes()[a as usize], j.p)));
+            if !net.is_oneway(r) || j.p == net.nodes()[b as usize] {
+                to_goal.entry(b).or_default().push((target, dist(net.nodes()[b as usize], j.p)));
+            }
+        }
+        Joins { first, roads, starts, goals, to_goal }
+    }
+
+    /// Number of connector nodes.
+    pub(crate) fn count(&self) -> u32 {
+        2 * self.roads
+    }
+
+    /// The position of connector `v` (`first <= v < first + count`).
+    pub(crate) fn pos(&self, v: u32) -> Option<Coord<f64>> {
+        let i = v.checked_sub(self.first)?;
+        if i < self.roads {
+            self.starts[i as usize].map(|j| j.p)
+        } else if i < 2 * self.roads {
+            self.goals[(i - self.roads) as usize].map(|j| j.p)
+        } else {
+            None
+        }
+    }
+
+    /// Whether `v` is a goal connector.
+    pub(crate) fn is_goal_connector(&self, v: u32) -> bool {
+        v >= self.first + self.roads && v < self.first + 2 * self.roads
+    }
+
+    /// Off-road edges from the start node `s_node` to every start connector.
+    pub(crate) fn from_start(&self, s_node: u32, s: Coord<f64>, factor: f64, out: &mut Vec<ViewEdge>) {
+        for (i, j) in self.starts.iter().enumerate() {
+            if let Some(j) = j {
+                out.push(ViewEdge { source: s_node, target: self.first + i as u32, weight: factor * dist(s, j.p) });
+            }
+        }
+    }
+
+    /// Road edges out of road node `v` onto goal connectors.
+    pub(crate) fn onto_goal(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        if let Some(list) = self.to_goal.get(&v) {
+            out.extend(list.iter().map(|&(t, w)| ViewEdge { source: v, target: t, weight: w }));
+        }
+    }
+
+    /// The edges out of connector `v`: on-road from a start connector (and straight to the goal
+    /// connector on the same stretch), off-road from a goal connector to the goal node.
+    pub(crate) fn connector_edges(
+        &self,
+        net: &RoadNetwork,
+        v: u32,
+        goal: (u32, Coord<f64>),
+        factor: f64,
+        out: &mut Vec<ViewEdge>,
+    ) {
+        let i = v - self.first;
+        let mut push = |target: u32, weight: f64| out.push(ViewEdge { source: v, target, weight });
+        if i < self.roads {
+            let road = i as usize;
+            let Some(j) = self.starts[road] else { return };
+            let chain = net.chain(road);
+            let (a, b) = (chain[j.k], chain[j.k + 1]);
+            push(b, dist(j.p, net.nodes()[b as usize]));
+            // Back to the stretch's first node: along a two-way road, or where the join is that
+            // node itself (no backward move on a one-way road).
+            if !net.is_oneway(road) || j.p == net.nodes()[a as usize] {
+                push(a, dist(j.p, net.nodes()[a as usize]));
+            }
+            if let Some(gj) = self.goals[road] {
+                if gj.k == j.k && (gj.t >= j.t || !net.is_oneway(road)) {
+                    push(self.first + self.roads + i, dist(j.p, gj.p));
+                }
+            }
+        } else if let Some(j) = self.goals[(i - self.roads) as usize] {
+            push(goal.0, factor * dist(j.p, goal.1));
+        }
+    }
 }
 
 struct RoadsQuery<'a> {
@@ -82,31 +187,23 @@ struct RoadsQuery<'a> {
     g: Coord<f64>,
     cs: Cone,
     cg: Cone,
-    starts: Vec<Option<Join>>,
-    goals: Vec<Option<Join>>,
-    /// Road node -> (goal connector, cost along the road).
-    to_goal: HashMap<u32, Vec<(u32, f64)>>,
+    joins: Joins,
 }
 
 impl RoadsQuery<'_> {
     fn n(&self) -> u32 {
         self.p.net.node_count() as u32
     }
-    fn roads(&self) -> u32 {
-        self.p.net.road_count() as u32
-    }
     fn pos(&self, v: u32) -> Coord<f64> {
-        let (n, r) = (self.n(), self.roads());
+        let n = self.n();
         if v < n {
             self.p.net.nodes()[v as usize]
         } else if v == n {
             self.s
         } else if v == n + 1 {
             self.g
-        } else if v < n + 2 + r {
-            self.starts[(v - n - 2) as usize].map_or(self.s, |j| j.p)
         } else {
-            self.goals[(v - n - 2 - r) as usize].map_or(self.g, |j| j.p)
+            self.joins.pos(v).unwrap_or(self.s)
         }
     }
     fn off_road(&self, e: &ViewEdge) -> bool {
@@ -121,44 +218,15 @@ impl EdgeSource for RoadsQuery<'_> {
     }
 
     fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
-        let (n, r) = (self.n(), self.roads());
+        let n = self.n();
         let net = &self.p.net;
-        let mut push = |source: u32, target: u32, weight: f64| out.push(ViewEdge { source, target, weight });
         if v < n {
-            for (t, w) in net.out_edges(v as usize) {
-                push(v, t, w);
-            }
-            if let Some(list) = self.to_goal.get(&v) {
-                for &(t, w) in list {
-                    push(v, t, w);
-                }
-            }
+            out.extend(net.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
+            self.joins.onto_goal(v, out);
         } else if v == n {
-            for (i, j) in self.starts.iter().enumerate() {
-                if let Some(j) = j {
-                    push(v, n + 2 + i as u32, self.p.factor * dist(self.s, j.p));
-                }
-            }
-        } else if v < n + 2 + r && v > n + 1 {
-            let road = (v - n - 2) as usize;
-            let Some(j) = self.starts[road] else { return };
-            let chain = net.chain(road);
-            let (a, b) = (chain[j.k], chain[j.k + 1]);
-            push(v, b, dist(j.p, net.nodes()[b as usize]));
-            if !net.is_oneway(road) {
-                push(v, a, dist(j.p, net.nodes()[a as usize]));
-            }
-            // Start and goal on the same stretch of the same road.
-            if let Some(gj) = self.goals[road] {
-                if gj.k == j.k && (gj.t >= j.t || !net.is_oneway(road)) {
-                    push(v, n + 2 + r + road as u32, dist(j.p, gj.p));
-                }
-            }
-        } else if v >= n + 2 + r {
-            let road = (v - n - 2 - r) as usize;
-            if let Some(j) = self.goals[road] {
-                push(v, n + 1, self.p.factor * dist(j.p, self.g));
-            }
+            self.joins.from_start(v, self.s, self.p.factor, out);
+        } else if v > n + 1 {
+            self.joins.connector_edges(net, v, (n + 1, self.g), self.p.factor, out);
         }
     }
 }
@@ -204,23 +272,9 @@ impl Planner for RoadsPlanner {
             return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
         }
         let net = &self.net;
-        let join = |p: Coord<f64>| -> Vec<Option<Join>> {
-            (0..net.road_count()).map(|r| net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p })).collect()
-        };
-        let (starts, goals) = (join(s), join(g));
-        let (n, roads) = (net.node_count() as u32, net.road_count() as u32);
-        let mut to_goal: HashMap<u32, Vec<(u32, f64)>> = HashMap::new();
-        for (r, j) in goals.iter().enumerate() {
-            let Some(j) = j else { continue };
-            let chain = net.chain(r);
-            let (a, b) = (chain[j.k], chain[j.k + 1]);
-            let target = n + 2 + roads + r as u32;
-            to_goal.entry(a).or_default().push((target, dist(net.nodes()[a as usize], j.p)));
-            if !net.is_oneway(r) {
-                to_goal.entry(b).or_default().push((target, dist(net.nodes()[b as usize], j.p)));
-            }
-        }
-        let q = RoadsQuery { p: self, s, g, cs, cg, starts, goals, to_goal };
+        let n = net.node_count() as u32;
+        let joins = Joins::new(net, s, g, n + 2);
+        let q = RoadsQuery { p: self, s, g, cs, cg, joins };
         let view = QueryView { source: &q };
         let mut filter = RoadsFilter { q: &q };
         let per_unit = self.factor.min(1.0);
