@@ -25,12 +25,17 @@ pub(crate) struct PlanArgs {
     /// Draw the visibility graph in the SVG.
     #[arg(long)]
     show_graph: bool,
-    /// Which planner: obstacle or roads (default: roads when the map has roads, else obstacle).
+    /// Which planner: obstacle, roads or merged (default: merged when the map has roads, else
+    /// obstacle).
     #[arg(long)]
     planner: Option<String>,
     /// Off-road legs cost their length times this factor (roads planner).
     #[arg(long, default_value_t = 2.0)]
     off_road_factor: f64,
+    /// Merged planner: the longest off-road leg between road nodes and obstacle corners (legs
+    /// from the start and to the goal are not limited). Default: no limit.
+    #[arg(long, value_name = "METRES")]
+    max_off_road_leg: Option<f64>,
     /// How visibility is found.
     #[arg(long, value_enum, default_value_t = VisibilityArg::Auto)]
     visibility: VisibilityArg,
@@ -75,7 +80,8 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     options.obstacle.leave_obstacles = args.leave_obstacles;
     options.roads.off_road_factor = args.off_road_factor;
     options.roads.scaling_width = args.scaling_width;
-    let name = args.planner.clone().unwrap_or_else(|| if map.roads.is_empty() { "obstacle" } else { "roads" }.into());
+    options.roads.max_off_road_leg = args.max_off_road_leg;
+    let name = args.planner.clone().unwrap_or_else(|| if map.roads.is_empty() { "obstacle" } else { "merged" }.into());
     let t0 = Instant::now();
     let planner = planner_by_name(&name, &map, &options).with_context(|| format!("{}", args.map.display()))?;
     let preprocess = t0.elapsed().as_secs_f64();
@@ -107,7 +113,8 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     }
     let ok = results.iter().filter(|r| r.status == viaplan_planner::Status::Ok).count();
     eprintln!(
-        "planned {} queries ({} ok) on {} in {:.3} s preprocessing; {} path nodes{}",
+        "{} planner: {} queries ({} ok) on {} in {:.3} s preprocessing; {} path nodes{}",
+        planner.name(),
         results.len(),
         ok,
         args.map.display(),

@@ -198,8 +198,25 @@ pub fn visible_candidates(
     x: Coord<f64>,
     blocked: &[(Coord<f64>, Coord<f64>)],
     skip: Option<u32>,
+    visit: impl FnMut(u32),
+) {
+    visible_candidates_within(fs, points, index, x, blocked, skip, f64::INFINITY, visit)
+}
+
+/// [`visible_candidates`] limited to points within distance `radius` of `x` (the edge and
+/// node trees are not walked beyond it).
+#[allow(clippy::too_many_arguments, reason = "the sweep's inputs; a struct would only rename them")]
+pub fn visible_candidates_within(
+    fs: &FreeSpace,
+    points: &[Coord<f64>],
+    index: &NodeTree,
+    x: Coord<f64>,
+    blocked: &[(Coord<f64>, Coord<f64>)],
+    skip: Option<u32>,
+    radius: f64,
     mut visit: impl FnMut(u32),
 ) {
+    let r2 = radius * radius;
     let mut zb = DepthBuffer { x, depth: [f64::INFINITY; BINS] };
     for &(from, to) in blocked {
         zb.block(from, to);
@@ -208,6 +225,9 @@ pub fn visible_candidates(
     let edges = fs.edges();
     let mut stack: Vec<&ParentNode<EdgeItem>> = vec![fs.edge_tree().root()];
     while let Some(p) = stack.pop() {
+        if p.envelope().distance_2(&px) > r2 {
+            continue;
+        }
         if let Some(bins) = zb.box_bins(&p.envelope()) {
             if zb.hidden(bins, p.envelope().distance_2(&px)) {
                 continue;
@@ -231,6 +251,9 @@ pub fn visible_candidates(
     }
     let mut nstack = vec![index.tree.root()];
     while let Some(p) = nstack.pop() {
+        if p.envelope().distance_2(&px) > r2 {
+            continue;
+        }
         if let Some(bins) = zb.box_bins(&p.envelope()) {
             if zb.hidden(bins, p.envelope().distance_2(&px)) {
                 continue;
@@ -245,7 +268,8 @@ pub fn visible_candidates(
                         continue;
                     }
                     let k = ((angle(x, pos) / BIN_W).floor() as usize).min(BINS - 1);
-                    if zb.depth[k] * (1.0 + REL) < l.distance_2(&px) {
+                    let d2 = l.distance_2(&px);
+                    if d2 > r2 || zb.depth[k] * (1.0 + REL) < d2 {
                         continue;
                     }
                     visit(node);

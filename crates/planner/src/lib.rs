@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod error;
+mod merged;
 mod obstacle;
 mod planner;
 mod registry;
@@ -10,6 +11,7 @@ mod scene;
 mod view;
 
 pub use error::PlanError;
+pub use merged::MergedPlanner;
 pub use obstacle::{ObstacleOptions, ObstaclePlanner, Visibility};
 pub use planner::Planner;
 pub use registry::{PLANNERS, PlannerOptions, planner_by_name};

@@ -1,8 +1,8 @@
-use crate::{ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions, RoadsPlanner};
+use crate::{MergedPlanner, ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions, RoadsPlanner};
 use viaplan_map::Map;
 
 /// The planners this build knows, by the names the command line uses.
-pub const PLANNERS: &[&str] = &["obstacle", "roads"];
+pub const PLANNERS: &[&str] = &["obstacle", "roads", "merged"];
 
 /// Settings for any planner, by planner.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -29,6 +29,7 @@ pub fn planner_by_name(name: &str, map: &Map, options: &PlannerOptions) -> Resul
     match name {
         "obstacle" => Ok(Box::new(ObstaclePlanner::new(map, &options.obstacle)?)),
         "roads" => Ok(Box::new(RoadsPlanner::new(map, &options.roads)?)),
+        "merged" => Ok(Box::new(MergedPlanner::new(map, &options.obstacle, &options.roads)?)),
         _ => Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") }),
     }
 }

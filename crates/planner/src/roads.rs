@@ -18,11 +18,17 @@ pub struct RoadsOptions {
     pub off_road_factor: f64,
     /// Overrides the map's scaling width for the collision checks of off-road legs.
     pub scaling_width: Option<f64>,
+    /// Merged planner: the longest off-road leg between two prepared nodes (road nodes and
+    /// obstacle corners); legs from the start and to the goal are not limited. `None`: no
+    /// limit, the path is optimal for the cost over the whole graph; a limit keeps the search
+    /// local on large cities, and the path is then optimal among paths whose inner off-road
+    /// legs are no longer than it.
+    pub max_off_road_leg: Option<f64>,
 }
 
 impl Default for RoadsOptions {
     fn default() -> Self {
-        RoadsOptions { off_road_factor: 2.0, scaling_width: None }
+        RoadsOptions { off_road_factor: 2.0, scaling_width: None, max_off_road_leg: None }
     }
 }
 

@@ -1,0 +1,312 @@
+//! The merged roads + obstacles planner (the paper's future work): one search over the road
+//! network and the obstacle planner's visibility graph together.
+
+use crate::roads::{Joins, legs_of};
+use crate::view::{EdgeSource, QueryView, ViewEdge};
+use crate::{LegKind, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, RoadsOptions, Scene, Status};
+use geo::Coord;
+use std::time::Instant;
+use viaplan_geom::Cone;
+use viaplan_graph::{NodeTree, RoadLine, RoadNetwork, dist, visible_candidates, visible_candidates_within};
+use viaplan_map::{Map, Query};
+use viaplan_search::{EdgeFilter, astar_filtered};
+
+/// The merged planner: road edges cost their length, every off-road edge (between the start,
+/// the goal, obstacle corners and road nodes, and to the closest point of every road) costs its
+/// length times the off-road factor and is checked against the grown obstacles. The path is
+/// optimal for that cost over this graph, so it never runs in the open beside a road for long.
+#[derive(Debug, Clone)]
+pub struct MergedPlanner {
+    obstacle: ObstaclePlanner,
+    net: RoadNetwork,
+    road_tree: NodeTree,
+    road_cones: Vec<Cone>,
+    factor: f64,
+    max_leg: f64,
+    prepare_seconds: f64,
+}
+
+impl MergedPlanner {
+    /// Prepares the obstacle planner (grown obstacles, visibility graph) and the road network.
+    ///
+    /// # Errors
+    /// As [`ObstaclePlanner::new`] and [`crate::RoadsPlanner::new`].
+    pub fn new(map: &Map, obstacle: &ObstacleOptions, roads: &RoadsOptions) -> Result<Self, PlanError> {
+        let t0 = Instant::now();
+        if map.roads.is_empty() {
+            return Err(PlanError::Unsupported { planner: "merged", reason: "the map has no roads".into() });
+        }
+        if !(roads.off_road_factor.is_finite() && roads.off_road_factor > 0.0) {
+            return Err(PlanError::Unsupported {
+                planner: "merged",
+                reason: format!("the off-road factor must be a positive number, not {}", roads.off_road_factor),
+            });
+        }
+        let mut options = obstacle.clone();
+        options.scaling_width = options.scaling_width.or(roads.scaling_width);
+        let obstacle = ObstaclePlanner::new(map, &options)?;
+        let lines: Vec<RoadLine> =
+            map.roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
+        let net = RoadNetwork::build(&lines);
+        let road_tree = NodeTree::from_points(net.nodes());
+        let road_cones = net.nodes().iter().map(|&p| obstacle.cspace.free.cone_at(p)).collect();
+        Ok(MergedPlanner {
+            obstacle,
+            net,
+            road_tree,
+            road_cones,
+            factor: roads.off_road_factor,
+            max_leg: roads.max_off_road_leg.unwrap_or(f64::INFINITY),
+            prepare_seconds: t0.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// Node numbers: road nodes `0..r`, obstacle corners `r..r + o`, start `r + o`, goal
+/// `r + o + 1`, then the road connectors.
+struct MergedQuery<'a> {
+    p: &'a MergedPlanner,
+    s: Coord<f64>,
+    g: Coord<f64>,
+    cs: Cone,
+    cg: Cone,
+    joins: Joins,
+    road_sees_goal: Vec<bool>,
+}
+
+impl MergedQuery<'_> {
+    fn r(&self) -> u32 {
+        self.p.net.node_count() as u32
+    }
+    fn start(&self) -> u32 {
+        self.r() + self.p.obstacle.nodes.len() as u32
+    }
+    fn goal(&self) -> u32 {
+        self.start() + 1
+    }
+    fn corner(&self, v: u32) -> Option<&viaplan_graph::PathNode> {
+        v.checked_sub(self.r()).and_then(|i| self.p.obstacle.nodes.get(i as usize))
+    }
+    fn pos(&self, v: u32) -> Coord<f64> {
+        let r = self.r();
+        if v < r {
+            self.p.net.nodes()[v as usize]
+        } else if let Some(c) = self.corner(v) {
+            c.pos
+        } else if v == self.start() {
+            self.s
+        } else if v == self.goal() {
+            self.g
+        } else {
+            self.joins.pos(v).unwrap_or(self.s)
+        }
+    }
+
+    /// Off-road candidate edges from point `x` (node `v`): obstacle corners that `x` reaches on
+    /// a tangent, and, from the start and from corners, road nodes. Between prepared nodes the
+    /// legs are at most `max_leg` long.
+    fn off_road_from(
+        &self,
+        v: u32,
+        x: Coord<f64>,
+        blocked: &[(Coord<f64>, Coord<f64>)],
+        corners: bool,
+        out: &mut Vec<ViewEdge>,
+    ) {
+        let (r, f) = (self.r(), self.p.factor);
+        let o = &self.p.obstacle;
+        let corner = self.corner(v).copied();
+        let fs = &o.cspace.free;
+        let radius = if v == self.start() { f64::INFINITY } else { self.p.max_leg };
+        if corners {
+            visible_candidates_within(fs, &o.node_pos, &o.node_tree, x, blocked, corner.map(|_| v - r), radius, |j| {
+                let b = &o.nodes[j as usize];
+                if b.tangent(x) && corner.is_none_or(|a| a.tangent(b.pos)) {
+                    out.push(ViewEdge { source: v, target: r + j, weight: f * dist(x, b.pos) });
+                }
+            });
+        }
+        if v >= r {
+            visible_candidates_within(fs, self.p.net.nodes(), &self.p.road_tree, x, blocked, None, radius, |j| {
+                let p = self.p.net.nodes()[j as usize];
+                if corner.is_none_or(|a| a.tangent(p)) {
+                    out.push(ViewEdge { source: v, target: j, weight: f * dist(x, p) });
+                }
+            });
+        }
+    }
+}
+
+impl EdgeSource for MergedQuery<'_> {
+    fn node_bound(&self) -> usize {
+        self.goal() as usize + 1 + self.joins.count() as usize
+    }
+
+    fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        let (r, f, g) = (self.r(), self.p.factor, self.goal());
+        let net = &self.p.net;
+        if v < r {
+            out.extend(net.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
+            self.joins.onto_goal(v, out);
+            if self.road_sees_goal[v as usize] {
+                out.push(ViewEdge { source: v, target: g, weight: f * dist(self.pos(v), self.g) });
+            }
+            self.off_road_from(v, self.pos(v), &[], true, out);
+        } else if let Some(a) = self.corner(v).copied() {
+            // Corner to corner from the precomputed graph if there is one, else by a sweep.
+            let graph = self.p.obstacle.graph.as_ref();
+            if let Some(graph) = graph {
+                out.extend(
+                    graph.neighbours((v - r) as usize).filter(|&(_, w)| w <= self.p.max_leg).map(|(t, w)| ViewEdge {
+                        source: v,
+                        target: r + t,
+                        weight: f * w,
+                    }),
+                );
+            }
+            self.off_road_from(v, a.pos, &[(a.last, a.first)], graph.is_none(), out);
+            if a.tangent(self.g) {
+                out.push(ViewEdge { source: v, target: g, weight: f * dist(a.pos, self.g) });
+            }
+        } else if v == self.start() {
+            out.push(ViewEdge { source: v, target: g, weight: f * dist(self.s, self.g) });
+            self.joins.from_start(v, self.s, f, out);
+            self.off_road_from(v, self.s, &[], true, out);
+        } else if v > g {
+            self.joins.connector_edges(net, v, (g, self.g), f, out);
+        }
+    }
+}
+
+struct MergedFilter<'a, 'b> {
+    q: &'a MergedQuery<'b>,
+}
+
+impl<'a, 'b> MergedFilter<'a, 'b> {
+    /// The cone at node `v`, if it is a plain point (a corner's cone is implied by its tangents).
+    fn cone(&self, v: u32) -> Option<Cone> {
+        let q = self.q;
+        if v < q.r() {
+            Some(q.p.road_cones[v as usize].clone())
+        } else if q.corner(v).is_some() {
+            None
+        } else if v == q.start() {
+            Some(q.cs.clone())
+        } else if v == q.goal() {
+            Some(q.cg.clone())
+        } else {
+            Some(q.p.obstacle.cspace.free.cone_at(q.pos(v)))
+        }
+    }
+
+    fn on_road(&self, e: &ViewEdge) -> bool {
+        let q = self.q;
+        let (r, g) = (q.r(), q.goal());
+        let road_side = |v: u32| v < r || v > g;
+        // Road edges, connector edges along a road; an edge between two road nodes is on-road
+        // only if it is one of the network's edges (else it is a shortcut across open ground).
+        if e.source < r && e.target < r {
+            return q.p.net.out_edges(e.source as usize).any(|(t, w)| t == e.target && w == e.weight);
+        }
+        road_side(e.source) && road_side(e.target) && !q.joins.is_goal_connector(e.source)
+    }
+}
+
+impl<'a, 'b> EdgeFilter<QueryView<'a, MergedQuery<'b>>> for MergedFilter<'a, 'b> {
+    fn admit(&mut self, pred: Option<u32>, e: &ViewEdge) -> bool {
+        let q = self.q;
+        match (pred, q.corner(e.source)) {
+            (Some(p), Some(c)) => c.taut(q.pos(p), q.pos(e.target)),
+            _ => true,
+        }
+    }
+
+    fn is_lazy(&mut self, e: &ViewEdge) -> bool {
+        let q = self.q;
+        let precomputed = q.p.obstacle.graph.is_some() && q.corner(e.source).is_some() && q.corner(e.target).is_some();
+        !precomputed && !self.on_road(e)
+    }
+
+    fn verify(&mut self, e: &ViewEdge) -> bool {
+        let q = self.q;
+        let fs = &q.p.obstacle.cspace.free;
+        let (a, b) = (q.pos(e.source), q.pos(e.target));
+        for (v, toward) in [(e.source, b), (e.target, a)] {
+            if let Some(c) = self.cone(v) {
+                if c.free_sector(toward).is_none() {
+                    return false;
+                }
+            }
+        }
+        a == b || fs.segment_clear(a, b)
+    }
+}
+
+impl Planner for MergedPlanner {
+    fn name(&self) -> &'static str {
+        "merged"
+    }
+
+    fn plan(&self, query: &Query) -> PlanResult {
+        let t0 = Instant::now();
+        let (s, g) = (query.start, query.goal);
+        let fs = &self.obstacle.cspace.free;
+        let cs = fs.cone_at(s);
+        if !cs.is_free() {
+            return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64());
+        }
+        let cg = fs.cone_at(g);
+        if !cg.is_free() {
+            return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
+        }
+        let r = self.net.node_count() as u32;
+        let start = r + self.obstacle.nodes.len() as u32;
+        let mut road_sees_goal = vec![false; self.net.node_count()];
+        visible_candidates(fs, self.net.nodes(), &self.road_tree, g, &[], None, |j| road_sees_goal[j as usize] = true);
+        let joins = Joins::new(&self.net, s, g, start + 2);
+        let q = MergedQuery { p: self, s, g, cs, cg, joins, road_sees_goal };
+        let view = QueryView { source: &q };
+        let mut filter = MergedFilter { q: &q };
+        let per_unit = self.factor.min(1.0);
+        let goal = q.goal();
+        let out = astar_filtered(
+            view,
+            start,
+            |v| v == goal,
+            |e: ViewEdge| e.weight,
+            |v| per_unit * dist(q.pos(v), g),
+            &mut filter,
+        );
+        let seconds = t0.elapsed().as_secs_f64();
+        let Some((cost, ids)) = out.path else {
+            return PlanResult::failed(Status::NoPath, out.expanded, seconds);
+        };
+        let pts: Vec<Coord<f64>> = ids.iter().map(|&v| q.pos(v)).collect();
+        let check = MergedFilter { q: &q };
+        let kinds: Vec<LegKind> = ids
+            .windows(2)
+            .map(|w| {
+                let e = ViewEdge { source: w[0], target: w[1], weight: dist(q.pos(w[0]), q.pos(w[1])) };
+                if check.on_road(&e) { LegKind::Road } else { LegKind::OffRoad }
+            })
+            .collect();
+        let (via, legs) = legs_of(&pts, &kinds);
+        let length = crate::polyline_length(&via);
+        PlanResult {
+            status: Status::Ok,
+            length: Some(length),
+            cost: Some(cost),
+            via_points: via,
+            legs,
+            expanded: out.expanded,
+            seconds,
+            note: None,
+        }
+    }
+
+    fn scene(&self) -> Scene<'_> {
+        let mut s = self.obstacle.scene();
+        s.prepare_seconds = self.prepare_seconds;
+        s
+    }
+}
