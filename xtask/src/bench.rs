@@ -54,6 +54,13 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
         .arg(root.join("fixtures/movingai/aurora.scen"))
         .arg("--out")
         .arg(&aurora))?;
+    for osm in ["monaco", "andorra"] {
+        run(Command::new(bin.join("viaplan"))
+            .args(["import", "osm"])
+            .arg(root.join(format!("fixtures/osm/{osm}.osm.pbf")))
+            .arg("--out")
+            .arg(tmp.join(format!("{osm}.json"))))?;
+    }
     let mut envs: Vec<(String, PathBuf, &str)> = vec![
         ("v1000".into(), root.join("fixtures/bench/v1000.json"), "precomputed"),
         ("v10000".into(), root.join("fixtures/bench/v10000.json"), "precomputed"),
@@ -63,6 +70,34 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
         envs.push(("aurora".into(), aurora.clone(), "precomputed"));
     }
     let mut rows = Vec::new();
+    // The roads planner on real OpenStreetMap data: 100 seeded queries between road points.
+    for osm in ["monaco", "andorra"] {
+        let mut cmd = Command::new(bin.join("viaplan-bench"));
+        cmd.arg(tmp.join(format!("{osm}.json"))).args(["--planner", "roads", "--road-queries", "100", "--repeat", "3"]);
+        eprintln!("$ {cmd:?}");
+        let out = cmd.output().context("viaplan-bench")?;
+        if !out.status.success() {
+            eprintln!("{}", String::from_utf8_lossy(&out.stderr));
+            continue;
+        }
+        let v = json_of(&out.stdout)?;
+        rows.push(Row {
+            who: "viaplan roads".into(),
+            env: osm.into(),
+            vertices: format!("{} roads", num(&v, "roads").unwrap_or(0.0)),
+            prep: secs(num(&v, "preprocess_s")),
+            median: secs(num(&v, "query_median_s")),
+            p95: secs(num(&v, "query_p95_s")),
+            rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+            note: format!(
+                "{} road nodes, {} buildings, {} of 100 ok, {} expanded (median); preprocess includes growing the buildings",
+                num(&v, "nodes").unwrap_or(0.0),
+                num(&v, "obstacles").unwrap_or(0.0),
+                num(&v, "ok").unwrap_or(0.0),
+                num(&v, "expanded_median").unwrap_or(0.0)
+            ),
+        });
+    }
     for (name, path, vis) in &envs {
         let mut cmd = Command::new(bin.join("viaplan-bench"));
         cmd.arg(path).args([

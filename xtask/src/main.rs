@@ -1,7 +1,8 @@
 //! `cargo xtask`: the one entry point for the project's chores.
 //!
-//! - `cargo xtask plan [MAP] [viaplan plan options]`: plan a map (default: the embedded
-//!   `fixtures/default.json`, Moving AI arena) and write `plan.svg` and `plan.json`.
+//! - `cargo xtask plan [MAP | monaco] [viaplan plan options]`: plan a map (default: the embedded
+//!   `fixtures/default.json`, Moving AI arena; `monaco`: a merged roads + open-ground route
+//!   across OpenStreetMap Monaco) and write `plan.svg` and `plan.json`.
 //! - `cargo xtask ci`: format check, clippy with `-D warnings`, docs with `-D warnings`, tests:
 //!   exactly what `.ci/run` runs.
 //! - `cargo xtask test-all`: the tests including the long ignored ones (all 2,990 aurora pairs).
@@ -32,10 +33,38 @@ fn cargo() -> Command {
     c
 }
 
+/// Two queries across Monaco (metres about the extract's centre), in open ground at both ends.
+const MONACO_QUERIES: &str = r#"[{"start": [-1890.0, -1120.0], "goal": [310.0, -1340.0]},
+                                 {"start": [1420.0, -260.0], "goal": [-320.0, -1460.0]}]"#;
+
+/// Imports `fixtures/osm/monaco.osm.pbf` with two queries into `target/monaco.json`.
+fn monaco_map() -> Result<PathBuf> {
+    let out = root().join("target/monaco.json");
+    std::fs::create_dir_all(root().join("target"))?;
+    run(cargo()
+        .args(["run", "--quiet", "--release", "-p", "viaplan-cli", "--", "import", "osm"])
+        .arg(root().join("fixtures/osm/monaco.osm.pbf"))
+        .arg("--out")
+        .arg(&out))?;
+    let mut map: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out)?)?;
+    map["queries"] = serde_json::from_str(MONACO_QUERIES)?;
+    std::fs::write(&out, map.to_string())?;
+    Ok(out)
+}
+
 fn plan(args: &[String]) -> Result<()> {
-    let (map, rest) = match args.first() {
-        Some(a) if !a.starts_with('-') => (PathBuf::from(a), &args[1..]),
-        _ => (root().join("fixtures/default.json"), args),
+    let monaco_args = [
+        "--planner".to_string(),
+        "merged".into(),
+        "--max-off-road-leg".into(),
+        "150".into(),
+        "--fit".into(),
+        "paths".into(),
+    ];
+    let (map, rest): (PathBuf, Vec<String>) = match args.first().map(String::as_str) {
+        Some("monaco") => (monaco_map()?, monaco_args.iter().chain(&args[1..]).cloned().collect()),
+        Some(a) if !a.starts_with('-') => (PathBuf::from(a), args[1..].to_vec()),
+        _ => (root().join("fixtures/default.json"), args.to_vec()),
     };
     let here = std::env::current_dir()?;
     let (svg, json) = (here.join("plan.svg"), here.join("plan.json"));
@@ -46,7 +75,7 @@ fn plan(args: &[String]) -> Result<()> {
         .arg(&svg)
         .arg("--out")
         .arg(&json)
-        .args(rest))?;
+        .args(&rest))?;
     eprintln!("open {} to see the plan; the results are in {}", svg.display(), json.display());
     Ok(())
 }

@@ -1,4 +1,8 @@
-//! `viaplan-bench MAP.json [--repeat R] [--visibility auto|precomputed|on-demand] [--max-queries N]`
+//! `viaplan-bench MAP.json [--repeat R] [--visibility auto|precomputed|on-demand] [--max-queries N]
+//! [--planner obstacle|roads|merged] [--road-queries N]`
+//!
+//! `--road-queries N` replaces the map's queries by N start/goal pairs drawn (with a fixed
+//! seed) from the road points, each moved 3 units off its road.
 //!
 //! Prepares the obstacle planner `R` times (median), times every query `R` times (median per
 //! query), and prints one JSON object: sizes, preprocessing seconds, median and p95 query
@@ -9,7 +13,8 @@ use anyhow::{Context, Result, bail};
 use serde_json::json;
 use std::time::Instant;
 use viaplan_map::Map;
-use viaplan_planner::{ObstacleOptions, ObstaclePlanner, Planner, Visibility};
+use viaplan_map::Query;
+use viaplan_planner::{PlannerOptions, Visibility, planner_by_name};
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -47,12 +52,34 @@ fn main() -> Result<()> {
     if let Some(n) = opt("--max-queries") {
         map.queries.truncate(n.parse().context("--max-queries")?);
     }
-    let options = ObstacleOptions { visibility, ..Default::default() };
+    if let Some(n) = opt("--road-queries") {
+        let n: usize = n.parse().context("--road-queries")?;
+        let pts: Vec<_> = map.roads.iter().flat_map(|r| r.points.iter().copied()).collect();
+        if pts.is_empty() {
+            bail!("--road-queries needs a map with roads");
+        }
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            pts[(seed % pts.len() as u64) as usize]
+        };
+        map.queries = (0..n)
+            .map(|_| {
+                let (a, b) = (next(), next());
+                Query::new([a.x + 3.0, a.y], [b.x + 3.0, b.y])
+            })
+            .collect();
+    }
+    let name = opt("--planner").map_or("obstacle", String::as_str);
+    let mut options = PlannerOptions::default();
+    options.obstacle.visibility = visibility;
     let mut prep = Vec::new();
     let mut planner = None;
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();
-        let p = ObstaclePlanner::new(&map, &options)?;
+        let p = planner_by_name(name, &map, &options)?;
         prep.push(t0.elapsed().as_secs_f64());
         planner = Some(p);
     }
@@ -83,9 +110,11 @@ fn main() -> Result<()> {
         "map": path,
         "vertices": vertices,
         "obstacles": map.obstacles.len(),
-        "nodes": planner.nodes().len(),
-        "edges": planner.graph().map(|g| g.edge_count()),
-        "visibility": if planner.graph().is_some() { "precomputed" } else { "on_demand" },
+        "planner": planner.name(),
+        "roads": map.roads.len(),
+        "nodes": planner.scene().nodes.len(),
+        "edges": planner.scene().graph.map(|g| g.edge_count()),
+        "ok": lengths.iter().filter(|l| l.is_some()).count(),
         "queries": map.queries.len(),
         "preprocess_s": median(&mut prep),
         "query_median_s": median(&mut per_query.clone()),

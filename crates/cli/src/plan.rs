@@ -22,6 +22,9 @@ pub(crate) struct PlanArgs {
     /// Write the map and the planned paths as GeoJSON.
     #[arg(long)]
     geojson: Option<PathBuf>,
+    /// Frame the SVG on the whole map, or on the queries and paths (for large maps).
+    #[arg(long, value_enum, default_value_t = svg::Fit::Map)]
+    fit: svg::Fit,
     /// Draw the visibility graph in the SVG.
     #[arg(long)]
     show_graph: bool,
@@ -83,9 +86,20 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     options.roads.max_off_road_leg = args.max_off_road_leg;
     let name = args.planner.clone().unwrap_or_else(|| if map.roads.is_empty() { "obstacle" } else { "merged" }.into());
     let t0 = Instant::now();
-    let planner = planner_by_name(&name, &map, &options).with_context(|| format!("{}", args.map.display()))?;
+    // Progress on a terminal only (indicatif draws nothing when stderr is not a terminal).
+    let bar = indicatif::ProgressBar::new_spinner().with_message(format!("preparing the {name} planner"));
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    let planner = match planner_by_name(&name, &map, &options) {
+        Ok(p) => p,
+        Err(e) => {
+            bar.finish_and_clear();
+            return Err(anyhow::Error::new(e).context(format!("{}", args.map.display())));
+        }
+    };
     let preprocess = t0.elapsed().as_secs_f64();
+    bar.set_message(format!("planning {} queries", map.queries.len()));
     let results = planner.plan_all(&map.queries);
+    bar.finish_and_clear();
     let scene = planner.scene();
     let doc = json!({
         "map": args.map.display().to_string(),
@@ -103,7 +117,7 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
         None => println!("{text}"),
     }
     if let Some(p) = &args.svg {
-        let picture = svg::render(&map, &scene, &results, args.show_graph);
+        let picture = svg::render(&map, &scene, &results, args.show_graph, args.fit);
         std::fs::write(p, picture).with_context(|| format!("writing {}", p.display()))?;
     }
     if let Some(p) = &args.geojson {

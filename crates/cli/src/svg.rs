@@ -46,14 +46,30 @@ fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
-/// Draws the map (original and grown obstacles, boundary), optionally the visibility graph,
-/// and every planned path with its start and goal.
-pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_graph: bool) -> String {
+/// What the picture is framed on.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Fit {
+    /// The whole map.
+    Map,
+    /// The queries and the planned paths, with a margin.
+    Paths,
+}
+
+/// Draws the map (original and grown obstacles, boundary, roads), optionally the visibility
+/// graph, and every planned path with its start and goal.
+pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_graph: bool, fit: Fit) -> String {
     let (mut min, mut max) =
         (Coord { x: f64::INFINITY, y: f64::INFINITY }, Coord { x: f64::NEG_INFINITY, y: f64::NEG_INFINITY });
-    let polys = map.obstacles.iter().map(|o| &o.polygon).chain(scene.grown).chain(map.boundary.iter());
-    for p in polys {
-        for c in &p.exterior().0 {
+    if fit == Fit::Map {
+        let polys = map.obstacles.iter().map(|o| &o.polygon).chain(scene.grown).chain(map.boundary.iter());
+        for p in polys {
+            for c in &p.exterior().0 {
+                extend(&mut min, &mut max, *c);
+            }
+        }
+    }
+    for r in results {
+        for c in &r.via_points {
             extend(&mut min, &mut max, *c);
         }
     }
@@ -66,7 +82,7 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
         max = Coord { x: 1.0, y: 1.0 };
     }
     let span = (max.x - min.x).max(max.y - min.y).max(1e-9);
-    let pad = 0.02 * span;
+    let pad = if fit == Fit::Paths { 0.15 * span } else { 0.02 * span };
     min = Coord { x: min.x - pad, y: min.y - pad };
     max = Coord { x: max.x + pad, y: max.y + pad };
     let target = 1000.0;
@@ -89,6 +105,12 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
         scene.scaling_width,
         lengths.join(", "),
         if results.len() > 3 { ", ..." } else { "" }
+    );
+    let _ = writeln!(
+        s,
+        r#"<clipPath id="frame"><rect x="10" y="40" width="{:.0}" height="{:.0}"/></clipPath><g clip-path="url(#frame)">"#,
+        w - 20.0,
+        h - 80.0
     );
     // Free work space and boundary.
     match &map.boundary {
@@ -220,6 +242,7 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
             gy - 6.0
         );
     }
+    s.push_str("</g>\n");
     let legend = if map.roads.is_empty() {
         "dark: obstacles; pink: grown obstacles (configuration space); lines: planned paths; green dot: start; red square: goal"
     } else {

@@ -113,3 +113,41 @@ fn import_movingai_writes_a_plannable_map() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("line 5, column 2: unknown cell '?'"));
 }
+
+#[test]
+fn import_osm_and_plan_merged() {
+    let out_map = tmp("dead_end.json");
+    let st = viaplan()
+        .args(["import", "osm"])
+        .arg(root().join("fixtures/osm/one_way_dead_end.osm.pbf"))
+        .arg("--out")
+        .arg(&out_map)
+        .status()
+        .expect("run");
+    assert!(st.success());
+    let mut map: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_map).expect("map")).expect("json");
+    assert_eq!(map["attribution"], "Map data (c) OpenStreetMap contributors, ODbL");
+    let p = map["roads"][0]["points"][0].clone();
+    let q = map["roads"][5]["points"][0].clone();
+    map["queries"] = serde_json::json!([{"start": [p[0].as_f64().expect("x") + 5.0, p[1]], "goal": [q[0].as_f64().expect("x") + 5.0, q[1]]}]);
+    std::fs::write(&out_map, map.to_string()).expect("write");
+    let svg = tmp("dead_end.svg");
+    let out = viaplan().arg("plan").arg(&out_map).arg("--svg").arg(&svg).output().expect("run");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["planner"], "merged");
+    let r = &doc["results"][0];
+    assert_eq!(r["status"], "ok");
+    assert!(r["cost"].as_f64().expect("cost") >= r["length"].as_f64().expect("length"));
+    assert!(r["legs"].as_array().expect("legs").iter().any(|l| l["kind"] == "road"));
+    assert!(std::fs::read_to_string(&svg).expect("svg").contains("OpenStreetMap contributors"));
+    // A truncated file: exit 2 with the file named.
+    let cut = tmp("cut.osm.pbf");
+    let bytes = std::fs::read(root().join("fixtures/osm/one_way_dead_end.osm.pbf")).expect("read");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).expect("write");
+    let out = viaplan().args(["import", "osm"]).arg(&cut).arg("--out").arg(tmp("x.json")).output().expect("run");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cut.osm.pbf") && err.contains("not a valid OSM PBF file"), "{err}");
+}

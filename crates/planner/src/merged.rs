@@ -170,7 +170,7 @@ impl EdgeSource for MergedQuery<'_> {
             }
         } else if v == self.start() {
             out.push(ViewEdge { source: v, target: g, weight: f * dist(self.s, self.g) });
-            self.joins.from_start(v, self.s, f, out);
+            self.joins.start_edges(v, self.s, f, out);
             self.off_road_from(v, self.s, &[], true, out);
         } else if v > g {
             self.joins.connector_edges(net, v, (g, self.g), f, out);

@@ -138,7 +138,7 @@ impl Joins {
     }
 
     /// Off-road edges from the start node `s_node` to every start connector.
-    pub(crate) fn from_start(&self, s_node: u32, s: Coord<f64>, factor: f64, out: &mut Vec<ViewEdge>) {
+    pub(crate) fn start_edges(&self, s_node: u32, s: Coord<f64>, factor: f64, out: &mut Vec<ViewEdge>) {
         for (i, j) in self.starts.iter().enumerate() {
             if let Some(j) = j {
                 out.push(ViewEdge { source: s_node, target: self.first + i as u32, weight: factor * dist(s, j.p) });
@@ -230,7 +230,7 @@ impl EdgeSource for RoadsQuery<'_> {
             out.extend(net.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
             self.joins.onto_goal(v, out);
         } else if v == n {
-            self.joins.from_start(v, self.s, self.p.factor, out);
+            self.joins.start_edges(v, self.s, self.p.factor, out);
         } else if v > n + 1 {
             self.joins.connector_edges(net, v, (n + 1, self.g), self.p.factor, out);
         }
