@@ -72,3 +72,17 @@ fn closest_point_on_a_road() {
     assert_eq!((k, p), (1, c(10., 6.)));
     assert!((t - 0.6).abs() < 1e-12);
 }
+
+#[test]
+fn a_road_touching_itself_at_a_vertex() {
+    // A closed loop (back to its first point) and a lollipop (touching its own middle vertex).
+    let net = RoadNetwork::build(&[road(&[(0., 0.), (4., 0.), (4., 4.), (0., 0.)], false)]);
+    let ch = net.chain(0);
+    assert_eq!(ch.first(), ch.last(), "the loop closes on one node");
+    assert_eq!(net.node_count(), 3);
+    let net = RoadNetwork::build(&[road(&[(0., 0.), (4., 0.), (6., 2.), (4., 4.), (4., 0.)], true)]);
+    let at = |p: Coord<f64>| net.nodes().iter().position(|&q| q == p).expect("node");
+    // (4, 0) is one node, left twice along the one-way road.
+    assert_eq!(net.out_edges(at(c(4., 0.))).count(), 1);
+    assert_eq!(net.chain(0).iter().filter(|&&n| n as usize == at(c(4., 0.))).count(), 2);
+}
