@@ -24,6 +24,35 @@ enum Command {
         #[command(subcommand)]
         what: Import,
     },
+    /// Steered-vehicle helpers.
+    Vehicle {
+        #[command(subcommand)]
+        what: VehicleCmd,
+    },
+}
+
+#[derive(Subcommand)]
+enum VehicleCmd {
+    /// Rankin & Crane's worst-case corner clearance cc = omroc - (omroc - rs)/sin(theta) - width/2
+    /// and the lane width 2 rs, as JSON; with --clearance instead of --scaling-width, the rs that
+    /// gives that clearance.
+    Clearance {
+        /// Vehicle width.
+        #[arg(long)]
+        width: f64,
+        /// Operational minimum radius of curvature (omroc).
+        #[arg(long)]
+        min_turning_radius: f64,
+        /// The scaling width rs.
+        #[arg(long, conflicts_with = "clearance", required_unless_present = "clearance")]
+        scaling_width: Option<f64>,
+        /// The wanted corner clearance (solve for rs).
+        #[arg(long)]
+        clearance: Option<f64>,
+        /// The corner's inner angle in degrees (2 theta).
+        #[arg(long, default_value_t = 90.0)]
+        inner_angle: f64,
+    },
 }
 
 #[derive(Subcommand)]
@@ -88,6 +117,34 @@ fn write_map(m: &viaplan_map::Map, out: &std::path::Path, format: Format) -> Res
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Vehicle {
+            what: VehicleCmd::Clearance { width, min_turning_radius, scaling_width, clearance, inner_angle },
+        } => {
+            let ok = |v: f64| v.is_finite() && v >= 0.0;
+            anyhow::ensure!(
+                ok(width) && min_turning_radius.is_finite() && min_turning_radius > 0.0,
+                "width must be >= 0 and the minimum turning radius > 0"
+            );
+            anyhow::ensure!(
+                inner_angle > 0.0 && inner_angle < 180.0,
+                "the inner angle must be between 0 and 180 degrees, not {inner_angle}"
+            );
+            let a = inner_angle.to_radians();
+            let rs = match (scaling_width, clearance) {
+                (Some(rs), _) => rs,
+                (None, Some(cc)) => viaplan_geom::scaling_width_for_clearance(width, min_turning_radius, cc, a),
+                (None, None) => anyhow::bail!("give --scaling-width or --clearance"),
+            };
+            anyhow::ensure!(ok(rs), "the scaling width must be a number >= 0, not {rs}");
+            let cc = viaplan_geom::corner_clearance(width, min_turning_radius, rs, a);
+            let doc = serde_json::json!({
+                "width": width, "min_turning_radius": min_turning_radius, "inner_angle_deg": inner_angle,
+                "scaling_width": rs, "lane_width": 2.0 * rs, "corner_clearance": cc,
+                "fits": cc >= 0.0,
+            });
+            println!("{}", serde_json::to_string_pretty(&doc)?);
+            Ok(())
+        }
         Command::Plan(args) => plan::run(&args),
         Command::Import { what: Import::Osm { file, out, bbox, format } } => {
             let bar = indicatif::ProgressBar::new_spinner().with_message(format!("reading {}", file.display()));

@@ -101,7 +101,28 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     let results = planner.plan_all(&map.queries);
     bar.finish_and_clear();
     let scene = planner.scene();
+    // Steered vehicles: the corner and side-length checks of Rankin & Crane, as warnings.
+    let warnings: Vec<String> = match map.vehicle {
+        Some(v) if v.kind == viaplan_map::VehicleKind::Steered => match v.min_turning_radius {
+            Some(omroc) => {
+                let originals: Vec<_> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
+                viaplan_geom::steering_warnings(&originals, scene.grown, omroc, scene.scaling_width)
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect()
+            }
+            None => vec!["vehicle: a steered vehicle needs min_turning_radius for the steering checks".into()],
+        },
+        _ => vec![],
+    };
+    for w in warnings.iter().take(20) {
+        eprintln!("warning: {w}");
+    }
+    if warnings.len() > 20 {
+        eprintln!("warning: {} more steering warnings in the results file", warnings.len() - 20);
+    }
     let doc = json!({
+        "warnings": warnings,
         "map": args.map.display().to_string(),
         "planner": planner.name(),
         "scaling_width": scene.scaling_width,

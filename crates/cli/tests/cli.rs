@@ -151,3 +151,35 @@ fn import_osm_and_plan_merged() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("cut.osm.pbf") && err.contains("not a valid OSM PBF file"), "{err}");
 }
+
+#[test]
+fn vehicle_clearance_and_steering_warnings() {
+    let out = viaplan()
+        .args(["vehicle", "clearance", "--width", "4", "--min-turning-radius", "12.5", "--scaling-width", "6"])
+        .output()
+        .expect("run");
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(doc["lane_width"], 12.0);
+    assert!((doc["corner_clearance"].as_f64().expect("cc") - 1.31).abs() < 0.005);
+    let out = viaplan()
+        .args(["vehicle", "clearance", "--width", "4", "--min-turning-radius", "12.5", "--clearance", "2.72"])
+        .output()
+        .expect("run");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!((doc["scaling_width"].as_f64().expect("rs") - 7.0).abs() < 0.005);
+    // A steered vehicle on a map with a 60-degree corner: planned, with a warning naming it.
+    let f = tmp("steered.json");
+    std::fs::write(
+        &f,
+        r#"{"obstacles": [[[0,0],[10,0],[5,8.66]]], "vehicle": {"kind": "steered", "width": 1, "length": 2,
+            "min_turning_radius": 2, "scaling_width": 0.5}, "queries": [{"start": [-5, -5], "goal": [15, 5]}]}"#,
+    )
+    .expect("write");
+    let out = viaplan().arg("plan").arg(&f).output().expect("run");
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning: obstacle 0, vertex 0: convex corner of 60.0 degrees"), "{err}");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!(!doc["warnings"].as_array().expect("warnings").is_empty());
+}

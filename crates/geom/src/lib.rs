@@ -2,6 +2,7 @@
 
 mod circle;
 mod classify;
+mod clearance;
 mod cone;
 mod error;
 mod free_space;
@@ -10,6 +11,7 @@ mod predicates;
 
 pub use circle::circle_polygon;
 pub use classify::{Convexity, vertex_convexity};
+pub use clearance::{SteeringWarning, corner_clearance, scaling_width_for_clearance, steering_warnings};
 pub use cone::Cone;
 pub use error::GeomError;
 pub use free_space::{BlockedEdge, EdgeItem, FreeSpace};
