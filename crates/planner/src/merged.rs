@@ -291,17 +291,7 @@ impl Planner for MergedPlanner {
             })
             .collect();
         let (via, legs) = legs_of(&pts, &kinds);
-        let length = crate::polyline_length(&via);
-        PlanResult {
-            status: Status::Ok,
-            length: Some(length),
-            cost: Some(cost),
-            via_points: via,
-            legs,
-            expanded: out.expanded,
-            seconds,
-            note: None,
-        }
+        PlanResult::found(via, cost, legs, out.expanded, seconds)
     }
 
     fn scene(&self) -> Scene<'_> {

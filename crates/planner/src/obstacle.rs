@@ -196,18 +196,9 @@ impl Planner for ObstaclePlanner {
             Some((_, ids)) => {
                 let via: Vec<Coord<f64>> = lead_in.into_iter().chain(ids.iter().map(|&v| q.pos(v))).collect();
                 let length = crate::polyline_length(&via);
-                PlanResult {
-                    status: Status::Ok,
-                    length: Some(length),
-                    cost: Some(length),
-                    via_points: via,
-                    legs: vec![],
-                    expanded: out.expanded,
-                    seconds,
-                    note: self
-                        .critical_cos
-                        .map(|_| "critical-angle pruning was on: the length is not guaranteed optimal"),
-                }
+                let mut r = PlanResult::found(via, length, vec![], out.expanded, seconds);
+                r.note = self.critical_cos.map(|_| "critical-angle pruning was on: the length is not guaranteed optimal");
+                r
             }
         }
     }

@@ -14,6 +14,12 @@ pub enum Status {
     GoalNotFree,
     /// Start and goal are free but not connected.
     NoPath,
+    /// Car-like: the start heading runs into an obstacle or the boundary (the first leg along
+    /// it is blocked).
+    StartHeadingBlocked,
+    /// Car-like: the goal cannot be reached along its heading (the last leg is blocked, or the
+    /// goal's pseudo-obstacle cuts it off).
+    GoalHeadingUnreachable,
 }
 
 impl Status {
@@ -24,6 +30,8 @@ impl Status {
             Status::StartNotFree => "start_not_free",
             Status::GoalNotFree => "goal_not_free",
             Status::NoPath => "no_path",
+            Status::StartHeadingBlocked => "start_heading_blocked",
+            Status::GoalHeadingUnreachable => "goal_heading_unreachable",
         }
     }
 }
@@ -73,12 +81,73 @@ pub struct PlanResult {
     /// Set when a pruning that does not guarantee the optimum was on.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub note: Option<&'static str>,
+    /// Car-like plans: the path as straight segments, each with its gear.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub segments: Vec<Segment>,
+    /// Car-like plans: the pseudo-obstacles placed at the start and the goal.
+    #[serde(skip_serializing_if = "Vec::is_empty", serialize_with = "ser_rings")]
+    pub pseudo_obstacles: Vec<Vec<Coord<f64>>>,
+}
+
+/// The gear a segment is driven in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Gear {
+    /// Forward.
+    Forward,
+    /// Reverse.
+    Reverse,
+}
+
+/// One piece of a car-like path.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Segment {
+    /// `line` (arcs are not produced yet).
+    pub kind: &'static str,
+    /// The gear.
+    pub gear: Gear,
+    /// Where it starts.
+    #[serde(serialize_with = "ser_point")]
+    pub start: Coord<f64>,
+    /// Where it ends.
+    #[serde(serialize_with = "ser_point")]
+    pub end: Coord<f64>,
+    /// Its length.
+    pub length: f64,
+}
+
+fn ser_point<S: serde::Serializer>(p: &Coord<f64>, s: S) -> Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    [p.x, p.y].serialize(s)
+}
+
+fn ser_rings<S: serde::Serializer>(rings: &[Vec<Coord<f64>>], s: S) -> Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    let v: Vec<Vec<[f64; 2]>> = rings.iter().map(|r| r.iter().map(|p| [p.x, p.y]).collect()).collect();
+    v.serialize(s)
 }
 
 impl PlanResult {
+    /// A found path: its via-points, the cost searched and its legs (empty for one kind).
+    pub fn found(via_points: Vec<Coord<f64>>, cost: f64, legs: Vec<Leg>, expanded: usize, seconds: f64) -> Self {
+        let length = polyline_length(&via_points);
+        PlanResult { status: Status::Ok, length: Some(length), cost: Some(cost), via_points, legs, ..Self::failed(Status::Ok, expanded, seconds) }
+    }
+
     /// A result without a path.
     pub fn failed(status: Status, expanded: usize, seconds: f64) -> Self {
-        PlanResult { status, length: None, cost: None, via_points: vec![], legs: vec![], expanded, seconds, note: None }
+        PlanResult {
+            status,
+            length: None,
+            cost: None,
+            via_points: vec![],
+            legs: vec![],
+            expanded,
+            seconds,
+            note: None,
+            segments: vec![],
+            pseudo_obstacles: vec![],
+        }
     }
 }
 

@@ -300,17 +300,7 @@ impl Planner for RoadsPlanner {
         let kinds: Vec<LegKind> =
             ids.windows(2).map(|w| if w[0] == n || w[1] == n + 1 { LegKind::OffRoad } else { LegKind::Road }).collect();
         let (via, legs) = legs_of(&pts, &kinds);
-        let length = crate::polyline_length(&via);
-        PlanResult {
-            status: Status::Ok,
-            length: Some(length),
-            cost: Some(cost),
-            via_points: via,
-            legs,
-            expanded: out.expanded,
-            seconds,
-            note: None,
-        }
+        PlanResult::found(via, cost, legs, out.expanded, seconds)
     }
 
     fn scene(&self) -> Scene<'_> {
