@@ -99,7 +99,7 @@ impl DepthBuffer {
     /// wrapping past a full turn when `hi < lo`), as up to two index ranges.
     fn inner_bins(lo: f64, hi: f64) -> [(usize, usize); 2] {
         let span = |lo: f64, hi: f64| -> (usize, usize) {
-            let a = ((lo + EPS) / BIN_W).ceil().max(0.0) as usize;
+            let a = (((lo + EPS) / BIN_W).ceil().max(0.0) as usize).min(BINS);
             let b = (((hi - EPS) / BIN_W).floor().max(0.0) as usize).min(BINS);
             (a, b.max(a))
         };
@@ -275,6 +275,22 @@ pub fn visible_candidates_within(
                     visit(node);
                 }
                 RTreeNode::Parent(q) => nstack.push(q),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inner_bins_stay_in_range_at_a_full_turn() {
+        for lo in [0.0, TURN - 1e-12, TURN - 1e-10, TURN - BIN_W * 0.5, 3.999_999_999_5] {
+            for hi in [0.0, 1e-12, 1.0, TURN - 1e-12] {
+                for (a, b) in DepthBuffer::inner_bins(lo, hi) {
+                    assert!(a <= b && b <= BINS, "{lo} {hi}: {a}..{b}");
+                }
             }
         }
     }

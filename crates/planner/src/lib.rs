@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod car;
 mod error;
 mod merged;
 mod obstacle;
@@ -10,11 +11,12 @@ mod roads;
 mod scene;
 mod view;
 
+pub use car::CarPlanner;
 pub use error::PlanError;
 pub use merged::MergedPlanner;
 pub use obstacle::{ObstacleOptions, ObstaclePlanner, Visibility};
 pub use planner::Planner;
 pub use registry::{PLANNERS, PlannerOptions, planner_by_name};
-pub use result::{Leg, LegKind, PlanResult, Status, polyline_length};
+pub use result::{Gear, Leg, LegKind, PlanResult, Segment, Status, polyline_length};
 pub use roads::{RoadsOptions, RoadsPlanner};
 pub use scene::Scene;

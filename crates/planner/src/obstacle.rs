@@ -197,7 +197,8 @@ impl Planner for ObstaclePlanner {
                 let via: Vec<Coord<f64>> = lead_in.into_iter().chain(ids.iter().map(|&v| q.pos(v))).collect();
                 let length = crate::polyline_length(&via);
                 let mut r = PlanResult::found(via, length, vec![], out.expanded, seconds);
-                r.note = self.critical_cos.map(|_| "critical-angle pruning was on: the length is not guaranteed optimal");
+                r.note =
+                    self.critical_cos.map(|_| "critical-angle pruning was on: the length is not guaranteed optimal");
                 r
             }
         }

@@ -1,8 +1,10 @@
-use crate::{MergedPlanner, ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions, RoadsPlanner};
+use crate::{
+    CarPlanner, MergedPlanner, ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions, RoadsPlanner,
+};
 use viaplan_map::Map;
 
 /// The planners this build knows, by the names the command line uses.
-pub const PLANNERS: &[&str] = &["obstacle", "roads", "merged"];
+pub const PLANNERS: &[&str] = &["obstacle", "roads", "merged", "car"];
 
 /// Settings for any planner, by planner.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -30,6 +32,7 @@ pub fn planner_by_name(name: &str, map: &Map, options: &PlannerOptions) -> Resul
         "obstacle" => Ok(Box::new(ObstaclePlanner::new(map, &options.obstacle)?)),
         "roads" => Ok(Box::new(RoadsPlanner::new(map, &options.roads)?)),
         "merged" => Ok(Box::new(MergedPlanner::new(map, &options.obstacle, &options.roads)?)),
+        "car" => Ok(Box::new(CarPlanner::new(map, &options.obstacle)?)),
         _ => Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") }),
     }
 }

@@ -131,7 +131,14 @@ impl PlanResult {
     /// A found path: its via-points, the cost searched and its legs (empty for one kind).
     pub fn found(via_points: Vec<Coord<f64>>, cost: f64, legs: Vec<Leg>, expanded: usize, seconds: f64) -> Self {
         let length = polyline_length(&via_points);
-        PlanResult { status: Status::Ok, length: Some(length), cost: Some(cost), via_points, legs, ..Self::failed(Status::Ok, expanded, seconds) }
+        PlanResult {
+            status: Status::Ok,
+            length: Some(length),
+            cost: Some(cost),
+            via_points,
+            legs,
+            ..Self::failed(Status::Ok, expanded, seconds)
+        }
     }
 
     /// A result without a path.
