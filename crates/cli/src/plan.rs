@@ -28,8 +28,8 @@ pub(crate) struct PlanArgs {
     /// Draw the visibility graph in the SVG.
     #[arg(long)]
     show_graph: bool,
-    /// Which planner: obstacle, roads or merged (default: merged when the map has roads, else
-    /// obstacle).
+    /// Which planner: obstacle, roads, merged or car (default: car for a steered vehicle with a
+    /// minimum turning radius, merged when the map has roads, else obstacle).
     #[arg(long)]
     planner: Option<String>,
     /// Off-road legs cost their length times this factor (roads planner).
@@ -84,7 +84,18 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     options.roads.off_road_factor = args.off_road_factor;
     options.roads.scaling_width = args.scaling_width;
     options.roads.max_off_road_leg = args.max_off_road_leg;
-    let name = args.planner.clone().unwrap_or_else(|| if map.roads.is_empty() { "obstacle" } else { "merged" }.into());
+    let steered =
+        map.vehicle.is_some_and(|v| v.kind == viaplan_map::VehicleKind::Steered && v.min_turning_radius.is_some());
+    let name = args.planner.clone().unwrap_or_else(|| {
+        if steered {
+            "car"
+        } else if map.roads.is_empty() {
+            "obstacle"
+        } else {
+            "merged"
+        }
+        .into()
+    });
     let t0 = Instant::now();
     // Progress on a terminal only (indicatif draws nothing when stderr is not a terminal).
     let bar = indicatif::ProgressBar::new_spinner().with_message(format!("preparing the {name} planner"));

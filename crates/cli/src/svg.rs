@@ -225,6 +225,20 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
                 let _ = writeln!(s, r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="{c}"/>"#);
             }
         }
+        for ring in &r.pseudo_obstacles {
+            let pts: Vec<String> = ring
+                .iter()
+                .map(|p| {
+                    let (x, y) = f.px(*p);
+                    format!("{x:.2},{y:.2}")
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                r#"<polygon points="{}" fill="{c}" fill-opacity="0.08" stroke="{c}" stroke-dasharray="3 3" stroke-width="1"/>"#,
+                pts.join(" ")
+            );
+        }
         let (sx, sy) = f.px(q.start);
         let (gx, gy) = f.px(q.goal);
         let _ = writeln!(
