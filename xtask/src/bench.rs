@@ -98,6 +98,28 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             ),
         });
     }
+    // Car-like queries: the parking fixture, forward and reverse.
+    let mut cmd = Command::new(bin.join("viaplan-bench"));
+    cmd.arg(root.join("fixtures/parking.json")).args(["--planner", "car", "--repeat", "20"]);
+    eprintln!("$ {cmd:?}");
+    let out = cmd.output().context("viaplan-bench")?;
+    if out.status.success() {
+        let v = json_of(&out.stdout)?;
+        rows.push(Row {
+            who: "viaplan car".into(),
+            env: "parking".into(),
+            vertices: num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
+            prep: secs(num(&v, "preprocess_s")),
+            median: secs(num(&v, "query_median_s")),
+            p95: secs(num(&v, "query_p95_s")),
+            rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+            note: format!(
+                "{} of {} ok; headings by pseudo-obstacles, forward and reverse",
+                num(&v, "ok").unwrap_or(0.0),
+                num(&v, "queries").unwrap_or(0.0)
+            ),
+        });
+    }
     for (name, path, vis) in &envs {
         let mut cmd = Command::new(bin.join("viaplan-bench"));
         cmd.arg(path).args([
