@@ -37,6 +37,31 @@ fn num(v: &Value, k: &str) -> Option<f64> {
     v.get(k).and_then(Value::as_f64)
 }
 
+/// Runs one `viaplan-bench` process; its JSON, or `None` (with its error printed) if it failed.
+fn viaplan_bench(mut cmd: Command) -> Result<Option<Value>> {
+    eprintln!("$ {cmd:?}");
+    let out = cmd.output().context("viaplan-bench")?;
+    if !out.status.success() {
+        eprintln!("{}", String::from_utf8_lossy(&out.stderr));
+        return Ok(None);
+    }
+    json_of(&out.stdout).map(Some)
+}
+
+/// A table row from a `viaplan-bench` result.
+fn row(who: &str, env: &str, vertices: String, v: &Value, note: String) -> Row {
+    Row {
+        who: who.into(),
+        env: env.into(),
+        vertices,
+        prep: secs(num(v, "preprocess_s")),
+        median: secs(num(v, "query_median_s")),
+        p95: secs(num(v, "query_p95_s")),
+        rss: num(v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+        note,
+    }
+}
+
 pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
     let quick = args.iter().any(|a| a == "--quick");
     let no_peers = args.iter().any(|a| a == "--no-peers");
@@ -74,51 +99,33 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
     for osm in ["monaco", "andorra"] {
         let mut cmd = Command::new(bin.join("viaplan-bench"));
         cmd.arg(tmp.join(format!("{osm}.json"))).args(["--planner", "roads", "--road-queries", "100", "--repeat", "3"]);
-        eprintln!("$ {cmd:?}");
-        let out = cmd.output().context("viaplan-bench")?;
-        if !out.status.success() {
-            eprintln!("{}", String::from_utf8_lossy(&out.stderr));
-            continue;
-        }
-        let v = json_of(&out.stdout)?;
-        rows.push(Row {
-            who: "viaplan roads".into(),
-            env: osm.into(),
-            vertices: format!("{} roads", num(&v, "roads").unwrap_or(0.0)),
-            prep: secs(num(&v, "preprocess_s")),
-            median: secs(num(&v, "query_median_s")),
-            p95: secs(num(&v, "query_p95_s")),
-            rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
-            note: format!(
+        if let Some(v) = viaplan_bench(cmd)? {
+            let note = format!(
                 "{} road nodes, {} buildings, {} of 100 ok, {} expanded (median); preprocess includes growing the buildings",
                 num(&v, "nodes").unwrap_or(0.0),
                 num(&v, "obstacles").unwrap_or(0.0),
                 num(&v, "ok").unwrap_or(0.0),
                 num(&v, "expanded_median").unwrap_or(0.0)
-            ),
-        });
+            );
+            rows.push(row("viaplan roads", osm, format!("{} roads", num(&v, "roads").unwrap_or(0.0)), &v, note));
+        }
     }
     // Car-like queries: the parking fixture, forward and reverse.
     let mut cmd = Command::new(bin.join("viaplan-bench"));
     cmd.arg(root.join("fixtures/parking.json")).args(["--planner", "car", "--repeat", "20"]);
-    eprintln!("$ {cmd:?}");
-    let out = cmd.output().context("viaplan-bench")?;
-    if out.status.success() {
-        let v = json_of(&out.stdout)?;
-        rows.push(Row {
-            who: "viaplan car".into(),
-            env: "parking".into(),
-            vertices: num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
-            prep: secs(num(&v, "preprocess_s")),
-            median: secs(num(&v, "query_median_s")),
-            p95: secs(num(&v, "query_p95_s")),
-            rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
-            note: format!(
-                "{} of {} ok; headings by pseudo-obstacles, forward and reverse",
-                num(&v, "ok").unwrap_or(0.0),
-                num(&v, "queries").unwrap_or(0.0)
-            ),
-        });
+    if let Some(v) = viaplan_bench(cmd)? {
+        let note = format!(
+            "{} of {} ok; headings by pseudo-obstacles, forward and reverse",
+            num(&v, "ok").unwrap_or(0.0),
+            num(&v, "queries").unwrap_or(0.0)
+        );
+        rows.push(row(
+            "viaplan car",
+            "parking",
+            num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
+            &v,
+            note,
+        ));
     }
     for (name, path, vis) in &envs {
         let mut cmd = Command::new(bin.join("viaplan-bench"));
@@ -128,31 +135,15 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             "--repeat",
             if name == "v50000" || name == "aurora" { "1" } else { "5" },
         ]);
-        if name == "aurora" {
-            cmd.args(["--max-queries", "2990"]);
-        }
-        eprintln!("$ {cmd:?}");
-        let out = cmd.output().context("viaplan-bench")?;
-        if !out.status.success() {
-            eprintln!("{}", String::from_utf8_lossy(&out.stderr));
-            continue;
-        }
-        let v = json_of(&out.stdout)?;
-        rows.push(Row {
-            who: "viaplan".into(),
-            env: name.clone(),
-            vertices: num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
-            prep: secs(num(&v, "preprocess_s")),
-            median: secs(num(&v, "query_median_s")),
-            p95: secs(num(&v, "query_p95_s")),
-            rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
-            note: format!(
+        if let Some(v) = viaplan_bench(cmd)? {
+            let note = format!(
                 "{} nodes, {} edges, {} queries",
                 num(&v, "nodes").unwrap_or(0.0),
                 num(&v, "edges").map_or("on demand".into(), |e| format!("{e:.0}")),
                 num(&v, "queries").unwrap_or(0.0)
-            ),
-        });
+            );
+            rows.push(row("viaplan", name, num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")), &v, note));
+        }
     }
     let peers_home = std::env::var("PEERS_HOME")
         .map(PathBuf::from)

@@ -42,6 +42,18 @@ fn extend(min: &mut Coord<f64>, max: &mut Coord<f64>, c: Coord<f64>) {
     max.y = max.y.max(c.y);
 }
 
+/// `x,y x,y ...` in pixels, for `points=` attributes.
+fn points_attr(f: &Frame, pts: &[Coord<f64>]) -> String {
+    let v: Vec<String> = pts
+        .iter()
+        .map(|p| {
+            let (x, y) = f.px(*p);
+            format!("{x:.2},{y:.2}")
+        })
+        .collect();
+    v.join(" ")
+}
+
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
@@ -190,35 +202,21 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
         let c = colors[i % colors.len()];
         if !r.legs.is_empty() {
             for leg in &r.legs {
-                let pts: Vec<String> = leg
-                    .via_points
-                    .iter()
-                    .map(|p| {
-                        let (x, y) = f.px(*p);
-                        format!("{x:.2},{y:.2}")
-                    })
-                    .collect();
+                let pts = points_attr(&f, &leg.via_points);
                 let dash =
                     if leg.kind == viaplan_planner::LegKind::OffRoad { r#" stroke-dasharray="7 5""# } else { "" };
                 let _ = writeln!(
                     s,
                     r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="3"{dash} stroke-linejoin="round"/>"#,
-                    pts.join(" ")
+                    pts
                 );
             }
         } else if r.via_points.len() >= 2 {
-            let pts: Vec<String> = r
-                .via_points
-                .iter()
-                .map(|p| {
-                    let (x, y) = f.px(*p);
-                    format!("{x:.2},{y:.2}")
-                })
-                .collect();
+            let pts = points_attr(&f, &r.via_points);
             let _ = writeln!(
                 s,
                 r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="2.5" stroke-linejoin="round"/>"#,
-                pts.join(" ")
+                pts
             );
             for p in &r.via_points[1..r.via_points.len() - 1] {
                 let (x, y) = f.px(*p);
@@ -226,17 +224,11 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
             }
         }
         for ring in &r.pseudo_obstacles {
-            let pts: Vec<String> = ring
-                .iter()
-                .map(|p| {
-                    let (x, y) = f.px(*p);
-                    format!("{x:.2},{y:.2}")
-                })
-                .collect();
+            let pts = points_attr(&f, ring);
             let _ = writeln!(
                 s,
                 r#"<polygon points="{}" fill="{c}" fill-opacity="0.08" stroke="{c}" stroke-dasharray="3 3" stroke-width="1"/>"#,
-                pts.join(" ")
+                pts
             );
         }
         let (sx, sy) = f.px(q.start);

@@ -4,21 +4,29 @@ use geo::{Coord, Distance, Euclidean, LineString, Polygon, Relate};
 use proptest::prelude::*;
 use viaplan_geom::{ConfigSpace, FreeSpace, GeomError, dilate_boundary, grow_obstacle};
 
-/// A star-shaped polygon (simple by construction): sorted angles, radii in [0.3, 1] x r.
+/// A star-shaped polygon (simple by construction): sorted angles with every gap below 0.9 pi
+/// (a wider gap lets an edge pass the centre and cross others, as `gen_env.py` knows), radii in
+/// [0.3, 1] x r.
 fn star() -> impl Strategy<Value = Polygon<f64>> {
     (3usize..12, 1.0..5.0f64, -20.0..20.0f64, -20.0..20.0f64).prop_flat_map(|(k, r, cx, cy)| {
-        prop::collection::vec((0.05..1.0f64, 0.3..1.0f64), k).prop_map(move |v| {
+        let gaps_ok = |v: &Vec<(f64, f64)>| {
             let total: f64 = v.iter().map(|p| p.0).sum();
-            let mut a = 0.0;
-            let pts: Vec<Coord<f64>> = v
-                .iter()
-                .map(|&(w, rr)| {
-                    a += w / total * std::f64::consts::TAU;
-                    Coord { x: cx + r * rr * a.cos(), y: cy + r * rr * a.sin() }
-                })
-                .collect();
-            Polygon::new(LineString::from(pts), vec![])
-        })
+            v.iter().all(|p| p.0 / total * std::f64::consts::TAU < 0.9 * std::f64::consts::PI)
+        };
+        prop::collection::vec((0.05..1.0f64, 0.3..1.0f64), k)
+            .prop_filter("angular gaps below 0.9 pi", gaps_ok)
+            .prop_map(move |v| {
+                let total: f64 = v.iter().map(|p| p.0).sum();
+                let mut a = 0.0;
+                let pts: Vec<Coord<f64>> = v
+                    .iter()
+                    .map(|&(w, rr)| {
+                        a += w / total * std::f64::consts::TAU;
+                        Coord { x: cx + r * rr * a.cos(), y: cy + r * rr * a.sin() }
+                    })
+                    .collect();
+                Polygon::new(LineString::from(pts), vec![])
+            })
     })
 }
 

@@ -9,6 +9,7 @@ mod registry;
 mod result;
 mod roads;
 mod scene;
+mod search;
 mod view;
 
 pub use car::CarPlanner;

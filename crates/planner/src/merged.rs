@@ -1,7 +1,8 @@
 //! The merged roads + obstacles planner (the paper's future work): one search over the road
 //! network and the obstacle planner's visibility graph together.
 
-use crate::roads::{Joins, legs_of};
+use crate::roads::Joins;
+use crate::search::Search;
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{LegKind, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, RoadsOptions, Scene, Status};
 use geo::Coord;
@@ -9,7 +10,7 @@ use std::time::Instant;
 use viaplan_geom::Cone;
 use viaplan_graph::{NodeTree, RoadLine, RoadNetwork, dist, visible_candidates, visible_candidates_within};
 use viaplan_map::{Map, Query};
-use viaplan_search::{EdgeFilter, astar_filtered};
+use viaplan_search::EdgeFilter;
 
 /// The merged planner: road edges cost their length, every off-road edge (between the start,
 /// the goal, obstacle corners and road nodes, and to the closest point of every road) costs its
@@ -265,33 +266,15 @@ impl Planner for MergedPlanner {
         visible_candidates(fs, self.net.nodes(), &self.road_tree, g, &[], None, |j| road_sees_goal[j as usize] = true);
         let joins = Joins::new(&self.net, s, g, start + 2);
         let q = MergedQuery { p: self, s, g, cs, cg, joins, road_sees_goal };
-        let view = QueryView { source: &q };
         let mut filter = MergedFilter { q: &q };
-        let per_unit = self.factor.min(1.0);
-        let goal = q.goal();
-        let out = astar_filtered(
-            view,
-            start,
-            |v| v == goal,
-            |e: ViewEdge| e.weight,
-            |v| per_unit * dist(q.pos(v), g),
-            &mut filter,
-        );
-        let seconds = t0.elapsed().as_secs_f64();
-        let Some((cost, ids)) = out.path else {
-            return PlanResult::failed(Status::NoPath, out.expanded, seconds);
-        };
-        let pts: Vec<Coord<f64>> = ids.iter().map(|&v| q.pos(v)).collect();
         let check = MergedFilter { q: &q };
-        let kinds: Vec<LegKind> = ids
-            .windows(2)
-            .map(|w| {
-                let e = ViewEdge { source: w[0], target: w[1], weight: dist(q.pos(w[0]), q.pos(w[1])) };
-                if check.on_road(&e) { LegKind::Road } else { LegKind::OffRoad }
-            })
-            .collect();
-        let (via, legs) = legs_of(&pts, &kinds);
-        PlanResult::found(via, cost, legs, out.expanded, seconds)
+        let kind = |a: u32, b: u32| {
+            let e = ViewEdge { source: a, target: b, weight: dist(q.pos(a), q.pos(b)) };
+            if check.on_road(&e) { LegKind::Road } else { LegKind::OffRoad }
+        };
+        let pos = |v: u32| q.pos(v);
+        let search = Search { start, goal: start + 1, goal_pos: g, per_unit: self.factor.min(1.0), pos: &pos, kind };
+        search.run(&q, &mut filter, t0)
     }
 
     fn scene(&self) -> Scene<'_> {

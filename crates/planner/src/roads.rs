@@ -1,6 +1,7 @@
 //! Rankin & Crane's roads planner: the shortest route along a network of road centre-lines,
 //! with off-road legs from the start and to the goal.
 
+use crate::search::Search;
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
@@ -9,7 +10,7 @@ use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
 use viaplan_graph::{RoadLine, RoadNetwork, dist};
 use viaplan_map::{Map, Query};
-use viaplan_search::{EdgeFilter, astar_filtered};
+use viaplan_search::EdgeFilter;
 
 /// Settings of the roads planner.
 #[derive(Debug, Clone, PartialEq)]
@@ -281,26 +282,11 @@ impl Planner for RoadsPlanner {
         let n = net.node_count() as u32;
         let joins = Joins::new(net, s, g, n + 2);
         let q = RoadsQuery { p: self, s, g, cs, cg, joins };
-        let view = QueryView { source: &q };
         let mut filter = RoadsFilter { q: &q };
-        let per_unit = self.factor.min(1.0);
-        let out = astar_filtered(
-            view,
-            n,
-            |v| v == n + 1,
-            |e: ViewEdge| e.weight,
-            |v| per_unit * dist(q.pos(v), g),
-            &mut filter,
-        );
-        let seconds = t0.elapsed().as_secs_f64();
-        let Some((cost, ids)) = out.path else {
-            return PlanResult::failed(Status::NoPath, out.expanded, seconds);
-        };
-        let pts: Vec<Coord<f64>> = ids.iter().map(|&v| q.pos(v)).collect();
-        let kinds: Vec<LegKind> =
-            ids.windows(2).map(|w| if w[0] == n || w[1] == n + 1 { LegKind::OffRoad } else { LegKind::Road }).collect();
-        let (via, legs) = legs_of(&pts, &kinds);
-        PlanResult::found(via, cost, legs, out.expanded, seconds)
+        let kind = |a: u32, b: u32| if a == n || b == n + 1 { LegKind::OffRoad } else { LegKind::Road };
+        let pos = |v: u32| q.pos(v);
+        let search = Search { start: n, goal: n + 1, goal_pos: g, per_unit: self.factor.min(1.0), pos: &pos, kind };
+        search.run(&q, &mut filter, t0)
     }
 
     fn scene(&self) -> Scene<'_> {

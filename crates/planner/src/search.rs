@@ -1,0 +1,54 @@
+//! The one search every road planner ends in: A* over a query view, then the node path turned
+//! into a result with legs.
+
+use crate::roads::legs_of;
+use crate::view::{EdgeSource, QueryView, ViewEdge};
+use crate::{LegKind, PlanResult, Status};
+use geo::Coord;
+use std::time::Instant;
+use viaplan_graph::dist;
+use viaplan_search::{EdgeFilter, astar_filtered};
+
+/// What a planner tells the shared search about its query view.
+pub(crate) struct Search<'q, P, K> {
+    /// Start and goal node.
+    pub(crate) start: u32,
+    pub(crate) goal: u32,
+    /// The goal position, for the heuristic.
+    pub(crate) goal_pos: Coord<f64>,
+    /// The smallest cost per unit length (the heuristic's scale, so it stays admissible).
+    pub(crate) per_unit: f64,
+    /// Node positions.
+    pub(crate) pos: &'q P,
+    /// The kind of the edge between two nodes on the path.
+    pub(crate) kind: K,
+}
+
+impl<P: Fn(u32) -> Coord<f64>, K: Fn(u32, u32) -> LegKind> Search<'_, P, K> {
+    /// Runs A* and builds the result (or the no-path result).
+    pub(crate) fn run<'s, S: EdgeSource, F: EdgeFilter<QueryView<'s, S>>>(
+        &self,
+        source: &'s S,
+        filter: &mut F,
+        t0: Instant,
+    ) -> PlanResult {
+        let view = QueryView { source };
+        let (goal, g, k) = (self.goal, self.goal_pos, self.per_unit);
+        let out = astar_filtered(
+            view,
+            self.start,
+            |v| v == goal,
+            |e: ViewEdge| e.weight,
+            |v| k * dist((self.pos)(v), g),
+            filter,
+        );
+        let seconds = t0.elapsed().as_secs_f64();
+        let Some((cost, ids)) = out.path else {
+            return PlanResult::failed(Status::NoPath, out.expanded, seconds);
+        };
+        let pts: Vec<Coord<f64>> = ids.iter().map(|&v| (self.pos)(v)).collect();
+        let kinds: Vec<LegKind> = ids.windows(2).map(|w| (self.kind)(w[0], w[1])).collect();
+        let (via, legs) = legs_of(&pts, &kinds);
+        PlanResult::found(via, cost, legs, out.expanded, seconds)
+    }
+}
