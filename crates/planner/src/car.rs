@@ -1,13 +1,10 @@
 //! Car-like robots (Rankin & Crane, "Pseudo-Obstacles"): headings at the start and the goal are
 //! enforced by query-local pseudo-obstacles; forward or reverse.
 
-use crate::{
-    Gear, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Segment, Status, Visibility,
-};
+use crate::{Gear, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Status, Visibility};
 use geo::{Coord, LineString, Polygon};
 use std::time::Instant;
 use viaplan_geom::{ConfigSpace, FreeSpace};
-use viaplan_graph::dist;
 use viaplan_map::{Direction, Map, Query, VehicleKind};
 
 /// The car-like planner: the obstacle planner, with a pseudo-obstacle at the start and one at
@@ -74,7 +71,9 @@ impl Planner for CarPlanner {
         let sign = if gear == Gear::Reverse { -1.0 } else { 1.0 };
         if query.start_heading.is_none() && query.goal_heading.is_none() {
             let mut r = self.base.plan(query);
-            r.segments = segments(&r.via_points, gear);
+            if r.status == Status::Ok {
+                self.curve(&mut r, None, None, gear);
+            }
             return r;
         }
         let cs = &self.base.cspace;
@@ -151,7 +150,8 @@ impl Planner for CarPlanner {
         }
         let length = crate::polyline_length(&via);
         let mut r = PlanResult::found(via, length, vec![], inner.expanded, seconds);
-        r.segments = segments(&r.via_points, gear);
+        let dir = |h: Option<f64>| h.map(|h| heading(h) * sign);
+        self.curve(&mut r, dir(query.start_heading), dir(query.goal_heading), gear);
         r.pseudo_obstacles = pseudo;
         r
     }
@@ -167,9 +167,24 @@ fn free_leg(fs: &FreeSpace, p: Coord<f64>, q: Coord<f64>) -> bool {
     cp.is_free() && cq.is_free() && fs.segment_free(p, &cp, q, &cq)
 }
 
-fn segments(via: &[Coord<f64>], gear: Gear) -> Vec<Segment> {
-    via.windows(2)
-        .filter(|w| w[0] != w[1])
-        .map(|w| Segment { kind: "line", gear, start: w[0], end: w[1], length: dist(w[0], w[1]) })
-        .collect()
+/// Pose spacing along car-like paths (map units).
+pub(crate) const POSE_STEP: f64 = 0.5;
+
+impl CarPlanner {
+    /// Rounds the path's corners with arcs of the turning radius and samples poses.
+    fn curve(&self, r: &mut PlanResult, start_dir: Option<Coord<f64>>, goal_dir: Option<Coord<f64>>, gear: Gear) {
+        // The tiny legs A-D and C-B only mark the headings; the curve starts at A along the heading.
+        let mut via = r.via_points.clone();
+        if start_dir.is_some() && via.len() > 2 {
+            via.remove(1);
+        }
+        if goal_dir.is_some() && via.len() > 2 {
+            via.remove(via.len() - 2);
+        }
+        let (segs, bad) =
+            crate::curve::round(&via, start_dir, goal_dir, self.omroc, self.base.cspace.scaling_width, gear);
+        r.poses = crate::curve::poses(&segs, POSE_STEP);
+        r.segments = segs;
+        r.unrounded = bad;
+    }
 }

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod car;
+mod curve;
 mod error;
 mod merged;
 mod obstacle;
@@ -13,6 +14,7 @@ mod search;
 mod view;
 
 pub use car::CarPlanner;
+pub use curve::Unrounded;
 pub use error::PlanError;
 pub use merged::MergedPlanner;
 pub use obstacle::{ObstacleOptions, ObstaclePlanner, Visibility};

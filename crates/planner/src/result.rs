@@ -84,6 +84,12 @@ pub struct PlanResult {
     /// Car-like plans: the path as straight segments, each with its gear.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub segments: Vec<Segment>,
+    /// Car-like plans: poses `[x, y, heading_deg, gear]` sampled along the segments.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub poses: Vec<(f64, f64, f64, Gear)>,
+    /// Car-like plans: corners that could not be rounded inside their legs or lane.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub unrounded: Vec<crate::curve::Unrounded>,
     /// Car-like plans: the pseudo-obstacles placed at the start and the goal.
     #[serde(skip_serializing_if = "Vec::is_empty", serialize_with = "ser_rings")]
     pub pseudo_obstacles: Vec<Vec<Coord<f64>>>,
@@ -102,7 +108,7 @@ pub enum Gear {
 /// One piece of a car-like path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Segment {
-    /// `line` (arcs are not produced yet).
+    /// `line` or `arc`.
     pub kind: &'static str,
     /// The gear.
     pub gear: Gear,
@@ -114,6 +120,17 @@ pub struct Segment {
     pub end: Coord<f64>,
     /// Its length.
     pub length: f64,
+    /// Arcs: the centre.
+    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "ser_opt_point")]
+    pub center: Option<Coord<f64>>,
+    /// Arcs: the radius.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+}
+
+fn ser_opt_point<S: serde::Serializer>(p: &Option<Coord<f64>>, s: S) -> Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    p.map(|p| [p.x, p.y]).serialize(s)
 }
 
 fn ser_point<S: serde::Serializer>(p: &Coord<f64>, s: S) -> Result<S::Ok, S::Error> {
@@ -153,6 +170,8 @@ impl PlanResult {
             seconds,
             note: None,
             segments: vec![],
+            poses: vec![],
+            unrounded: vec![],
             pseudo_obstacles: vec![],
         }
     }

@@ -1,0 +1,210 @@
+//! Curvature-feasible output for car-like paths: the via-point path turned into straight lines
+//! and circular arcs of radius `omroc`, tangent to each other and to the headings at both ends.
+
+use crate::{Gear, Segment};
+use geo::Coord;
+use std::f64::consts::{PI, TAU};
+use viaplan_graph::dist;
+
+/// A corner of the path that could not be rounded as asked, and why.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Unrounded {
+    /// The via-point index.
+    pub vertex: usize,
+    /// Why: `legs too short for the turn`, `arc leaves the lane`, `goal inside the turning circle` ...
+    pub reason: &'static str,
+}
+
+fn sub(a: Coord<f64>, b: Coord<f64>) -> Coord<f64> {
+    Coord { x: a.x - b.x, y: a.y - b.y }
+}
+fn unit(v: Coord<f64>) -> Coord<f64> {
+    let n = v.x.hypot(v.y);
+    Coord { x: v.x / n, y: v.y / n }
+}
+fn cross(a: Coord<f64>, b: Coord<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+fn line(a: Coord<f64>, b: Coord<f64>, gear: Gear) -> Segment {
+    Segment { kind: "line", gear, start: a, end: b, length: dist(a, b), center: None, radius: None }
+}
+
+/// The arc of radius `r` about `c` from `a` to `b`, counter-clockwise if `left`.
+fn arc(c: Coord<f64>, r: f64, a: Coord<f64>, b: Coord<f64>, left: bool, gear: Gear) -> Segment {
+    let (aa, ab) = ((a.y - c.y).atan2(a.x - c.x), (b.y - c.y).atan2(b.x - c.x));
+    let mut sweep = if left { ab - aa } else { aa - ab };
+    sweep = sweep.rem_euclid(TAU);
+    Segment { kind: "arc", gear, start: a, end: b, length: r * sweep, center: Some(c), radius: Some(r) }
+}
+
+/// Leaving `a` in direction `u` on a circle of radius `r`, the arc to the point `t` from which the
+/// straight line to `p` is tangent; `None` when `p` is inside the circle.
+fn turn_towards(a: Coord<f64>, u: Coord<f64>, r: f64, p: Coord<f64>, gear: Gear) -> Option<(Segment, Coord<f64>)> {
+    let side = cross(u, sub(p, a));
+    if side.abs() <= 1e-12 * dist(a, p).max(1.0) && (p.x - a.x) * u.x + (p.y - a.y) * u.y >= 0.0 {
+        return Some((line(a, a, gear), a)); // straight ahead: no turn
+    }
+    let left = side > 0.0;
+    let n = if left { Coord { x: -u.y, y: u.x } } else { Coord { x: u.y, y: -u.x } };
+    let c = Coord { x: a.x + r * n.x, y: a.y + r * n.y };
+    let d = dist(p, c);
+    if d < r {
+        return None;
+    }
+    let alpha = (p.y - c.y).atan2(p.x - c.x);
+    let beta = (r / d).acos();
+    let theta = if left { alpha - beta } else { alpha + beta };
+    let t = Coord { x: c.x + r * theta.cos(), y: c.y + r * theta.sin() };
+    Some((arc(c, r, a, t, left, gear), t))
+}
+
+/// Turns a via-point path into lines and arcs of radius `r`: circle-then-straight from the start
+/// along `start_dir`, straight-then-circle into the goal along `goal_dir`, and a fillet at every
+/// corner in between. `lane` is the half-width the arcs may deviate from the via-point path (the
+/// scaling width); corners that cannot be rounded inside their legs or lane are reported and kept
+/// sharp.
+pub(crate) fn round(
+    via: &[Coord<f64>],
+    start_dir: Option<Coord<f64>>,
+    goal_dir: Option<Coord<f64>>,
+    r: f64,
+    lane: f64,
+    gear: Gear,
+) -> (Vec<Segment>, Vec<Unrounded>) {
+    let mut pts: Vec<Coord<f64>> = via.to_vec();
+    pts.dedup();
+    let n = pts.len();
+    let mut bad = Vec::new();
+    if n < 2 {
+        return (vec![], bad);
+    }
+    // Tangent lengths at interior corners.
+    let mut cut = vec![0.0f64; n];
+    for i in 1..n - 1 {
+        let (u, v) = (unit(sub(pts[i], pts[i - 1])), unit(sub(pts[i + 1], pts[i])));
+        let phi = cross(u, v).atan2(u.x * v.x + u.y * v.y).abs();
+        if phi < 1e-12 {
+            continue;
+        }
+        let dev = r * (1.0 / (0.5 * phi).cos() - 1.0);
+        if phi > PI - 1e-9 || dev > lane {
+            bad.push(Unrounded { vertex: i, reason: "arc leaves the lane" });
+            continue;
+        }
+        cut[i] = r * (0.5 * phi).tan();
+    }
+    for i in 0..n - 1 {
+        let len = dist(pts[i], pts[i + 1]);
+        if cut[i] + cut[i + 1] > len {
+            for k in [i, i + 1] {
+                if cut[k] > 0.0 {
+                    cut[k] = 0.0;
+                    bad.push(Unrounded { vertex: k, reason: "legs too short for the turn" });
+                }
+            }
+        }
+    }
+    let mut segs: Vec<Segment> = Vec::new();
+    let mut cur = pts[0];
+    // Start: turn from the heading towards the first target point (the next corner's tangent
+    // point, or the goal).
+    if let Some(u) = start_dir.map(unit) {
+        let target = if n > 2 && cut[1] > 0.0 { along(pts[1], pts[0], cut[1]) } else { pts[1] };
+        match turn_towards(cur, u, r, target, gear) {
+            Some((a, t)) if a.length > 0.0 => {
+                segs.push(a);
+                cur = t;
+            }
+            Some(_) => {}
+            None => bad.push(Unrounded { vertex: 0, reason: "next point inside the start's turning circle" }),
+        }
+    }
+    // The goal end, computed backwards: leaving the goal against its heading.
+    let mut tail: Option<(Segment, Coord<f64>)> = None;
+    if let Some(v) = goal_dir.map(unit) {
+        let back = Coord { x: -v.x, y: -v.y };
+        let target = if n > 2 && cut[n - 2] > 0.0 { along(pts[n - 2], pts[n - 1], cut[n - 2]) } else { pts[n - 2] };
+        match turn_towards(pts[n - 1], back, r, target, gear) {
+            Some((a, t)) if a.length > 0.0 => {
+                // Reverse the arc so that it runs into the goal.
+                let c = a.center.unwrap_or(t);
+                let left = cross(sub(a.start, c), back) > 0.0;
+                tail = Some((arc(c, r, t, pts[n - 1], !left, gear), t));
+            }
+            Some(_) => {}
+            None => bad.push(Unrounded { vertex: n - 1, reason: "previous point inside the goal's turning circle" }),
+        }
+    }
+    for i in 1..n - 1 {
+        if cut[i] == 0.0 {
+            segs.push(line(cur, pts[i], gear));
+            cur = pts[i];
+            continue;
+        }
+        let (a, b) = (along(pts[i], pts[i - 1], cut[i]), along(pts[i], pts[i + 1], cut[i]));
+        segs.push(line(cur, a, gear));
+        let (u, v) = (unit(sub(pts[i], pts[i - 1])), unit(sub(pts[i + 1], pts[i])));
+        let left = cross(u, v) > 0.0;
+        let nrm = if left { Coord { x: -u.y, y: u.x } } else { Coord { x: u.y, y: -u.x } };
+        let c = Coord { x: a.x + r * nrm.x, y: a.y + r * nrm.y };
+        segs.push(arc(c, r, a, b, left, gear));
+        cur = b;
+    }
+    let end = tail.as_ref().map_or(pts[n - 1], |t| t.1);
+    segs.push(line(cur, end, gear));
+    if let Some((a, _)) = tail {
+        segs.push(a);
+    }
+    segs.retain(|s| s.length > 0.0);
+    (segs, bad)
+}
+
+/// The point `d` from `from` towards `to`.
+fn along(from: Coord<f64>, to: Coord<f64>, d: f64) -> Coord<f64> {
+    let u = unit(sub(to, from));
+    Coord { x: from.x + d * u.x, y: from.y + d * u.y }
+}
+
+/// Poses `[x, y, heading_deg, gear]` every `step` along the segments (and at the very end). The
+/// heading is the vehicle's: opposite to the motion in reverse.
+pub(crate) fn poses(segs: &[Segment], step: f64) -> Vec<(f64, f64, f64, Gear)> {
+    let mut out = Vec::new();
+    let mut carry = 0.0;
+    for s in segs {
+        let mut t = carry;
+        while t < s.length {
+            out.push(pose_at(s, t));
+            t += step;
+        }
+        carry = t - s.length;
+    }
+    if let Some(s) = segs.last() {
+        out.push(pose_at(s, s.length));
+    }
+    out
+}
+
+fn pose_at(s: &Segment, t: f64) -> (f64, f64, f64, Gear) {
+    let flip = if s.gear == Gear::Reverse { 180.0 } else { 0.0 };
+    match (s.center, s.radius) {
+        (Some(c), Some(r)) => {
+            let a0 = (s.start.y - c.y).atan2(s.start.x - c.x);
+            let left = {
+                // The direction of travel at the start: counter-clockwise if the end is reached
+                // by a positive sweep equal to the length.
+                let a1 = (s.end.y - c.y).atan2(s.end.x - c.x);
+                ((a1 - a0).rem_euclid(TAU) * r - s.length).abs() < 1e-6 * s.length.max(1.0)
+            };
+            let a = if left { a0 + t / r } else { a0 - t / r };
+            let (x, y) = (c.x + r * a.cos(), c.y + r * a.sin());
+            let motion = if left { a + PI / 2.0 } else { a - PI / 2.0 };
+            (x, y, (motion.to_degrees() + flip).rem_euclid(360.0), s.gear)
+        }
+        _ => {
+            let u = unit(sub(s.end, s.start));
+            let (x, y) = (s.start.x + t * u.x, s.start.y + t * u.y);
+            (x, y, (u.y.atan2(u.x).to_degrees() + flip).rem_euclid(360.0), s.gear)
+        }
+    }
+}
