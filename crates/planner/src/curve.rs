@@ -9,10 +9,16 @@ use viaplan_graph::dist;
 /// A corner of the path that could not be rounded as asked, and why.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Unrounded {
-    /// The via-point index.
-    pub vertex: usize,
+    /// Where the corner is.
+    #[serde(serialize_with = "ser_at")]
+    pub at: Coord<f64>,
     /// Why: `legs too short for the turn`, `arc leaves the lane`, `goal inside the turning circle` ...
     pub reason: &'static str,
+}
+
+fn ser_at<S: serde::Serializer>(p: &Coord<f64>, s: S) -> Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    [p.x, p.y].serialize(s)
 }
 
 fn sub(a: Coord<f64>, b: Coord<f64>) -> Coord<f64> {
@@ -27,7 +33,7 @@ fn cross(a: Coord<f64>, b: Coord<f64>) -> f64 {
 }
 
 fn line(a: Coord<f64>, b: Coord<f64>, gear: Gear) -> Segment {
-    Segment { kind: "line", gear, start: a, end: b, length: dist(a, b), center: None, radius: None }
+    Segment { kind: "line", gear, start: a, end: b, length: dist(a, b), center: None, radius: None, turn: None }
 }
 
 /// The arc of radius `r` about `c` from `a` to `b`, counter-clockwise if `left`.
@@ -35,7 +41,8 @@ fn arc(c: Coord<f64>, r: f64, a: Coord<f64>, b: Coord<f64>, left: bool, gear: Ge
     let (aa, ab) = ((a.y - c.y).atan2(a.x - c.x), (b.y - c.y).atan2(b.x - c.x));
     let mut sweep = if left { ab - aa } else { aa - ab };
     sweep = sweep.rem_euclid(TAU);
-    Segment { kind: "arc", gear, start: a, end: b, length: r * sweep, center: Some(c), radius: Some(r) }
+    let turn = Some(if left { "left" } else { "right" });
+    Segment { kind: "arc", gear, start: a, end: b, length: r * sweep, center: Some(c), radius: Some(r), turn }
 }
 
 /// Leaving `a` in direction `u` on a circle of radius `r`, the arc to the point `t` from which the
@@ -53,7 +60,8 @@ fn turn_towards(a: Coord<f64>, u: Coord<f64>, r: f64, p: Coord<f64>, gear: Gear)
         return None;
     }
     let alpha = (p.y - c.y).atan2(p.x - c.x);
-    let beta = (r / d).acos();
+    // atan2 instead of acos(r / d): stable when the target is close to the circle.
+    let beta = (d * d - r * r).max(0.0).sqrt().atan2(r);
     let theta = if left { alpha - beta } else { alpha + beta };
     let t = Coord { x: c.x + r * theta.cos(), y: c.y + r * theta.sin() };
     Some((arc(c, r, a, t, left, gear), t))
@@ -79,85 +87,117 @@ pub(crate) fn round(
     if n < 2 {
         return (vec![], bad);
     }
-    // Tangent lengths at interior corners.
-    let mut cut = vec![0.0f64; n];
-    for i in 1..n - 1 {
-        let (u, v) = (unit(sub(pts[i], pts[i - 1])), unit(sub(pts[i + 1], pts[i])));
+    // The goal end, computed backwards (leaving the goal against its heading) towards the
+    // previous via-point; then the start turn towards the next via-point. With only start and
+    // goal, the start turn aims at the goal turn's tangent point.
+    let mut tail: Option<(Segment, Coord<f64>)> = None;
+    if let Some(v) = goal_dir.map(unit) {
+        let back = Coord { x: -v.x, y: -v.y };
+        match turn_towards(pts[n - 1], back, r, pts[n - 2], gear) {
+            Some((a, t)) if a.length > 0.0 => {
+                let c = a.center.unwrap_or(t);
+                let left = cross(sub(a.start, c), back) > 0.0;
+                tail = Some((arc(c, r, t, pts[n - 1], !left, gear), t));
+            }
+            Some(_) => {}
+            None => bad.push(Unrounded { at: pts[n - 1], reason: "previous point inside the goal's turning circle" }),
+        }
+    }
+    let mut head: Option<(Segment, Coord<f64>)> = None;
+    if let Some(u) = start_dir.map(unit) {
+        let target = if n == 2 { tail.as_ref().map_or(pts[1], |t| t.1) } else { pts[1] };
+        match turn_towards(pts[0], u, r, target, gear) {
+            Some((a, t)) if a.length > 0.0 => head = Some((a, t)),
+            Some(_) => {}
+            None => bad.push(Unrounded { at: pts[0], reason: "next point inside the start's turning circle" }),
+        }
+        if let (2, Some(t)) = (n, &tail) {
+            // One straight line cannot be tangent to both turning circles in general: the kink
+            // is where the line meets the goal's turn.
+            bad.push(Unrounded { at: t.1, reason: "needs a two-circle manoeuvre between start and goal" });
+        }
+    }
+    // The polyline the fillets work on: from the end of the start turn to the start of the goal
+    // turn.
+    let mut w: Vec<Coord<f64>> = Vec::with_capacity(n);
+    w.push(head.as_ref().map_or(pts[0], |h| h.1));
+    w.extend_from_slice(&pts[1..n - 1]);
+    w.push(tail.as_ref().map_or(pts[n - 1], |t| t.1));
+    w.dedup();
+    let m = w.len();
+    let mut cut = vec![0.0f64; m];
+    for i in 1..m.saturating_sub(1) {
+        let (u, v) = (unit(sub(w[i], w[i - 1])), unit(sub(w[i + 1], w[i])));
         let phi = cross(u, v).atan2(u.x * v.x + u.y * v.y).abs();
         if phi < 1e-12 {
             continue;
         }
         let dev = r * (1.0 / (0.5 * phi).cos() - 1.0);
         if phi > PI - 1e-9 || dev > lane {
-            bad.push(Unrounded { vertex: i, reason: "arc leaves the lane" });
+            bad.push(Unrounded { at: w[i], reason: "arc leaves the lane" });
             continue;
         }
         cut[i] = r * (0.5 * phi).tan();
     }
-    for i in 0..n - 1 {
-        let len = dist(pts[i], pts[i + 1]);
+    for i in 0..m.saturating_sub(1) {
+        let len = dist(w[i], w[i + 1]);
         if cut[i] + cut[i + 1] > len {
             for k in [i, i + 1] {
                 if cut[k] > 0.0 {
                     cut[k] = 0.0;
-                    bad.push(Unrounded { vertex: k, reason: "legs too short for the turn" });
+                    bad.push(Unrounded { at: w[k], reason: "legs too short for the turn" });
                 }
             }
         }
     }
     let mut segs: Vec<Segment> = Vec::new();
-    let mut cur = pts[0];
-    // Start: turn from the heading towards the first target point (the next corner's tangent
-    // point, or the goal).
-    if let Some(u) = start_dir.map(unit) {
-        let target = if n > 2 && cut[1] > 0.0 { along(pts[1], pts[0], cut[1]) } else { pts[1] };
-        match turn_towards(cur, u, r, target, gear) {
-            Some((a, t)) if a.length > 0.0 => {
-                segs.push(a);
-                cur = t;
-            }
-            Some(_) => {}
-            None => bad.push(Unrounded { vertex: 0, reason: "next point inside the start's turning circle" }),
-        }
+    if let Some((a, _)) = head {
+        segs.push(a);
     }
-    // The goal end, computed backwards: leaving the goal against its heading.
-    let mut tail: Option<(Segment, Coord<f64>)> = None;
-    if let Some(v) = goal_dir.map(unit) {
-        let back = Coord { x: -v.x, y: -v.y };
-        let target = if n > 2 && cut[n - 2] > 0.0 { along(pts[n - 2], pts[n - 1], cut[n - 2]) } else { pts[n - 2] };
-        match turn_towards(pts[n - 1], back, r, target, gear) {
-            Some((a, t)) if a.length > 0.0 => {
-                // Reverse the arc so that it runs into the goal.
-                let c = a.center.unwrap_or(t);
-                let left = cross(sub(a.start, c), back) > 0.0;
-                tail = Some((arc(c, r, t, pts[n - 1], !left, gear), t));
-            }
-            Some(_) => {}
-            None => bad.push(Unrounded { vertex: n - 1, reason: "previous point inside the goal's turning circle" }),
-        }
-    }
-    for i in 1..n - 1 {
+    let mut cur = w[0];
+    for i in 1..m.saturating_sub(1) {
         if cut[i] == 0.0 {
-            segs.push(line(cur, pts[i], gear));
-            cur = pts[i];
+            segs.push(line(cur, w[i], gear));
+            cur = w[i];
             continue;
         }
-        let (a, b) = (along(pts[i], pts[i - 1], cut[i]), along(pts[i], pts[i + 1], cut[i]));
+        let (a, b) = (along(w[i], w[i - 1], cut[i]), along(w[i], w[i + 1], cut[i]));
         segs.push(line(cur, a, gear));
-        let (u, v) = (unit(sub(pts[i], pts[i - 1])), unit(sub(pts[i + 1], pts[i])));
+        let (u, v) = (unit(sub(w[i], w[i - 1])), unit(sub(w[i + 1], w[i])));
         let left = cross(u, v) > 0.0;
         let nrm = if left { Coord { x: -u.y, y: u.x } } else { Coord { x: u.y, y: -u.x } };
         let c = Coord { x: a.x + r * nrm.x, y: a.y + r * nrm.y };
         segs.push(arc(c, r, a, b, left, gear));
         cur = b;
     }
-    let end = tail.as_ref().map_or(pts[n - 1], |t| t.1);
-    segs.push(line(cur, end, gear));
+    segs.push(line(cur, w[m - 1], gear));
     if let Some((a, _)) = tail {
         segs.push(a);
     }
     segs.retain(|s| s.length > 0.0);
+    // Every join that is not tangent is reported (a turn that ends where the next corner is
+    // leaves no room to round that corner).
+    for w in segs.windows(2) {
+        let (a, b) = (direction_at(&w[0], true), direction_at(&w[1], false));
+        let kink = (a.x - b.x).abs() > 1e-9 || (a.y - b.y).abs() > 1e-9;
+        if kink && !bad.iter().any(|u| dist(u.at, w[0].end) < 1e-9 * dist(w[0].start, w[0].end).max(1.0)) {
+            bad.push(Unrounded { at: w[0].end, reason: "no room to round the corner after a turn" });
+        }
+    }
     (segs, bad)
+}
+
+/// The unit direction of travel at the end (`end`) or the start of a segment.
+fn direction_at(s: &Segment, end: bool) -> Coord<f64> {
+    match s.center {
+        Some(c) => {
+            let p = if end { s.end } else { s.start };
+            let r = sub(p, c);
+            let d = if s.turn == Some("left") { Coord { x: -r.y, y: r.x } } else { Coord { x: r.y, y: -r.x } };
+            unit(d)
+        }
+        None => unit(sub(s.end, s.start)),
+    }
 }
 
 /// The point `d` from `from` towards `to`.
@@ -190,12 +230,7 @@ fn pose_at(s: &Segment, t: f64) -> (f64, f64, f64, Gear) {
     match (s.center, s.radius) {
         (Some(c), Some(r)) => {
             let a0 = (s.start.y - c.y).atan2(s.start.x - c.x);
-            let left = {
-                // The direction of travel at the start: counter-clockwise if the end is reached
-                // by a positive sweep equal to the length.
-                let a1 = (s.end.y - c.y).atan2(s.end.x - c.x);
-                ((a1 - a0).rem_euclid(TAU) * r - s.length).abs() < 1e-6 * s.length.max(1.0)
-            };
+            let left = s.turn == Some("left");
             let a = if left { a0 + t / r } else { a0 - t / r };
             let (x, y) = (c.x + r * a.cos(), c.y + r * a.sin());
             let motion = if left { a + PI / 2.0 } else { a - PI / 2.0 };

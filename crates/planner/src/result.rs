@@ -126,6 +126,9 @@ pub struct Segment {
     /// Arcs: the radius.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
+    /// Arcs: `left` (counter-clockwise) or `right`; a half-circle is ambiguous without it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turn: Option<&'static str>,
 }
 
 fn ser_opt_point<S: serde::Serializer>(p: &Option<Coord<f64>>, s: S) -> Result<S::Ok, S::Error> {

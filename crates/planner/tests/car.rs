@@ -37,7 +37,8 @@ fn parks_forward_into_the_kerbside_gap() {
     let v = &r.via_points;
     assert!(along(v[0], v[1], 0.0), "leaves along the start heading: {v:?}");
     assert!(along(v[v.len() - 2], v[v.len() - 1], 0.0), "arrives along the goal heading: {v:?}");
-    assert!(r.segments.iter().all(|s| s.gear == Gear::Forward && s.kind == "line"));
+    assert!(r.segments.iter().all(|s| s.gear == Gear::Forward));
+    assert!(r.segments.iter().any(|s| s.kind == "arc"));
     assert_eq!(r.pseudo_obstacles.len(), 2);
 }
 
@@ -89,4 +90,78 @@ fn blocked_start_heading_and_unreachable_goal_heading() {
 fn a_map_without_a_steered_vehicle_is_refused() {
     let map = Map::from_json_str(r#"{"obstacles": []}"#).expect("map");
     assert!(CarPlanner::new(&map, &Default::default()).is_err());
+}
+
+mod curvature {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn tangent_at_end(s: &viaplan_planner::Segment) -> (f64, f64) {
+        match (s.center, s.radius) {
+            (Some(c), Some(_)) => {
+                // Perpendicular to the radius at the end, in the direction of travel.
+                let r = (s.end.x - c.x, s.end.y - c.y);
+                let left = s.turn == Some("left");
+                let d = if left { (-r.1, r.0) } else { (r.1, -r.0) };
+                let n = d.0.hypot(d.1);
+                (d.0 / n, d.1 / n)
+            }
+            _ => {
+                let (dx, dy) = (s.end.x - s.start.x, s.end.y - s.start.y);
+                let n = dx.hypot(dy);
+                (dx / n, dy / n)
+            }
+        }
+    }
+
+    fn heading_of(s: &viaplan_planner::Segment) -> (f64, f64) {
+        match (s.center, s.radius) {
+            (Some(c), Some(_)) => {
+                let r = (s.start.x - c.x, s.start.y - c.y);
+                let left = s.turn == Some("left");
+                let d = if left { (-r.1, r.0) } else { (r.1, -r.0) };
+                let n = d.0.hypot(d.1);
+                (d.0 / n, d.1 / n)
+            }
+            _ => tangent_at_end(s),
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn arcs_have_the_turning_radius_and_segments_join_tangentially(
+            sx in -15.0..-5.0f64, sy in 4.0..10.0f64, sh in 0.0..360.0f64,
+            gx in 16.0..28.0f64, gy in 4.0..10.0f64, gh in 0.0..360.0f64, reverse in any::<bool>(),
+        ) {
+            let p = planner();
+            let dir = if reverse { Direction::Reverse } else { Direction::Forward };
+            let r = p.plan(&q([sx, sy], sh, [gx, gy], gh, dir));
+            if r.status != Status::Ok {
+                return Ok(());
+            }
+            for s in &r.segments {
+                if let Some(rad) = s.radius {
+                    prop_assert!((rad - 2.0).abs() < 1e-12, "arc radius {rad}");
+                }
+                prop_assert_eq!(s.gear, if reverse { Gear::Reverse } else { Gear::Forward });
+            }
+            // Tangent joins, except at corners reported as unrounded (kept sharp).
+            let sharp: Vec<Coord<f64>> = r.unrounded.iter().map(|u| u.at).collect();
+            for w in r.segments.windows(2) {
+                let (a, b) = (tangent_at_end(&w[0]), heading_of(&w[1]));
+                let joined = (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6;
+                let at_sharp = sharp.iter().any(|c| (c.x - w[0].end.x).hypot(c.y - w[0].end.y) < 1e-6);
+                prop_assert!(joined || at_sharp, "not tangent at {:?}: {:?} vs {:?}", w[0].end, a, b);
+            }
+            // The start heading is met unless the start turn was reported.
+            if !r.unrounded.iter().any(|u| u.at == r.via_points[0]) {
+                let first = r.poses.first().expect("poses");
+                let d = (first.2 - sh).rem_euclid(360.0);
+                prop_assert!(d < 1e-6 || d > 360.0 - 1e-6, "start pose heading {} vs {}", first.2, sh);
+            }
+            prop_assert_eq!(r.segments.first().map(|s| s.start), Some(r.via_points[0]));
+            prop_assert_eq!(r.segments.last().map(|s| s.end), r.via_points.last().copied());
+        }
+    }
 }
