@@ -223,6 +223,46 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
                 let _ = writeln!(s, r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="{c}"/>"#);
             }
         }
+        // Car-like plans: the lines and arcs actually driven, and the footprint every 2 m.
+        if !r.segments.is_empty() {
+            let mut d = String::new();
+            for (k, seg) in r.segments.iter().enumerate() {
+                let (x0, y0) = f.px(seg.start);
+                let (x1, y1) = f.px(seg.end);
+                if k == 0 {
+                    let _ = write!(d, "M{x0:.2} {y0:.2}");
+                }
+                match seg.radius {
+                    Some(rad) => {
+                        let large = u8::from(seg.length > std::f64::consts::PI * rad);
+                        // Pixels have y down unless the map is drawn y-down: the sweep flips.
+                        let ccw = seg.turn == Some("left");
+                        let sweep = u8::from(ccw == map.y_down);
+                        let pr = rad * f.scale;
+                        let _ = write!(d, " A{pr:.2} {pr:.2} 0 {large} {sweep} {x1:.2} {y1:.2}");
+                    }
+                    None => {
+                        let _ = write!(d, " L{x1:.2} {y1:.2}");
+                    }
+                }
+            }
+            let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="1.5" stroke-opacity="0.9"/>"#);
+            if let Some(v) = map.vehicle {
+                let every = (2.0 / 0.5f64).round() as usize;
+                for pose in r.poses.iter().step_by(every.max(1)) {
+                    let (hl, hw) = (0.5 * v.length, 0.5 * v.width);
+                    let a = pose.2.to_radians();
+                    let (ca, sa) = (a.cos(), a.sin());
+                    let corner = |u: f64, w: f64| Coord { x: pose.0 + u * ca - w * sa, y: pose.1 + u * sa + w * ca };
+                    let ring = [corner(hl, hw), corner(-hl, hw), corner(-hl, -hw), corner(hl, -hw)];
+                    let pts = points_attr(&f, &ring);
+                    let _ = writeln!(
+                        s,
+                        r#"<polygon points="{pts}" fill="none" stroke="{c}" stroke-opacity="0.45" stroke-width="0.8"/>"#
+                    );
+                }
+            }
+        }
         for ring in &r.pseudo_obstacles {
             let pts = points_attr(&f, ring);
             let _ = writeln!(

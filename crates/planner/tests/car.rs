@@ -158,7 +158,7 @@ mod curvature {
             if !r.unrounded.iter().any(|u| u.at == r.via_points[0]) {
                 let first = r.poses.first().expect("poses");
                 let d = (first.2 - sh).rem_euclid(360.0);
-                prop_assert!(d < 1e-6 || d > 360.0 - 1e-6, "start pose heading {} vs {}", first.2, sh);
+                prop_assert!(!(1e-6..=360.0 - 1e-6).contains(&d), "start pose heading {} vs {}", first.2, sh);
             }
             prop_assert_eq!(r.segments.first().map(|s| s.start), Some(r.via_points[0]));
             prop_assert_eq!(r.segments.last().map(|s| s.end), r.via_points.last().copied());
