@@ -52,6 +52,9 @@ pub(crate) struct PlanArgs {
     /// A start inside a grown obstacle leaves it by the shortest way out (never into one).
     #[arg(long)]
     leave_obstacles: bool,
+    /// Car-like plans: sample poses every this many map units.
+    #[arg(long, default_value_t = viaplan_planner::POSE_STEP)]
+    pose_step: f64,
     /// Plan only the first N queries.
     #[arg(long)]
     limit: Option<usize>,
@@ -84,6 +87,7 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     options.roads.off_road_factor = args.off_road_factor;
     options.roads.scaling_width = args.scaling_width;
     options.roads.max_off_road_leg = args.max_off_road_leg;
+    options.pose_step = Some(args.pose_step);
     let steered =
         map.vehicle.is_some_and(|v| v.kind == viaplan_map::VehicleKind::Steered && v.min_turning_radius.is_some());
     let name = args.planner.clone().unwrap_or_else(|| {

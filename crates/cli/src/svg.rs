@@ -248,8 +248,13 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
             }
             let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="1.5" stroke-opacity="0.9"/>"#);
             if let Some(v) = map.vehicle {
-                let every = (2.0 / 0.5f64).round() as usize;
-                for pose in r.poses.iter().step_by(every.max(1)) {
+                // A footprint whenever the car has moved 2 map units since the last one.
+                let mut last: Option<(f64, f64)> = None;
+                for pose in &r.poses {
+                    if last.is_some_and(|(x, y)| (pose.0 - x).hypot(pose.1 - y) < 2.0) {
+                        continue;
+                    }
+                    last = Some((pose.0, pose.1));
                     let (hl, hw) = (0.5 * v.length, 0.5 * v.width);
                     let a = pose.2.to_radians();
                     let (ca, sa) = (a.cos(), a.sin());

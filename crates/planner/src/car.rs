@@ -21,6 +21,7 @@ use viaplan_map::{Direction, Map, Query, VehicleKind};
 pub struct CarPlanner {
     base: ObstaclePlanner,
     omroc: f64,
+    pose_step: f64,
 }
 
 impl CarPlanner {
@@ -29,6 +30,20 @@ impl CarPlanner {
     /// # Errors
     /// [`PlanError::Unsupported`] without a steered vehicle with `min_turning_radius`.
     pub fn new(map: &Map, options: &ObstacleOptions) -> Result<Self, PlanError> {
+        Self::with_pose_step(map, options, POSE_STEP)
+    }
+
+    /// As [`CarPlanner::new`], sampling poses every `pose_step` map units.
+    ///
+    /// # Errors
+    /// As [`CarPlanner::new`], and [`PlanError::Unsupported`] for a step that is not positive.
+    pub fn with_pose_step(map: &Map, options: &ObstacleOptions, pose_step: f64) -> Result<Self, PlanError> {
+        if !(pose_step.is_finite() && pose_step > 0.0) {
+            return Err(PlanError::Unsupported {
+                planner: "car",
+                reason: format!("the pose step must be positive, not {pose_step}"),
+            });
+        }
         let omroc = match map.vehicle {
             Some(v) if v.kind == VehicleKind::Steered => v.min_turning_radius,
             _ => None,
@@ -37,7 +52,7 @@ impl CarPlanner {
             planner: "car",
             reason: "the map needs a vehicle of kind \"steered\" with min_turning_radius".into(),
         })?;
-        Ok(CarPlanner { base: ObstaclePlanner::new(map, options)?, omroc })
+        Ok(CarPlanner { base: ObstaclePlanner::new(map, options)?, omroc, pose_step })
     }
 }
 
@@ -167,8 +182,8 @@ fn free_leg(fs: &FreeSpace, p: Coord<f64>, q: Coord<f64>) -> bool {
     cp.is_free() && cq.is_free() && fs.segment_free(p, &cp, q, &cq)
 }
 
-/// Pose spacing along car-like paths (map units).
-pub(crate) const POSE_STEP: f64 = 0.5;
+/// Default pose spacing along car-like paths (map units).
+pub const POSE_STEP: f64 = 0.5;
 
 impl CarPlanner {
     /// Rounds the path's corners with arcs of the turning radius and samples poses.
@@ -183,7 +198,7 @@ impl CarPlanner {
         }
         let (segs, bad) =
             crate::curve::round(&via, start_dir, goal_dir, self.omroc, self.base.cspace.scaling_width, gear);
-        r.poses = crate::curve::poses(&segs, POSE_STEP);
+        r.poses = crate::curve::poses(&segs, self.pose_step);
         r.segments = segs;
         r.unrounded = bad;
     }

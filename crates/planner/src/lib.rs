@@ -13,7 +13,7 @@ mod scene;
 mod search;
 mod view;
 
-pub use car::CarPlanner;
+pub use car::{CarPlanner, POSE_STEP};
 pub use curve::Unrounded;
 pub use error::PlanError;
 pub use merged::MergedPlanner;
