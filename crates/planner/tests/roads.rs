@@ -89,8 +89,16 @@ fn a_map_without_roads_is_refused() {
 /// The oracle: for every pair of roads (one joined from the start, one left for the goal), put
 /// the join points into the road polylines, rebuild the network, and run petgraph's Dijkstra.
 fn oracle(roads: &[Road], s: Coord<f64>, g: Coord<f64>, factor: f64) -> Option<f64> {
-    let lines: Vec<RoadLine> = roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
-    let base = RoadNetwork::build(&lines);
+    let raw: Vec<RoadLine> = roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
+    let base = RoadNetwork::build(&raw);
+    // Re-split the base network's chains, which carry every junction as a shared vertex:
+    // inserting a rounded join point into a raw polyline could break an exact T-junction.
+    let lines: Vec<RoadLine> = (0..base.road_count())
+        .map(|r| RoadLine {
+            points: base.chain(r).iter().map(|&n| base.nodes()[n as usize]).collect(),
+            oneway: r < roads.len() && roads[r].oneway,
+        })
+        .collect();
     let mut best: Option<f64> = None;
     for r1 in 0..roads.len() {
         for r2 in 0..roads.len() {
