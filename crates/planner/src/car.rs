@@ -196,8 +196,10 @@ impl CarPlanner {
         if goal_dir.is_some() && via.len() > 2 {
             via.remove(via.len() - 2);
         }
+        let fs = &self.base.cspace.free;
+        let free = |p: Coord<f64>| fs.point_free(p);
         let (segs, bad) =
-            crate::curve::round(&via, start_dir, goal_dir, self.omroc, self.base.cspace.scaling_width, gear);
+            crate::curve::round(&via, start_dir, goal_dir, self.omroc, self.base.cspace.scaling_width, gear, &free);
         r.poses = crate::curve::poses(&segs, self.pose_step);
         r.segments = segs;
         r.unrounded = bad;

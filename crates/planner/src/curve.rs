@@ -72,6 +72,7 @@ fn turn_towards(a: Coord<f64>, u: Coord<f64>, r: f64, p: Coord<f64>, gear: Gear)
 /// corner in between. `lane` is the half-width the arcs may deviate from the via-point path (the
 /// scaling width); corners that cannot be rounded inside their legs or lane are reported and kept
 /// sharp.
+#[allow(clippy::too_many_arguments, reason = "the path, its two headings, the vehicle and the map's free test")]
 pub(crate) fn round(
     via: &[Coord<f64>],
     start_dir: Option<Coord<f64>>,
@@ -79,6 +80,7 @@ pub(crate) fn round(
     r: f64,
     lane: f64,
     gear: Gear,
+    free: &dyn Fn(Coord<f64>) -> bool,
 ) -> (Vec<Segment>, Vec<Unrounded>) {
     let mut pts: Vec<Coord<f64>> = via.to_vec();
     pts.dedup();
@@ -147,6 +149,16 @@ pub(crate) fn round(
                     cut[k] = 0.0;
                     bad.push(Unrounded { at: w[k], reason: "legs too short for the turn" });
                 }
+            }
+        }
+    }
+    // The start and goal turns leave the via-point path: sample them against the free
+    // configuration space (every 1/64 of the radius), the guarantee the path itself has.
+    for (turn, at) in [(&head, pts[0]), (&tail, pts[n - 1])] {
+        if let Some((a, _)) = turn {
+            let k = ((a.length / (r / 64.0)).ceil() as usize).max(1);
+            if (0..=k).any(|i| !free(pose_xy(a, a.length * i as f64 / k as f64))) {
+                bad.push(Unrounded { at, reason: "the turn runs into an obstacle" });
             }
         }
     }
@@ -223,6 +235,11 @@ pub(crate) fn poses(segs: &[Segment], step: f64) -> Vec<(f64, f64, f64, Gear)> {
         out.push(pose_at(s, s.length));
     }
     out
+}
+
+fn pose_xy(s: &Segment, t: f64) -> Coord<f64> {
+    let p = pose_at(s, t);
+    Coord { x: p.0, y: p.1 }
 }
 
 fn pose_at(s: &Segment, t: f64) -> (f64, f64, f64, Gear) {
