@@ -165,3 +165,12 @@ mod curvature {
         }
     }
 }
+
+#[test]
+fn a_turn_that_runs_into_an_obstacle_is_reported() {
+    // Facing the top wall 0.5 from the dilated boundary: any turn of radius 2 leaves the work
+    // space; the plan still exists (the via-point path is free) but says so.
+    let r = planner().plan(&q([-12.0, 10.5], 90.0, [20.0, 6.0], 0.0, Direction::Forward));
+    assert_eq!(r.status, Status::Ok, "{r:?}");
+    assert!(r.unrounded.iter().any(|u| u.reason == "the turn runs into an obstacle"), "{:?}", r.unrounded);
+}
