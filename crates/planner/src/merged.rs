@@ -273,7 +273,9 @@ impl Planner for MergedPlanner {
             if check.on_road(&e) { LegKind::Road } else { LegKind::OffRoad }
         };
         let pos = |v: u32| q.pos(v);
-        let search = Search { start, goal: start + 1, goal_pos: g, per_unit: self.factor.min(1.0), pos: &pos, kind };
+        let per_unit = self.factor.min(1.0);
+        let heuristic = |v: u32| per_unit * dist(q.pos(v), g);
+        let search = Search { start, goal: start + 1, heuristic, pos: &pos, kind };
         search.run(&q, &mut filter, t0)
     }
 

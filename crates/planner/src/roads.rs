@@ -10,7 +10,7 @@ use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
 use viaplan_graph::{RoadLine, RoadNetwork, dist};
 use viaplan_map::{Map, Query};
-use viaplan_search::EdgeFilter;
+use viaplan_search::{EdgeFilter, Landmarks};
 
 /// Settings of the roads planner.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,8 +38,24 @@ impl Default for RoadsOptions {
 pub struct RoadsPlanner {
     cspace: ConfigSpace,
     net: RoadNetwork,
+    landmarks: Landmarks,
     factor: f64,
     prepare_seconds: f64,
+}
+
+/// Number of ALT landmarks on the road network.
+const LANDMARKS: usize = 8;
+
+/// The prepared road network alone, as a graph for the landmark Dijkstras.
+struct RoadsOnly<'a>(&'a RoadNetwork);
+
+impl EdgeSource for RoadsOnly<'_> {
+    fn node_bound(&self) -> usize {
+        self.0.node_count()
+    }
+    fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        out.extend(self.0.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
+    }
 }
 
 impl RoadsPlanner {
@@ -66,7 +82,14 @@ impl RoadsPlanner {
         let lines: Vec<RoadLine> =
             map.roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
         let net = RoadNetwork::build(&lines);
-        Ok(RoadsPlanner { cspace, net, factor: options.off_road_factor, prepare_seconds: t0.elapsed().as_secs_f64() })
+        let landmarks = Landmarks::farthest(QueryView { source: &RoadsOnly(&net) }, LANDMARKS, |e: ViewEdge| e.weight);
+        Ok(RoadsPlanner {
+            cspace,
+            net,
+            landmarks,
+            factor: options.off_road_factor,
+            prepare_seconds: t0.elapsed().as_secs_f64(),
+        })
     }
 
     /// The road network.
@@ -145,6 +168,11 @@ impl Joins {
                 out.push(ViewEdge { source: s_node, target: self.first + i as u32, weight: factor * dist(s, j.p) });
             }
         }
+    }
+
+    /// Every road-node-to-goal-connector edge: (road node, goal connector, cost along the road).
+    pub(crate) fn goal_entries(&self) -> impl Iterator<Item = (u32, u32, f64)> + '_ {
+        self.to_goal.iter().flat_map(|(&a, list)| list.iter().map(move |&(c, w)| (a, c, w)))
     }
 
     /// Road edges out of road node `v` onto goal connectors.
@@ -285,7 +313,31 @@ impl Planner for RoadsPlanner {
         let mut filter = RoadsFilter { q: &q };
         let kind = |a: u32, b: u32| if a == n || b == n + 1 { LegKind::OffRoad } else { LegKind::Road };
         let pos = |v: u32| q.pos(v);
-        let search = Search { start: n, goal: n + 1, goal_pos: g, per_unit: self.factor.min(1.0), pos: &pos, kind };
+        // ALT: the cost from each landmark to the goal, through the goal connectors.
+        let f = self.factor;
+        let lm = &self.landmarks;
+        let target: Vec<f64> = (0..lm.count())
+            .map(|l| {
+                q.joins
+                    .goal_entries()
+                    .map(|(a, c, w)| lm.from(l, a as usize) + w + f * dist(q.pos(c), g))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let per_unit = f.min(1.0);
+        // Road nodes: the larger of the Euclidean and the landmark bounds; a goal connector's
+        // only way on is its off-road leg, so its exact cost keeps the heuristic consistent.
+        let heuristic = |v: u32| {
+            let p = q.pos(v);
+            if v < n {
+                (per_unit * dist(p, g)).max(lm.lower_bound(v as usize, &target))
+            } else if q.joins.is_goal_connector(v) {
+                f * dist(p, g)
+            } else {
+                per_unit * dist(p, g)
+            }
+        };
+        let search = Search { start: n, goal: n + 1, heuristic, pos: &pos, kind };
         search.run(&q, &mut filter, t0)
     }
 

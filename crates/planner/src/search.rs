@@ -6,25 +6,23 @@ use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{LegKind, PlanResult, Status};
 use geo::Coord;
 use std::time::Instant;
-use viaplan_graph::dist;
 use viaplan_search::{EdgeFilter, astar_filtered};
 
 /// What a planner tells the shared search about its query view.
-pub(crate) struct Search<'q, P, K> {
+pub(crate) struct Search<'q, P, K, H> {
     /// Start and goal node.
     pub(crate) start: u32,
     pub(crate) goal: u32,
-    /// The goal position, for the heuristic.
-    pub(crate) goal_pos: Coord<f64>,
-    /// The smallest cost per unit length (the heuristic's scale, so it stays admissible).
-    pub(crate) per_unit: f64,
+    /// A consistent lower bound of the cost from a node to the goal (for a Euclidean one, scale
+    /// the distance by the smallest cost per unit length).
+    pub(crate) heuristic: H,
     /// Node positions.
     pub(crate) pos: &'q P,
     /// The kind of the edge between two nodes on the path.
     pub(crate) kind: K,
 }
 
-impl<P: Fn(u32) -> Coord<f64>, K: Fn(u32, u32) -> LegKind> Search<'_, P, K> {
+impl<P: Fn(u32) -> Coord<f64>, K: Fn(u32, u32) -> LegKind, H: Fn(u32) -> f64> Search<'_, P, K, H> {
     /// Runs A* and builds the result (or the no-path result).
     pub(crate) fn run<'s, S: EdgeSource, F: EdgeFilter<QueryView<'s, S>>>(
         &self,
@@ -33,15 +31,8 @@ impl<P: Fn(u32) -> Coord<f64>, K: Fn(u32, u32) -> LegKind> Search<'_, P, K> {
         t0: Instant,
     ) -> PlanResult {
         let view = QueryView { source };
-        let (goal, g, k) = (self.goal, self.goal_pos, self.per_unit);
-        let out = astar_filtered(
-            view,
-            self.start,
-            |v| v == goal,
-            |e: ViewEdge| e.weight,
-            |v| k * dist((self.pos)(v), g),
-            filter,
-        );
+        let goal = self.goal;
+        let out = astar_filtered(view, self.start, |v| v == goal, |e: ViewEdge| e.weight, &self.heuristic, filter);
         let seconds = t0.elapsed().as_secs_f64();
         let Some((cost, ids)) = out.path else {
             return PlanResult::failed(Status::NoPath, out.expanded, seconds);

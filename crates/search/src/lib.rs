@@ -2,6 +2,8 @@
 
 mod astar;
 mod filter;
+mod landmarks;
 
 pub use astar::{SearchOutcome, astar, astar_filtered};
 pub use filter::{EdgeFilter, NoFilter};
+pub use landmarks::Landmarks;

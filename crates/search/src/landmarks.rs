@@ -1,0 +1,131 @@
+use petgraph::visit::{EdgeRef, IntoEdges, NodeIndexable};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Landmark distances for the ALT heuristic (A*, landmarks, triangle inequality): for a few
+/// landmarks `L`, the cost from `L` to every node. For any target `t`, `d(L, t) - d(L, v)` is a
+/// lower bound of the cost from `v` to `t` on a directed graph, and the maximum over landmarks is a
+/// consistent heuristic.
+///
+/// ```
+/// use petgraph::graph::DiGraph;
+/// use petgraph::visit::EdgeRef;
+/// use viaplan_search::Landmarks;
+/// let g = DiGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0)]);
+/// let lm = Landmarks::farthest(&g, 2, |e| *e.weight());
+/// // From node 1 to node 3 costs 2; the bound from the landmarks cannot exceed that.
+/// let to3: Vec<f64> = (0..lm.count()).map(|l| lm.from(l, 3)).collect();
+/// assert!(lm.lower_bound(1, &to3) <= 2.0);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Landmarks {
+    ids: Vec<usize>,
+    from: Vec<Vec<f64>>,
+}
+
+#[derive(PartialEq)]
+struct Item(f64, usize);
+impl Eq for Item {}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Item {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+/// Costs from `source` to every node (`f64::INFINITY` where unreachable).
+fn dijkstra<G, F>(graph: G, source: usize, cost: &mut F) -> Vec<f64>
+where
+    G: IntoEdges + NodeIndexable,
+    F: FnMut(G::EdgeRef) -> f64,
+{
+    let mut d = vec![f64::INFINITY; graph.node_bound()];
+    let mut heap = BinaryHeap::new();
+    d[source] = 0.0;
+    heap.push(Item(0.0, source));
+    while let Some(Item(du, u)) = heap.pop() {
+        if du > d[u] {
+            continue;
+        }
+        for e in graph.edges(graph.from_index(u)) {
+            let v = graph.to_index(e.target());
+            let nd = du + cost(e);
+            if nd < d[v] {
+                d[v] = nd;
+                heap.push(Item(nd, v));
+            }
+        }
+    }
+    d
+}
+
+impl Landmarks {
+    /// Picks up to `k` landmarks farthest-first (the first is the node farthest from node 0,
+    /// each next one the reachable node farthest from those chosen) and computes the costs from
+    /// each. Deterministic.
+    ///
+    /// # Complexity
+    /// `k + 1` runs of Dijkstra.
+    pub fn farthest<G, F>(graph: G, k: usize, mut cost: F) -> Self
+    where
+        G: IntoEdges + NodeIndexable,
+        F: FnMut(G::EdgeRef) -> f64,
+    {
+        let n = graph.node_bound();
+        if n == 0 || k == 0 {
+            return Landmarks::default();
+        }
+        let argmax = |d: &[f64]| {
+            (0..d.len())
+                .filter(|&i| d[i].is_finite())
+                .max_by(|&a, &b| d[a].total_cmp(&d[b]).then(b.cmp(&a)))
+                .unwrap_or(0)
+        };
+        let seed = dijkstra(graph, 0, &mut cost);
+        let mut ids = vec![argmax(&seed)];
+        let mut from = vec![dijkstra(graph, ids[0], &mut cost)];
+        let mut nearest: Vec<f64> = from[0].clone();
+        while ids.len() < k {
+            let next = argmax(&nearest);
+            if ids.contains(&next) || nearest[next] == 0.0 {
+                break;
+            }
+            let d = dijkstra(graph, next, &mut cost);
+            for (m, x) in nearest.iter_mut().zip(&d) {
+                if x.is_finite() && (!m.is_finite() || x < m) {
+                    *m = *x;
+                }
+            }
+            ids.push(next);
+            from.push(d);
+        }
+        Landmarks { ids, from }
+    }
+
+    /// Number of landmarks.
+    pub fn count(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// The cost from landmark `l` to node index `v`.
+    pub fn from(&self, l: usize, v: usize) -> f64 {
+        self.from[l][v]
+    }
+
+    /// The ALT lower bound of the cost from node index `v` to a target whose costs from the
+    /// landmarks are `target` (one per landmark): the largest finite `target[l] - d(l, v)`, or 0.
+    pub fn lower_bound(&self, v: usize, target: &[f64]) -> f64 {
+        let mut best = 0.0f64;
+        for (l, t) in target.iter().enumerate() {
+            let dv = self.from[l][v];
+            if t.is_finite() && dv.is_finite() {
+                best = best.max(t - dv);
+            }
+        }
+        best
+    }
+}
