@@ -34,15 +34,7 @@ impl MergedPlanner {
     /// As [`ObstaclePlanner::new`] and [`crate::RoadsPlanner::new`].
     pub fn new(map: &Map, obstacle: &ObstacleOptions, roads: &RoadsOptions) -> Result<Self, PlanError> {
         let t0 = Instant::now();
-        if map.roads.is_empty() {
-            return Err(PlanError::Unsupported { planner: "merged", reason: "the map has no roads".into() });
-        }
-        if !(roads.off_road_factor.is_finite() && roads.off_road_factor > 0.0) {
-            return Err(PlanError::Unsupported {
-                planner: "merged",
-                reason: format!("the off-road factor must be a positive number, not {}", roads.off_road_factor),
-            });
-        }
+        roads.check(map, "merged")?;
         let mut options = obstacle.clone();
         options.scaling_width = options.scaling_width.or(roads.scaling_width);
         let obstacle = ObstaclePlanner::new(map, &options)?;

@@ -27,6 +27,22 @@ pub struct RoadsOptions {
     pub max_off_road_leg: Option<f64>,
 }
 
+impl RoadsOptions {
+    /// The map has roads and the factor is a positive number, for planner `planner`.
+    pub(crate) fn check(&self, map: &Map, planner: &'static str) -> Result<(), PlanError> {
+        if map.roads.is_empty() {
+            return Err(PlanError::Unsupported { planner, reason: "the map has no roads".into() });
+        }
+        if !(self.off_road_factor.is_finite() && self.off_road_factor > 0.0) {
+            return Err(PlanError::Unsupported {
+                planner,
+                reason: format!("the off-road factor must be a positive number, not {}", self.off_road_factor),
+            });
+        }
+        Ok(())
+    }
+}
+
 impl Default for RoadsOptions {
     fn default() -> Self {
         RoadsOptions { off_road_factor: 2.0, scaling_width: None, max_off_road_leg: None }
@@ -67,15 +83,7 @@ impl RoadsPlanner {
     /// number; [`PlanError::Geometry`] when the work space vanishes after dilation.
     pub fn new(map: &Map, options: &RoadsOptions) -> Result<Self, PlanError> {
         let t0 = Instant::now();
-        if map.roads.is_empty() {
-            return Err(PlanError::Unsupported { planner: "roads", reason: "the map has no roads".into() });
-        }
-        if !(options.off_road_factor.is_finite() && options.off_road_factor > 0.0) {
-            return Err(PlanError::Unsupported {
-                planner: "roads",
-                reason: format!("the off-road factor must be a positive number, not {}", options.off_road_factor),
-            });
-        }
+        options.check(map, "roads")?;
         let rs = options.scaling_width.unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
         let obstacles: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
         let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
