@@ -28,8 +28,7 @@ pub enum Convexity {
 /// ```
 pub fn vertex_convexity(ring: &[Coord<f64>]) -> Vec<Convexity> {
     let n = ring.len();
-    let area2: f64 = (0..n).map(|i| ring[i].x * ring[(i + 1) % n].y - ring[(i + 1) % n].x * ring[i].y).sum();
-    let ccw: i8 = if area2 >= 0.0 { 1 } else { -1 };
+    let ccw: i8 = if crate::signed_area2(ring) >= 0.0 { 1 } else { -1 };
     (0..n)
         .map(|i| match orient(ring[(i + n - 1) % n], ring[i], ring[(i + 1) % n]) * ccw {
             1 => Convexity::Convex,

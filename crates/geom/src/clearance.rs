@@ -82,8 +82,7 @@ impl std::fmt::Display for SteeringWarning {
 
 fn inner_angles(ring: &[Coord<f64>]) -> Vec<(bool, f64)> {
     let n = ring.len();
-    let area2: f64 = (0..n).map(|i| ring[i].x * ring[(i + 1) % n].y - ring[(i + 1) % n].x * ring[i].y).sum();
-    let ccw = if area2 >= 0.0 { 1 } else { -1 };
+    let ccw = if crate::signed_area2(ring) >= 0.0 { 1 } else { -1 };
     (0..n)
         .map(|i| {
             let (a, b, c) = (ring[(i + n - 1) % n], ring[i], ring[(i + 1) % n]);

@@ -2,6 +2,7 @@
 //! at every vertex, and the point and segment tests built on them.
 
 use crate::cone::{Cone, Wedge};
+use crate::measure::{closest_on_segment, signed_area2};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
 use rstar::{AABB, PointDistance, RTree, RTreeObject, SelectionFunction};
@@ -48,12 +49,9 @@ impl RTreeObject for EdgeItem {
 
 impl PointDistance for EdgeItem {
     fn distance_2(&self, p: &[f64; 2]) -> f64 {
-        let d = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
-        let w = [p[0] - self.a[0], p[1] - self.a[1]];
-        let len2 = d[0] * d[0] + d[1] * d[1];
-        let t = if len2 > 0.0 { ((w[0] * d[0] + w[1] * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let (cx, cy) = (self.a[0] + t * d[0] - p[0], self.a[1] + t * d[1] - p[1]);
-        cx * cx + cy * cy
+        let c = |v: [f64; 2]| Coord { x: v[0], y: v[1] };
+        let (_, q) = closest_on_segment(c(self.a), c(self.b), c(*p));
+        (q.x - p[0]).powi(2) + (q.y - p[1]).powi(2)
     }
 }
 
@@ -152,11 +150,6 @@ fn ring_coords(ls: &LineString<f64>) -> Vec<Coord<f64>> {
         v.pop();
     }
     v
-}
-
-fn signed_area2(r: &[Coord<f64>]) -> f64 {
-    let n = r.len();
-    (0..n).map(|i| r[i].x * r[(i + 1) % n].y - r[(i + 1) % n].x * r[i].y).sum()
 }
 
 impl FreeSpace {

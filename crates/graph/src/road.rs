@@ -213,8 +213,7 @@ impl RoadNetwork {
         let mut best: Option<(f64, usize, f64, Coord<f64>)> = None;
         for (k, w) in chain.windows(2).enumerate() {
             let (a, b) = (self.nodes[w[0] as usize], self.nodes[w[1] as usize]);
-            let t = param(a, b, p).clamp(0.0, 1.0);
-            let c = Coord { x: a.x + t * (b.x - a.x), y: a.y + t * (b.y - a.y) };
+            let (t, c) = viaplan_geom::closest_on_segment(a, b, p);
             let d = dist(c, p);
             if best.is_none_or(|b| d < b.0) {
                 best = Some((d, k, t, c));

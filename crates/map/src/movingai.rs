@@ -5,11 +5,11 @@
 //! outside the map is blocked, so the map rectangle is the boundary; a scenario's point
 //! (sx, sy) is the lattice point at the top-left corner of cell (sx, sy).
 
-use crate::validate::signed_area2;
 use crate::{Map, MapError, Obstacle, Problem, Query, Shape};
 use geo::{Coord, LineString, Polygon};
 use std::collections::HashMap;
 use std::path::Path;
+use viaplan_geom::signed_area2;
 
 /// A parsed Moving AI grid.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -2,7 +2,7 @@
 
 use crate::Problem;
 use geo::{Coord, LineString, Polygon};
-use viaplan_geom::{SegmentContact, orient, segment_contact};
+use viaplan_geom::{SegmentContact, orient, segment_contact, signed_area2};
 
 /// Cleans one ring read from a file: drops a closing repeat and consecutive duplicates, drops
 /// vertices that lie exactly on the straight line between their neighbours, and checks that at
@@ -47,17 +47,6 @@ pub(crate) fn clean_ring(raw: &[Coord<f64>], at: &str, problems: &mut Vec<Proble
         return None;
     }
     Some(pts)
-}
-
-/// Twice the signed area of a ring (no closing repeat), positive when counter-clockwise.
-pub(crate) fn signed_area2(pts: &[Coord<f64>]) -> f64 {
-    let n = pts.len();
-    let mut s = 0.0;
-    for i in 0..n {
-        let (a, b) = (pts[i], pts[(i + 1) % n]);
-        s += a.x * b.y - b.x * a.y;
-    }
-    s
 }
 
 /// Reports every place where the rings of one polygon cross, overlap, or a ring touches itself.

@@ -136,8 +136,7 @@ impl ObstaclePlanner {
             let e = &fs.edges()[id as usize];
             let (dx, dy) = (e.b.x - e.a.x, e.b.y - e.a.y);
             let len2 = dx * dx + dy * dy;
-            let t = (((s.x - e.a.x) * dx + (s.y - e.a.y) * dy) / len2).clamp(0.0, 1.0);
-            let c = Coord { x: e.a.x + t * dx, y: e.a.y + t * dy };
+            let (_, c) = viaplan_geom::closest_on_segment(e.a, e.b, s);
             // The free side of an edge is its right.
             let scale = c.x.abs().max(c.y.abs()).max(1.0) * f64::EPSILON / len2.sqrt();
             let nudged = (1..=4).map(|k| {
