@@ -2,9 +2,9 @@
 //! network and the obstacle planner's visibility graph together.
 
 use crate::roads::Joins;
-use crate::search::Search;
+use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
-use crate::{LegKind, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, RoadsOptions, Scene, Status};
+use crate::{LegKind, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, RoadsOptions, Scene};
 use geo::Coord;
 use std::time::Instant;
 use viaplan_geom::Cone;
@@ -244,14 +244,10 @@ impl Planner for MergedPlanner {
         let t0 = Instant::now();
         let (s, g) = (query.start, query.goal);
         let fs = &self.obstacle.cspace.free;
-        let cs = fs.cone_at(s);
-        if !cs.is_free() {
-            return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64());
-        }
-        let cg = fs.cone_at(g);
-        if !cg.is_free() {
-            return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
-        }
+        let (cs, cg) = match free_ends(fs, s, g) {
+            Ok(cones) => cones,
+            Err(status) => return PlanResult::failed(status, 0, t0.elapsed().as_secs_f64()),
+        };
         let r = self.net.node_count() as u32;
         let start = r + self.obstacle.nodes.len() as u32;
         let mut road_sees_goal = vec![false; self.net.node_count()];

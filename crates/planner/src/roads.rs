@@ -1,9 +1,9 @@
 //! Rankin & Crane's roads planner: the shortest route along a network of road centre-lines,
 //! with off-road legs from the start and to the goal.
 
-use crate::search::Search;
+use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
-use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene, Status};
+use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene};
 use geo::{Coord, Polygon};
 use std::collections::HashMap;
 use std::time::Instant;
@@ -306,14 +306,10 @@ impl Planner for RoadsPlanner {
         let t0 = Instant::now();
         let (s, g) = (query.start, query.goal);
         let fs = &self.cspace.free;
-        let cs = fs.cone_at(s);
-        if !cs.is_free() {
-            return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64());
-        }
-        let cg = fs.cone_at(g);
-        if !cg.is_free() {
-            return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
-        }
+        let (cs, cg) = match free_ends(fs, s, g) {
+            Ok(cones) => cones,
+            Err(status) => return PlanResult::failed(status, 0, t0.elapsed().as_secs_f64()),
+        };
         let net = &self.net;
         let n = net.node_count() as u32;
         let joins = Joins::new(net, s, g, n + 2);

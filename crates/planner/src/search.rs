@@ -6,7 +6,21 @@ use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{LegKind, PlanResult, Status};
 use geo::Coord;
 use std::time::Instant;
+use viaplan_geom::{Cone, FreeSpace};
 use viaplan_search::{EdgeFilter, astar_filtered};
+
+/// The cones at the start and the goal, or the status saying which of them is not free.
+pub(crate) fn free_ends(fs: &FreeSpace, s: Coord<f64>, g: Coord<f64>) -> Result<(Cone, Cone), Status> {
+    let cs = fs.cone_at(s);
+    if !cs.is_free() {
+        return Err(Status::StartNotFree);
+    }
+    let cg = fs.cone_at(g);
+    if !cg.is_free() {
+        return Err(Status::GoalNotFree);
+    }
+    Ok((cs, cg))
+}
 
 /// What a planner tells the shared search about its query view.
 pub(crate) struct Search<'q, P, K, H> {
