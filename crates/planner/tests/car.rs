@@ -96,35 +96,19 @@ mod curvature {
     use super::*;
     use proptest::prelude::*;
 
-    fn tangent_at_end(s: &viaplan_planner::Segment) -> (f64, f64) {
-        match (s.center, s.radius) {
-            (Some(c), Some(_)) => {
-                // Perpendicular to the radius at the end, in the direction of travel.
-                let r = (s.end.x - c.x, s.end.y - c.y);
-                let left = s.turn == Some("left");
-                let d = if left { (-r.1, r.0) } else { (r.1, -r.0) };
-                let n = d.0.hypot(d.1);
-                (d.0 / n, d.1 / n)
+    /// The unit direction of travel at the end (`end`) or the start of a segment.
+    fn direction(s: &viaplan_planner::Segment, end: bool) -> (f64, f64) {
+        let d = match s.center {
+            Some(c) => {
+                // Perpendicular to the radius, in the direction of travel.
+                let p = if end { s.end } else { s.start };
+                let r = (p.x - c.x, p.y - c.y);
+                if s.turn == Some("left") { (-r.1, r.0) } else { (r.1, -r.0) }
             }
-            _ => {
-                let (dx, dy) = (s.end.x - s.start.x, s.end.y - s.start.y);
-                let n = dx.hypot(dy);
-                (dx / n, dy / n)
-            }
-        }
-    }
-
-    fn heading_of(s: &viaplan_planner::Segment) -> (f64, f64) {
-        match (s.center, s.radius) {
-            (Some(c), Some(_)) => {
-                let r = (s.start.x - c.x, s.start.y - c.y);
-                let left = s.turn == Some("left");
-                let d = if left { (-r.1, r.0) } else { (r.1, -r.0) };
-                let n = d.0.hypot(d.1);
-                (d.0 / n, d.1 / n)
-            }
-            _ => tangent_at_end(s),
-        }
+            None => (s.end.x - s.start.x, s.end.y - s.start.y),
+        };
+        let n = d.0.hypot(d.1);
+        (d.0 / n, d.1 / n)
     }
 
     proptest! {
@@ -149,7 +133,7 @@ mod curvature {
             // Tangent joins, except at corners reported as unrounded (kept sharp).
             let sharp: Vec<Coord<f64>> = r.unrounded.iter().map(|u| u.at).collect();
             for w in r.segments.windows(2) {
-                let (a, b) = (tangent_at_end(&w[0]), heading_of(&w[1]));
+                let (a, b) = (direction(&w[0], true), direction(&w[1], false));
                 let joined = (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6;
                 let at_sharp = sharp.iter().any(|c| (c.x - w[0].end.x).hypot(c.y - w[0].end.y) < 1e-6);
                 prop_assert!(joined || at_sharp, "not tangent at {:?}: {:?} vs {:?}", w[0].end, a, b);
