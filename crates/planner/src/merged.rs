@@ -176,19 +176,22 @@ struct MergedFilter<'a, 'b> {
 }
 
 impl<'a, 'b> MergedFilter<'a, 'b> {
-    /// The cone at node `v`, if it is a plain point (a corner's cone is implied by its tangents).
-    fn cone(&self, v: u32) -> Option<Cone> {
+    /// Leaving node `v` towards `t` starts in free space. A corner's direction is already
+    /// implied by its tangent filter; other nodes are checked on their cones (borrowed where
+    /// prepared, computed only for road connectors).
+    fn free_toward(&self, v: u32, t: Coord<f64>) -> bool {
         let q = self.q;
+        let free = |c: &Cone| c.free_sector(t).is_some();
         if v < q.r() {
-            Some(q.p.road_cones[v as usize].clone())
+            free(&q.p.road_cones[v as usize])
         } else if q.corner(v).is_some() {
-            None
+            true
         } else if v == q.start() {
-            Some(q.cs.clone())
+            free(&q.cs)
         } else if v == q.goal() {
-            Some(q.cg.clone())
+            free(&q.cg)
         } else {
-            Some(q.p.obstacle.cspace.free.cone_at(q.pos(v)))
+            free(&q.p.obstacle.cspace.free.cone_at(q.pos(v)))
         }
     }
 
@@ -224,14 +227,7 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, MergedQuery<'b>>> for MergedFilter<'a, 'b>
         let q = self.q;
         let fs = &q.p.obstacle.cspace.free;
         let (a, b) = (q.pos(e.source), q.pos(e.target));
-        for (v, toward) in [(e.source, b), (e.target, a)] {
-            if let Some(c) = self.cone(v) {
-                if c.free_sector(toward).is_none() {
-                    return false;
-                }
-            }
-        }
-        a == b || fs.segment_clear(a, b)
+        self.free_toward(e.source, b) && self.free_toward(e.target, a) && (a == b || fs.segment_clear(a, b))
     }
 }
 
