@@ -214,7 +214,9 @@ impl Joins {
                 push(a, dist(j.p, net.nodes()[a as usize]));
             }
             if let Some(gj) = self.goals[road] {
-                if gj.k == j.k && (gj.t >= j.t || !net.is_oneway(road)) {
+                // Along the stretch to the goal's join: forward, or on a two-way road, or to the
+                // very same point (whose rounded parameters may compare either way).
+                if gj.k == j.k && (gj.t >= j.t || gj.p == j.p || !net.is_oneway(road)) {
                     push(self.first + self.roads + i, dist(j.p, gj.p));
                 }
             }
