@@ -2,8 +2,9 @@
 
 use geo::{Coord, Polygon};
 use std::fmt::Write;
+use viaplan_geom::{Footprint, Pose};
 use viaplan_map::Map;
-use viaplan_planner::{PlanResult, Scene, Status};
+use viaplan_planner::{Gear, PlanResult, Scene, Status};
 
 struct Frame {
     min: Coord<f64>,
@@ -223,43 +224,56 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
                 let _ = writeln!(s, r#"<circle cx="{x:.1}" cy="{y:.1}" r="2.5" fill="{c}"/>"#);
             }
         }
-        // Car-like plans: the lines and arcs actually driven, and the footprint every 2 m.
+        // Car-like plans: the lines and arcs actually driven (reverse dashed), the cusps, and the
+        // footprint every 2 m.
         if !r.segments.is_empty() {
-            let mut d = String::new();
-            for (k, seg) in r.segments.iter().enumerate() {
-                let (x0, y0) = f.px(seg.start);
-                let (x1, y1) = f.px(seg.end);
-                if k == 0 {
-                    let _ = write!(d, "M{x0:.2} {y0:.2}");
-                }
-                match seg.radius {
-                    Some(rad) => {
-                        let large = u8::from(seg.length > std::f64::consts::PI * rad);
-                        // Pixels have y down unless the map is drawn y-down: the sweep flips.
-                        let ccw = seg.turn == Some("left");
-                        let sweep = u8::from(ccw == map.y_down);
-                        let pr = rad * f.scale;
-                        let _ = write!(d, " A{pr:.2} {pr:.2} 0 {large} {sweep} {x1:.2} {y1:.2}");
+            for run in r.segments.chunk_by(|a, b| a.gear == b.gear) {
+                let mut d = String::new();
+                for (k, seg) in run.iter().enumerate() {
+                    let (x0, y0) = f.px(seg.start);
+                    let (x1, y1) = f.px(seg.end);
+                    if k == 0 {
+                        let _ = write!(d, "M{x0:.2} {y0:.2}");
                     }
-                    None => {
-                        let _ = write!(d, " L{x1:.2} {y1:.2}");
+                    match seg.radius {
+                        Some(rad) => {
+                            let large = u8::from(seg.length > std::f64::consts::PI * rad);
+                            // Pixels have y down unless the map is drawn y-down: the sweep flips.
+                            let ccw = seg.turn == Some("left");
+                            let sweep = u8::from(ccw == map.y_down);
+                            let pr = rad * f.scale;
+                            let _ = write!(d, " A{pr:.2} {pr:.2} 0 {large} {sweep} {x1:.2} {y1:.2}");
+                        }
+                        None => {
+                            let _ = write!(d, " L{x1:.2} {y1:.2}");
+                        }
                     }
                 }
+                let dash = if run[0].gear == Gear::Reverse { r#" stroke-dasharray="5 3""# } else { "" };
+                let _ = writeln!(
+                    s,
+                    r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="1.5" stroke-opacity="0.9"{dash}/>"#
+                );
             }
-            let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="1.5" stroke-opacity="0.9"/>"#);
+            for p in &r.cusps {
+                let (x, y) = f.px(*p);
+                let _ = writeln!(
+                    s,
+                    r#"<rect x="{:.1}" y="{:.1}" width="7" height="7" transform="rotate(45 {x:.1} {y:.1})" fill="white" stroke="{c}" stroke-width="1.5"/>"#,
+                    x - 3.5,
+                    y - 3.5
+                );
+            }
             if let Some(v) = map.vehicle {
                 // A footprint whenever the car has moved 2 map units since the last one.
+                let fp = Footprint { length: v.length, width: v.width, rear: v.rear() };
                 let mut last: Option<(f64, f64)> = None;
                 for pose in &r.poses {
                     if last.is_some_and(|(x, y)| (pose.0 - x).hypot(pose.1 - y) < 2.0) {
                         continue;
                     }
                     last = Some((pose.0, pose.1));
-                    let (hl, hw) = (0.5 * v.length, 0.5 * v.width);
-                    let a = pose.2.to_radians();
-                    let (ca, sa) = (a.cos(), a.sin());
-                    let corner = |u: f64, w: f64| Coord { x: pose.0 + u * ca - w * sa, y: pose.1 + u * sa + w * ca };
-                    let ring = [corner(hl, hw), corner(-hl, hw), corner(-hl, -hw), corner(hl, -hw)];
+                    let ring = fp.corners(Pose::new(pose.0, pose.1, pose.2.to_radians()));
                     let pts = points_attr(&f, &ring);
                     let _ = writeln!(
                         s,

@@ -183,3 +183,38 @@ fn vehicle_clearance_and_steering_warnings() {
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert!(!doc["warnings"].as_array().expect("warnings").is_empty());
 }
+
+#[test]
+fn car_plans_carry_segments_poses_and_cusps_and_are_drawn() {
+    let svg = tmp("parking.svg");
+    let out = viaplan()
+        .arg("plan")
+        .arg(root().join("fixtures/parking.json"))
+        .arg("--svg")
+        .arg(&svg)
+        .arg("--pose-step")
+        .arg("0.25")
+        .output()
+        .expect("run");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert_eq!(doc["planner"], "car");
+    let results = doc["results"].as_array().expect("results");
+    assert!(results.iter().all(|r| r["status"] == "ok"), "{results:?}");
+    // The reverse query: every segment in reverse, arcs with centre and radius.
+    let segs = results[0]["segments"].as_array().expect("segments");
+    assert!(segs.iter().all(|s| s["gear"] == "reverse"));
+    let arc = segs.iter().find(|s| s["kind"] == "arc").expect("an arc");
+    assert_eq!(arc["radius"], 2.0);
+    assert_eq!(arc["center"].as_array().map(Vec::len), Some(2));
+    // Poses are [x, y, heading_deg, gear], every 0.25 along the drive.
+    let poses = results[0]["poses"].as_array().expect("poses");
+    let length = results[0]["length"].as_f64().expect("length");
+    assert!(poses.len() as f64 >= length / 0.25);
+    assert_eq!(poses[0].as_array().map(Vec::len), Some(4));
+    assert_eq!(poses[0][3], "reverse");
+    // The mixed query states where its gear changes.
+    assert!(!results[1]["cusps"].as_array().expect("cusps").is_empty());
+    let picture = std::fs::read_to_string(&svg).expect("svg");
+    assert!(picture.contains(" A") && picture.contains("stroke-dasharray=\"5 3\"") && picture.contains("rotate(45"));
+}

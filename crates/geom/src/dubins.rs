@@ -8,7 +8,8 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 use Steer::{Left as L, Right as R, Straight as S};
 
 fn turn(a: f64) -> f64 {
-    a.rem_euclid(TAU)
+    let v = a - TAU * (a / TAU).floor();
+    if v >= TAU { 0.0 } else { v }
 }
 
 /// The forward words in the start's frame (start at the origin facing +x, radius 1), as
@@ -78,19 +79,16 @@ fn one_gear(from: Pose, to: Pose, r: f64, reverse: bool) -> Vec<Maneuver> {
     for reflect in [false, true] {
         let fy = if reflect { -1.0 } else { 1.0 };
         for (word, lens) in words(fx * x, fy * y, fx * fy * phi) {
-            let pieces = word
-                .iter()
-                .zip(lens)
-                .map(|(&w, l)| {
-                    let steer = match (reflect, w) {
-                        (true, L) => R,
-                        (true, R) => L,
-                        (_, w) => w,
-                    };
-                    Piece { steer, length: fx * l * r }
-                })
-                .collect();
-            out.push(Maneuver::new(r, pieces));
+            let mut pieces = [Piece { steer: S, length: 0.0 }; 3];
+            for (k, (&w, l)) in word.iter().zip(lens).enumerate() {
+                let steer = match (reflect, w) {
+                    (true, L) => R,
+                    (true, R) => L,
+                    (_, w) => w,
+                };
+                pieces[k] = Piece { steer, length: fx * l * r };
+            }
+            out.push(Maneuver::new(r, &pieces));
         }
     }
     out.sort_by(|a, b| a.length().total_cmp(&b.length()));
@@ -113,7 +111,7 @@ mod tests {
     fn turning_back_on_the_spot_is_an_lrl_or_rlr() {
         // Facing back one unit to the side, radius 1: the tangent words need more.
         let c = dubins(Pose::new(0.0, 0.0, 0.0), Pose::new(0.0, 0.5, PI), 1.0);
-        assert!(c[0].pieces.len() == 3 && c[0].pieces.iter().all(|p| p.steer != Steer::Straight), "{:?}", c[0]);
+        assert!(c[0].pieces().len() == 3 && c[0].pieces().iter().all(|p| p.steer != Steer::Straight), "{:?}", c[0]);
     }
 
     proptest! {

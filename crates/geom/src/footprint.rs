@@ -5,30 +5,32 @@ use crate::{Maneuver, Piece, Pose};
 use geo::{Coord, Polygon};
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{AABB, RTree};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
-/// A rectangle `length` long and `width` wide centred on the reference point, its long side along
-/// the heading.
+/// A rectangle `length` long and `width` wide, its long side along the heading, reaching `rear`
+/// behind the reference point (the pose's position) and `length - rear` ahead of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Footprint {
     /// Along the heading.
     pub length: f64,
     /// Across the heading.
     pub width: f64,
+    /// Behind the reference point.
+    pub rear: f64,
 }
 
 impl Footprint {
+    /// A footprint centred on the reference point.
+    pub fn centred(length: f64, width: f64) -> Self {
+        Footprint { length, width, rear: 0.5 * length }
+    }
+
     /// The corners at `pose`, counter-clockwise from the front left.
     pub fn corners(&self, pose: Pose) -> [Coord<f64>; 4] {
         let (s, c) = pose.heading.sin_cos();
-        let (hl, hw) = (0.5 * self.length, 0.5 * self.width);
+        let (front, back, hw) = (self.length - self.rear, -self.rear, 0.5 * self.width);
         let at = |u: f64, w: f64| Coord { x: pose.x + u * c - w * s, y: pose.y + u * s + w * c };
-        [at(hl, hw), at(-hl, hw), at(-hl, -hw), at(hl, -hw)]
-    }
-
-    /// The distance from the reference point to the farthest corner.
-    pub fn circumradius(&self) -> f64 {
-        0.5 * self.length.hypot(self.width)
+        [at(front, hw), at(back, hw), at(back, -hw), at(front, -hw)]
     }
 }
 
@@ -45,8 +47,8 @@ type Edge = GeomWithData<Line<[f64; 2]>, u32>;
 /// use geo::polygon;
 /// use viaplan_geom::{Footprint, FootprintChecker, Maneuver, Piece, Pose, Steer};
 /// let wall = polygon![(x: 5.0, y: -5.0), (x: 6.0, y: -5.0), (x: 6.0, y: 5.0), (x: 5.0, y: 5.0)];
-/// let check = FootprintChecker::new(&[wall], None, Footprint { length: 2.0, width: 1.0 });
-/// let drive = |l: f64| Maneuver::new(1.0, vec![Piece { steer: Steer::Straight, length: l }]);
+/// let check = FootprintChecker::new(&[wall], None, Footprint::centred(2.0, 1.0));
+/// let drive = |l: f64| Maneuver::new(1.0, &[Piece { steer: Steer::Straight, length: l }]);
 /// assert!(check.maneuver_clear(Pose::new(0.0, 0.0, 0.0), &drive(3.9)));
 /// assert!(!check.maneuver_clear(Pose::new(0.0, 0.0, 0.0), &drive(4.1)));
 /// ```
@@ -114,40 +116,43 @@ impl FootprintChecker {
 
     /// The footprint at `pose` touches nothing.
     pub fn pose_clear(&self, pose: Pose) -> bool {
-        let hl = 0.5 * self.footprint.length;
-        self.strip_clear(pose, -hl, hl)
+        let f = self.footprint;
+        self.strip_clear(pose, -f.rear, f.length - f.rear)
     }
 
     /// Driving `piece` from `from` (radius `r` for arcs) sweeps nothing; `from` must be clear.
     pub fn piece_clear(&self, from: Pose, piece: &Piece, r: f64) -> bool {
-        let hl = 0.5 * self.footprint.length;
+        let (back, front) = (-self.footprint.rear, self.footprint.length - self.footprint.rear);
         let Some(c) = piece.center(from, r) else {
-            let (back, front) = if piece.length >= 0.0 { (-hl, hl + piece.length) } else { (piece.length - hl, hl) };
+            let (back, front) =
+                if piece.length >= 0.0 { (back, front + piece.length) } else { (back + piece.length, front) };
             return self.strip_clear(from, back, front);
         };
         let dtheta = piece.turn(r);
         let corners = self.footprint.corners(from);
         let reach = corners.iter().map(|p| (p.x - c.x).hypot(p.y - c.y)).fold(0.0, f64::max) + self.eps;
         let (lo, hi) = (Coord { x: c.x - reach, y: c.y - reach }, Coord { x: c.x + reach, y: c.y + reach });
-        // The arc of angles a point at angle `a` sweeps while the body turns by `d`.
-        let span = |a: f64, d: f64| if d >= 0.0 { (a, d) } else { (a + d, -d) };
+        let (sd, cd) = dtheta.sin_cos();
+        // The arc a point `p` sweeps about `c` while turning by `d` (sine and cosine given).
+        let arc = |p: Coord<f64>, d: f64, (s, co): (f64, f64)| {
+            let (dx, dy) = (p.x - c.x, p.y - c.y);
+            let rho = dx.hypot(dy);
+            let u = if rho > 0.0 { (dx / rho, dy / rho) } else { (1.0, 0.0) };
+            let v = (u.0 * co - u.1 * s, u.0 * s + u.1 * co);
+            let (start, end) = if d >= 0.0 { (u, v) } else { (v, u) };
+            Arc { c, rho, start, end, len: d.abs() }
+        };
         for (a, b) in self.edges_near(lo, hi) {
             // A corner of the footprint runs into the edge ...
-            for p in &corners {
-                let (start, len) = span((p.y - c.y).atan2(p.x - c.x), dtheta);
-                if arc_meets_segment(c, (p.x - c.x).hypot(p.y - c.y), start, len, a, b, self.eps) {
-                    return false;
-                }
+            if corners.iter().any(|&p| arc(p, dtheta, (sd, cd)).meets(a, b, self.eps)) {
+                return false;
             }
             // ... or an end of the edge runs into a side of the footprint (seen from the vehicle,
             // the end turns the other way).
             for q in [a, b] {
-                let (start, len) = span((q.y - c.y).atan2(q.x - c.x), -dtheta);
-                let rho = (q.x - c.x).hypot(q.y - c.y);
-                for k in 0..4 {
-                    if arc_meets_segment(c, rho, start, len, corners[k], corners[(k + 1) % 4], self.eps) {
-                        return false;
-                    }
+                let arc = arc(q, -dtheta, (-sd, cd));
+                if (0..4).any(|k| arc.meets(corners[k], corners[(k + 1) % 4], self.eps)) {
+                    return false;
                 }
             }
         }
@@ -160,13 +165,80 @@ impl FootprintChecker {
             return false;
         }
         let mut p = from;
-        for piece in &m.pieces {
-            if !self.piece_clear(p, piece, m.radius) {
+        for piece in m.pieces() {
+            if !self.piece_clear(p, piece, m.radius()) {
                 return false;
             }
-            p = piece.advance(p, m.radius, piece.length);
+            p = piece.advance(p, m.radius(), piece.length);
         }
         true
+    }
+}
+
+/// The arc of the circle about `c` with radius `rho` from the unit direction `start`
+/// counter-clockwise over `len` radians to `end`.
+struct Arc {
+    c: Coord<f64>,
+    rho: f64,
+    start: (f64, f64),
+    end: (f64, f64),
+    len: f64,
+}
+
+impl Arc {
+    /// Whether the direction `(px, py)` (not unit) from the centre lies on the arc, widened by
+    /// the angle `tol`.
+    fn covers(&self, px: f64, py: f64, tol: f64) -> bool {
+        if self.len >= TAU - tol {
+            return true;
+        }
+        let n = px.hypot(py);
+        if n == 0.0 {
+            return true;
+        }
+        let (s, e) = (self.start, self.end);
+        let cs = (s.0 * py - s.1 * px) / n;
+        let ce = (px * e.1 - py * e.0) / n;
+        if self.len <= PI {
+            // Inside the convex wedge from start to end (and not at its antipode).
+            let (bx, by) = (s.0 + e.0, s.1 + e.1);
+            let bn = bx.hypot(by);
+            let front = if bn > 1e-12 { (px * bx + py * by) / (n * bn) } else { (-s.1 * px + s.0 * py) / n };
+            cs >= -tol && ce >= -tol && front >= -tol
+        } else {
+            // Outside the open wedge from end to start, which is convex.
+            !(ce < -tol && cs < -tol)
+        }
+    }
+
+    /// Whether the arc meets the segment `a`-`b`, within `eps`.
+    fn meets(&self, a: Coord<f64>, b: Coord<f64>, eps: f64) -> bool {
+        let (c, rho) = (self.c, self.rho);
+        let (dx, dy) = (b.x - a.x, b.y - a.y);
+        let (fx, fy) = (a.x - c.x, a.y - c.y);
+        let qa = dx * dx + dy * dy;
+        if qa == 0.0 {
+            return false;
+        }
+        let tol = eps / rho.max(eps);
+        // |f + t d| = rho, widened by eps on both sides: the band rho - eps .. rho + eps.
+        let qb = 2.0 * (fx * dx + fy * dy);
+        for r in [rho - eps, rho + eps] {
+            let qc = fx * fx + fy * fy - r * r;
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc < 0.0 {
+                continue;
+            }
+            let sq = disc.sqrt();
+            for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
+                if (0.0..=1.0).contains(&t) && self.covers(fx + t * dx, fy + t * dy, tol) {
+                    return true;
+                }
+            }
+        }
+        // The segment's ends inside the band (a segment wholly within eps of the circle).
+        let near = |px: f64, py: f64| (px.hypot(py) - rho).abs() <= eps;
+        (near(fx, fy) && self.covers(fx, fy, tol)) || (near(fx + dx, fy + dy) && self.covers(fx + dx, fy + dy, tol))
     }
 }
 
@@ -194,56 +266,17 @@ fn segment_meets_box(a: (f64, f64), b: (f64, f64), (u0, u1): (f64, f64), (w0, w1
     true
 }
 
-/// Whether the arc of the circle about `c` with radius `rho`, from angle `start` counter-
-/// clockwise over `len` radians, meets the segment `a`-`b` (within `eps`).
-fn arc_meets_segment(c: Coord<f64>, rho: f64, start: f64, len: f64, a: Coord<f64>, b: Coord<f64>, eps: f64) -> bool {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let (fx, fy) = (a.x - c.x, a.y - c.y);
-    let qa = dx * dx + dy * dy;
-    if qa == 0.0 {
-        return false;
-    }
-    // |f + t d| = rho, widened by eps on both sides: solve for the band rho - eps .. rho + eps.
-    let qb = 2.0 * (fx * dx + fy * dy);
-    let ang_ok = |t: f64| {
-        let (px, py) = (fx + t * dx, fy + t * dy);
-        let off = (py.atan2(px) - start).rem_euclid(TAU);
-        let tol = eps / rho.max(eps);
-        off <= len + tol || off >= TAU - tol
-    };
-    let mut any = false;
-    for r in [rho - eps, rho + eps] {
-        let qc = fx * fx + fy * fy - r * r;
-        let disc = qb * qb - 4.0 * qa * qc;
-        if disc < 0.0 {
-            continue;
-        }
-        let sq = disc.sqrt();
-        for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
-            if (0.0..=1.0).contains(&t) && ang_ok(t) {
-                any = true;
-            }
-        }
-    }
-    if any {
-        return true;
-    }
-    // The segment's ends inside the band (a segment wholly within eps of the circle).
-    let near = |px: f64, py: f64| (px.hypot(py) - rho).abs() <= eps;
-    (near(fx, fy) && ang_ok(0.0)) || (near(fx + dx, fy + dy) && ang_ok(1.0))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use geo::polygon;
     use crate::Steer;
+    use geo::polygon;
     use std::f64::consts::FRAC_PI_2;
 
     fn checker() -> FootprintChecker {
         // A post at (3, 3) to (3.2, 3.2).
         let post = polygon![(x: 3.0, y: 3.0), (x: 3.2, y: 3.0), (x: 3.2, y: 3.2), (x: 3.0, y: 3.2)];
-        FootprintChecker::new(&[post], None, Footprint { length: 2.0, width: 1.0 })
+        FootprintChecker::new(&[post], None, Footprint::centred(2.0, 1.0))
     }
 
     #[test]
@@ -264,7 +297,7 @@ mod tests {
         let (x, y) = (2.55 * (-70f64).to_radians().cos(), 3.0 + 2.55 * (-70f64).to_radians().sin());
         let e = 0.005;
         let post = polygon![(x: x - e, y: y - e), (x: x + e, y: y - e), (x: x + e, y: y + e), (x: x - e, y: y + e)];
-        let c = FootprintChecker::new(&[post], None, Footprint { length: 2.0, width: 1.0 });
+        let c = FootprintChecker::new(&[post], None, Footprint::centred(2.0, 1.0));
         assert!(c.pose_clear(Pose::new(0.0, 0.0, 0.0)));
         let turn = Piece { steer: Steer::Left, length: 3.0 * 20f64.to_radians() };
         assert!(!c.piece_clear(Pose::new(0.0, 0.0, 0.0), &turn, 3.0));
@@ -299,10 +332,10 @@ mod tests {
             #[test]
             fn sweeps_agree_with_dense_sampling(
                 posts in proptest::collection::vec((-6.0..6.0f64, -6.0..6.0f64, 0.05..0.8f64), 1..5),
-                h in -3.2..3.2f64, steer in 0..3usize, len in -6.0..6.0f64, r in 0.5..3.0f64,
+                h in -3.2..3.2f64, steer in 0..3usize, len in -6.0..6.0f64, r in 0.5..3.0f64, rear in 0.0..2.0f64,
             ) {
                 let obstacles: Vec<Polygon<f64>> = posts.iter().map(|&(x, y, s)| square(x, y, s)).collect();
-                let fp = Footprint { length: 2.0, width: 1.0 };
+                let fp = Footprint { length: 2.0, width: 1.0, rear };
                 let c = FootprintChecker::new(&obstacles, None, fp);
                 let from = Pose::new(0.0, 0.0, h);
                 prop_assume!(c.pose_clear(from));

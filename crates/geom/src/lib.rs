@@ -23,7 +23,7 @@ pub use error::GeomError;
 pub use footprint::{Footprint, FootprintChecker};
 pub use free_space::{BlockedEdge, EdgeItem, FreeSpace};
 pub use grow::{ConfigSpace, MITER_LIMIT, dilate_boundary, grow_obstacle};
-pub use maneuver::{Maneuver, Piece, Pose, Steer};
+pub use maneuver::{MAX_PIECES, Maneuver, Piece, Pose, Steer};
 pub use measure::{closest_on_segment, signed_area2};
 pub use predicates::{SegmentContact, on_open_segment, orient, segment_contact};
 pub use reeds_shepp::reeds_shepp;

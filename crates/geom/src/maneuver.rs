@@ -93,12 +93,15 @@ impl Piece {
     }
 }
 
-/// A sequence of pieces driven with one turning radius.
+/// The most pieces a manoeuvre holds (a Reeds-Shepp word has at most five).
+pub const MAX_PIECES: usize = 5;
+
+/// A sequence of at most [`MAX_PIECES`] pieces driven with one turning radius, stored inline.
 ///
 /// ```
 /// use viaplan_geom::{Maneuver, Piece, Pose, Steer};
 /// // A quarter circle to the left, then 2 units straight.
-/// let m = Maneuver::new(1.0, vec![
+/// let m = Maneuver::new(1.0, &[
 ///     Piece { steer: Steer::Left, length: std::f64::consts::FRAC_PI_2 },
 ///     Piece { steer: Steer::Straight, length: 2.0 },
 /// ]);
@@ -106,55 +109,60 @@ impl Piece {
 /// assert!((end.x - 1.0).abs() < 1e-12 && (end.y - 3.0).abs() < 1e-12);
 /// assert_eq!(m.cusps(), 0);
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Maneuver {
-    /// The turning radius of every arc.
-    pub radius: f64,
-    /// The pieces, in driving order (zero-length pieces are dropped).
-    pub pieces: Vec<Piece>,
+    radius: f64,
+    pieces: [Piece; MAX_PIECES],
+    len: u8,
 }
 
 impl Maneuver {
     /// A manoeuvre from its pieces; pieces shorter than 1e-12 of the radius are dropped.
-    pub fn new(radius: f64, pieces: Vec<Piece>) -> Self {
-        let pieces = pieces.into_iter().filter(|p| p.length.abs() > 1e-12 * radius).collect();
-        Maneuver { radius, pieces }
+    ///
+    /// # Panics
+    /// With more than [`MAX_PIECES`] pieces left.
+    pub fn new(radius: f64, pieces: &[Piece]) -> Self {
+        let mut m = Maneuver { radius, pieces: [Piece { steer: Steer::Straight, length: 0.0 }; MAX_PIECES], len: 0 };
+        for p in pieces.iter().filter(|p| p.length.abs() > 1e-12 * radius) {
+            assert!((m.len as usize) < MAX_PIECES, "a manoeuvre holds at most {MAX_PIECES} pieces");
+            m.pieces[m.len as usize] = *p;
+            m.len += 1;
+        }
+        m
+    }
+
+    /// The turning radius of every arc.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// The pieces, in driving order.
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces[..self.len as usize]
     }
 
     /// The distance driven.
     pub fn length(&self) -> f64 {
-        self.pieces.iter().map(|p| p.length.abs()).sum()
+        self.pieces().iter().map(|p| p.length.abs()).sum()
     }
 
     /// How many times the gear changes.
     pub fn cusps(&self) -> usize {
-        self.pieces.windows(2).filter(|w| w[0].is_reverse() != w[1].is_reverse()).count()
+        self.pieces().windows(2).filter(|w| w[0].is_reverse() != w[1].is_reverse()).count()
     }
 
     /// Every piece forward.
     pub fn is_forward(&self) -> bool {
-        self.pieces.iter().all(|p| !p.is_reverse())
+        self.pieces().iter().all(|p| !p.is_reverse())
     }
 
     /// Every piece in reverse.
     pub fn is_reverse(&self) -> bool {
-        self.pieces.iter().all(Piece::is_reverse)
-    }
-
-    /// The pose at the start of every piece, and the end pose last.
-    pub fn waypoints(&self, from: Pose) -> Vec<Pose> {
-        let mut out = Vec::with_capacity(self.pieces.len() + 1);
-        let mut p = from;
-        out.push(p);
-        for piece in &self.pieces {
-            p = piece.advance(p, self.radius, piece.length);
-            out.push(p);
-        }
-        out
+        self.pieces().iter().all(Piece::is_reverse)
     }
 
     /// Where the manoeuvre ends when started at `from`.
     pub fn end(&self, from: Pose) -> Pose {
-        self.pieces.iter().fold(from, |p, piece| piece.advance(p, self.radius, piece.length))
+        self.pieces().iter().fold(from, |p, piece| piece.advance(p, self.radius, piece.length))
     }
 }

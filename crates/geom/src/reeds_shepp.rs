@@ -15,12 +15,28 @@ const ZERO: f64 = 1e-9;
 
 /// The angle in (-pi, pi].
 fn wrap(a: f64) -> f64 {
-    let v = a.rem_euclid(TAU);
+    // floor, not fmod: this runs a few hundred times per pair of poses.
+    let v = a - TAU * (a / TAU).floor();
     if v > PI { v - TAU } else { v }
 }
 
 fn polar(x: f64, y: f64) -> (f64, f64) {
     (x.hypot(y), y.atan2(x))
+}
+
+/// Up to five signed piece lengths (normalised units).
+#[derive(Clone, Copy)]
+struct Lens {
+    v: [f64; 5],
+    n: usize,
+}
+
+impl Lens {
+    fn of(x: &[f64]) -> Self {
+        let mut v = [0.0; 5];
+        v[..x.len()].copy_from_slice(x);
+        Lens { v, n: x.len() }
+    }
 }
 
 /// The turn angles of the CCCC formulas' outer arcs.
@@ -35,14 +51,14 @@ fn tau_omega(u: f64, v: f64, xi: f64, eta: f64, phi: f64) -> (f64, f64) {
 }
 
 /// 8.1: L+ S+ L+.
-fn lsl(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lsl(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (u, t) = polar(x - phi.sin(), y - 1.0 + phi.cos());
     let v = wrap(phi - t);
-    (t >= -ZERO && v >= -ZERO).then(|| vec![t, u, v])
+    (t >= -ZERO && v >= -ZERO).then(|| Lens::of(&[t, u, v]))
 }
 
 /// 8.2: L+ S+ R+.
-fn lsr(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lsr(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (d, t1) = polar(x + phi.sin(), y - 1.0 - phi.cos());
     if d * d < 4.0 {
         return None;
@@ -50,11 +66,11 @@ fn lsr(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
     let u = (d * d - 4.0).sqrt();
     let t = wrap(t1 + 2.0f64.atan2(u));
     let v = wrap(t - phi);
-    (t >= -ZERO && v >= -ZERO).then(|| vec![t, u, v])
+    (t >= -ZERO && v >= -ZERO).then(|| Lens::of(&[t, u, v]))
 }
 
 /// 8.3/8.4: L+ R- L.
-fn lrl(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lrl(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (d, theta) = polar(x - phi.sin(), y - 1.0 + phi.cos());
     if d > 4.0 {
         return None;
@@ -62,11 +78,11 @@ fn lrl(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
     let u = -2.0 * (0.25 * d).asin();
     let t = wrap(theta + 0.5 * u + PI);
     let v = wrap(phi - t + u);
-    (t >= -ZERO && u <= ZERO).then(|| vec![t, u, v])
+    (t >= -ZERO && u <= ZERO).then(|| Lens::of(&[t, u, v]))
 }
 
 /// 8.7: L+ R+ L- R-.
-fn lrlr_inner(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lrlr_inner(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
     let rho = 0.25 * (2.0 + xi.hypot(eta));
     if rho > 1.0 {
@@ -74,11 +90,11 @@ fn lrlr_inner(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
     }
     let u = rho.acos();
     let (t, v) = tau_omega(u, -u, xi, eta, phi);
-    (t >= -ZERO && v <= ZERO).then(|| vec![t, u, -u, v])
+    (t >= -ZERO && v <= ZERO).then(|| Lens::of(&[t, u, -u, v]))
 }
 
 /// 8.8: L+ R- L- R+.
-fn lrlr_outer(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lrlr_outer(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
     let rho = (20.0 - xi * xi - eta * eta) / 16.0;
     if !(0.0..=1.0).contains(&rho) {
@@ -89,11 +105,11 @@ fn lrlr_outer(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
         return None;
     }
     let (t, v) = tau_omega(u, u, xi, eta, phi);
-    (t >= -ZERO && v >= -ZERO).then(|| vec![t, u, u, v])
+    (t >= -ZERO && v >= -ZERO).then(|| Lens::of(&[t, u, u, v]))
 }
 
 /// 8.9: L+ R-(pi/2) S- L-.
-fn lrsl(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lrsl(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (rho, theta) = polar(x - phi.sin(), y - 1.0 + phi.cos());
     if rho < 2.0 {
         return None;
@@ -102,11 +118,11 @@ fn lrsl(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
     let u = 2.0 - r;
     let t = wrap(theta + r.atan2(-2.0));
     let v = wrap(phi - FRAC_PI_2 - t);
-    (t >= -ZERO && u <= ZERO && v <= ZERO).then(|| vec![t, -FRAC_PI_2, u, v])
+    (t >= -ZERO && u <= ZERO && v <= ZERO).then(|| Lens::of(&[t, -FRAC_PI_2, u, v]))
 }
 
 /// 8.10: L+ R-(pi/2) S- R-.
-fn lrsr(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lrsr(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
     let (rho, theta) = polar(-eta, xi);
     if rho < 2.0 {
@@ -114,11 +130,11 @@ fn lrsr(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
     }
     let (t, u) = (theta, 2.0 - rho);
     let v = wrap(t + FRAC_PI_2 - phi);
-    (t >= -ZERO && u <= ZERO && v <= ZERO).then(|| vec![t, -FRAC_PI_2, u, v])
+    (t >= -ZERO && u <= ZERO && v <= ZERO).then(|| Lens::of(&[t, -FRAC_PI_2, u, v]))
 }
 
 /// 8.11: L+ R-(pi/2) S- L-(pi/2) R+.
-fn lrslr(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
+fn lrslr(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
     let (rho, _) = polar(xi, eta);
     if rho < 2.0 {
@@ -130,10 +146,10 @@ fn lrslr(x: f64, y: f64, phi: f64) -> Option<Vec<f64>> {
     }
     let t = wrap(((4.0 - u) * xi - 2.0 * eta).atan2(-2.0 * xi + (u - 4.0) * eta));
     let v = wrap(t - phi);
-    (t >= -ZERO && v >= -ZERO).then(|| vec![t, -FRAC_PI_2, u, -FRAC_PI_2, v])
+    (t >= -ZERO && v >= -ZERO).then(|| Lens::of(&[t, -FRAC_PI_2, u, -FRAC_PI_2, v]))
 }
 
-type Formula = fn(f64, f64, f64) -> Option<Vec<f64>>;
+type Formula = fn(f64, f64, f64) -> Option<Lens>;
 
 /// Each formula with its word; `true` where the "backwards" variant (the path read from the
 /// goal) is a different word family.
@@ -162,7 +178,7 @@ pub fn reeds_shepp(from: Pose, to: Pose, r: f64) -> Vec<Maneuver> {
     let (s, c) = from.heading.sin_cos();
     let (x, y) = ((c * dx + s * dy) / r, (-s * dx + c * dy) / r);
     let phi = to.heading - from.heading;
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(48);
     for (formula, word, backwards) in FAMILIES {
         for back in [false, true] {
             if back && !backwards {
@@ -176,24 +192,20 @@ pub fn reeds_shepp(from: Pose, to: Pose, r: f64) -> Vec<Maneuver> {
                     (false, true) => (bx, -by, -phi),
                     (true, true) => (-bx, -by, phi),
                 };
-                let Some(mut lens) = formula(qx, qy, wrap(qphi)) else { continue };
-                let mut steers: Vec<Steer> = word
-                    .iter()
-                    .map(|&w| match (reflect, w) {
+                let Some(lens) = formula(qx, qy, wrap(qphi)) else { continue };
+                let mut pieces = [Piece { steer: S, length: 0.0 }; 5];
+                for (k, (&w, &l)) in word.iter().zip(&lens.v[..lens.n]).enumerate() {
+                    let steer = match (reflect, w) {
                         (true, L) => R,
                         (true, R) => L,
                         (_, w) => w,
-                    })
-                    .collect();
-                if flip {
-                    lens.iter_mut().for_each(|l| *l = -*l);
+                    };
+                    let length = if flip { -l * r } else { l * r };
+                    // Read backwards, the path runs from the goal's end.
+                    let at = if back { lens.n - 1 - k } else { k };
+                    pieces[at] = Piece { steer, length };
                 }
-                if back {
-                    lens.reverse();
-                    steers.reverse();
-                }
-                let pieces = steers.into_iter().zip(lens).map(|(steer, l)| Piece { steer, length: l * r }).collect();
-                out.push(Maneuver::new(r, pieces));
+                out.push(Maneuver::new(r, &pieces[..lens.n]));
             }
         }
     }

@@ -83,9 +83,26 @@ pub struct Vehicle {
     pub min_turning_radius: Option<f64>,
     /// The scaling width rs: obstacles are grown and the boundary shrunk by it.
     pub scaling_width: f64,
+    /// How far the footprint reaches behind the reference point that paths and turning radii
+    /// are given for (for a car, the middle of the rear axle). `None`: half the length, the
+    /// footprint's centre.
+    pub rear_overhang: Option<f64>,
 }
 
 impl Vehicle {
+    /// How far the footprint reaches behind the reference point: `rear_overhang`, or half the
+    /// length.
+    ///
+    /// ```
+    /// use viaplan_map::{Vehicle, VehicleKind};
+    /// let v = Vehicle { kind: VehicleKind::Steered, width: 1.8, length: 4.0, min_turning_radius: Some(2.0),
+    ///                   scaling_width: 1.0, rear_overhang: None };
+    /// assert_eq!(v.rear(), 2.0);
+    /// ```
+    pub fn rear(&self) -> f64 {
+        self.rear_overhang.unwrap_or(0.5 * self.length)
+    }
+
     /// The rule of thumb for the scaling width: half the diameter of the smallest circle that
     /// encloses the `width` x `length` footprint, plus a safety margin.
     ///
@@ -107,6 +124,8 @@ pub enum Direction {
     Forward,
     /// Reverse gear.
     Reverse,
+    /// Either gear, changing gear (at a cusp) where that makes the plan shorter or possible.
+    Mixed,
 }
 
 /// A start/goal pair.

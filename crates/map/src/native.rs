@@ -109,6 +109,9 @@ impl Map {
                 VehicleKind::Steered => "steered",
             };
             let mut o = json!({"kind": kind, "width": v.width, "length": v.length, "scaling_width": v.scaling_width});
+            if let Some(r) = v.rear_overhang {
+                o["rear_overhang"] = json!(r);
+            }
             if let Some(r) = v.min_turning_radius {
                 o["min_turning_radius"] = json!(r);
             }
@@ -125,8 +128,10 @@ impl Map {
                 if let Some(h) = q.goal_heading {
                     o["goal_heading"] = json!(h);
                 }
-                if q.direction == Direction::Reverse {
-                    o["direction"] = json!("reverse");
+                match q.direction {
+                    Direction::Forward => {}
+                    Direction::Reverse => o["direction"] = json!("reverse"),
+                    Direction::Mixed => o["direction"] = json!("mixed"),
                 }
                 o
             })
@@ -307,7 +312,15 @@ fn vehicle(v: &Value, problems: &mut Vec<Problem>) -> Option<Vehicle> {
         problems.push(Problem::new(at, format!("scaling_width must not be negative, found {scaling_width}")));
         return None;
     }
-    Some(Vehicle { kind, width, length, min_turning_radius, scaling_width })
+    let rear_overhang = match get("rear_overhang") {
+        None => None,
+        Some(r) => Some(number(r, at, "rear_overhang", false, problems)?),
+    };
+    if let Some(r) = rear_overhang.filter(|r| !(0.0..=length).contains(r)) {
+        problems.push(Problem::new(at, format!("rear_overhang {r} is not between 0 and the length {length}")));
+        return None;
+    }
+    Some(Vehicle { kind, width, length, min_turning_radius, scaling_width, rear_overhang })
 }
 
 fn query(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Query> {
@@ -324,8 +337,9 @@ fn query(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Query> {
     let direction = match v.get("direction").and_then(Value::as_str) {
         None | Some("forward") => Some(Direction::Forward),
         Some("reverse") => Some(Direction::Reverse),
+        Some("mixed") => Some(Direction::Mixed),
         Some(other) => {
-            problems.push(Problem::new(at, format!("direction \"{other}\" is not forward or reverse")));
+            problems.push(Problem::new(at, format!("direction \"{other}\" is not forward, reverse or mixed")));
             None
         }
     };

@@ -1,10 +1,12 @@
 //! Car-like robots (Rankin & Crane, "Pseudo-Obstacles"): headings at the start and the goal are
 //! enforced by query-local pseudo-obstacles; forward or reverse.
 
-use crate::{Gear, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Status, Visibility};
+use crate::drive::{DriveSetup, Gears, cusps, drive, poses, segments};
+use crate::{ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Status, Visibility};
 use geo::{Coord, LineString, Polygon};
+use std::f64::consts::PI;
 use std::time::Instant;
-use viaplan_geom::{ConfigSpace, FreeSpace};
+use viaplan_geom::{ConfigSpace, Footprint, FootprintChecker, FreeSpace, Pose};
 use viaplan_map::{Direction, Map, Query, VehicleKind};
 
 /// The car-like planner: the obstacle planner, with a pseudo-obstacle at the start and one at
@@ -22,7 +24,11 @@ pub struct CarPlanner {
     base: ObstaclePlanner,
     omroc: f64,
     pose_step: f64,
+    checker: FootprintChecker,
 }
+
+/// The cost of one change of gear, in turning radii of driving.
+pub const CUSP_COST: f64 = 1.0;
 
 impl CarPlanner {
     /// Prepares the obstacle planner for the map's steered vehicle.
@@ -44,15 +50,18 @@ impl CarPlanner {
                 reason: format!("the pose step must be positive, not {pose_step}"),
             });
         }
-        let omroc = match map.vehicle {
-            Some(v) if v.kind == VehicleKind::Steered => v.min_turning_radius,
+        let (vehicle, omroc) = match map.vehicle {
+            Some(v) if v.kind == VehicleKind::Steered => v.min_turning_radius.map(|r| (v, r)),
             _ => None,
         }
         .ok_or_else(|| PlanError::Unsupported {
             planner: "car",
             reason: "the map needs a vehicle of kind \"steered\" with min_turning_radius".into(),
         })?;
-        Ok(CarPlanner { base: ObstaclePlanner::new(map, options)?, omroc, pose_step })
+        let originals: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
+        let footprint = Footprint { length: vehicle.length, width: vehicle.width, rear: vehicle.rear() };
+        let checker = FootprintChecker::new(&originals, map.boundary.as_ref(), footprint);
+        Ok(CarPlanner { base: ObstaclePlanner::new(map, options)?, omroc, pose_step, checker })
     }
 }
 
@@ -82,92 +91,119 @@ impl Planner for CarPlanner {
 
     fn plan(&self, query: &Query) -> PlanResult {
         let t0 = Instant::now();
-        let gear = if query.direction == Direction::Reverse { Gear::Reverse } else { Gear::Forward };
-        let sign = if gear == Gear::Reverse { -1.0 } else { 1.0 };
-        if query.start_heading.is_none() && query.goal_heading.is_none() {
-            let mut r = self.base.plan(query);
-            if r.status == Status::Ok {
-                self.curve(&mut r, None, None, gear);
-            }
-            return r;
-        }
+        let gears = match query.direction {
+            Direction::Forward => Gears::Forward,
+            Direction::Reverse => Gears::Reverse,
+            Direction::Mixed => Gears::Mixed,
+        };
+        let sign = if gears == Gears::Reverse { -1.0 } else { 1.0 };
+        let failed = |status, expanded| PlanResult::failed(status, expanded, t0.elapsed().as_secs_f64());
         let cs = &self.base.cspace;
         let fs = &cs.free;
         let (a, b) = (query.start, query.goal);
         if !fs.point_free(a) {
-            return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64());
+            return failed(Status::StartNotFree, 0);
         }
         if !fs.point_free(b) {
-            return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
+            return failed(Status::GoalNotFree, 0);
         }
+        // The guide: the shortest via-point path, through the garages for one-gear plans.
         let step = 1e-3 * self.omroc;
         let mut pseudo: Vec<Vec<Coord<f64>>> = Vec::new();
-        let mut d = a;
-        if let Some(h) = query.start_heading {
-            let u = heading(h) * sign;
-            d = a + u * step;
-            if !free_leg(fs, a, d) {
-                return PlanResult::failed(Status::StartHeadingBlocked, 0, t0.elapsed().as_secs_f64());
+        let (mut d, mut c) = (a, b);
+        if gears != Gears::Mixed {
+            if let Some(h) = query.start_heading {
+                let u = heading(h) * sign;
+                d = a + u * step;
+                if !free_leg(fs, a, d) {
+                    return failed(Status::StartHeadingBlocked, 0);
+                }
+                pseudo.push(garage(a, u * -1.0, self.omroc));
             }
-            pseudo.push(garage(a, u * -1.0, self.omroc));
-        }
-        let mut c = b;
-        if let Some(h) = query.goal_heading {
-            let v = heading(h) * sign;
-            c = b - v * step;
-            if !free_leg(fs, c, b) {
-                return PlanResult::failed(Status::GoalHeadingUnreachable, 0, t0.elapsed().as_secs_f64());
+            if let Some(h) = query.goal_heading {
+                let v = heading(h) * sign;
+                c = b - v * step;
+                if !free_leg(fs, c, b) {
+                    return failed(Status::GoalHeadingUnreachable, 0);
+                }
+                pseudo.push(garage(b, v, self.omroc));
             }
-            pseudo.push(garage(b, v, self.omroc));
         }
-        // The query's own configuration space: the map's plus the pseudo-obstacles.
-        let with = |extra: &[Vec<Coord<f64>>]| -> ObstaclePlanner {
-            let mut grown = cs.grown.clone();
-            grown.extend(extra.iter().map(|p| ring(p)));
-            let free = FreeSpace::new(&grown, cs.boundary.as_deref());
-            let local = ConfigSpace {
-                scaling_width: cs.scaling_width,
-                grown_from: vec![],
-                grown,
-                boundary: cs.boundary.clone(),
-                free,
+        let inner = if pseudo.is_empty() {
+            self.base.plan(&Query::new([a.x, a.y], [b.x, b.y]))
+        } else {
+            // The query's own configuration space: the map's plus the pseudo-obstacles.
+            let with = |extra: &[Vec<Coord<f64>>]| -> ObstaclePlanner {
+                let mut grown = cs.grown.clone();
+                grown.extend(extra.iter().map(|p| ring(p)));
+                let free = FreeSpace::new(&grown, cs.boundary.as_deref());
+                let local = ConfigSpace {
+                    scaling_width: cs.scaling_width,
+                    grown_from: vec![],
+                    grown,
+                    boundary: cs.boundary.clone(),
+                    free,
+                };
+                ObstaclePlanner::from_config_space(
+                    local,
+                    &ObstacleOptions { visibility: Visibility::OnDemand, ..Default::default() },
+                    t0,
+                )
             };
-            ObstaclePlanner::from_config_space(
-                local,
-                &ObstacleOptions { visibility: Visibility::OnDemand, ..Default::default() },
-                t0,
-            )
+            let inner = with(&pseudo).plan(&Query::new([d.x, d.y], [c.x, c.y]));
+            let status = match inner.status {
+                Status::Ok => Status::Ok,
+                Status::StartNotFree => Status::StartHeadingBlocked,
+                Status::GoalNotFree => Status::GoalHeadingUnreachable,
+                // Reachable without the goal's garage: it is the heading that cannot be achieved.
+                _ if query.goal_heading.is_some()
+                    && with(&pseudo[..pseudo.len() - 1]).plan(&Query::new([d.x, d.y], [b.x, b.y])).status
+                        == Status::Ok =>
+                {
+                    Status::GoalHeadingUnreachable
+                }
+                other => other,
+            };
+            PlanResult { status, ..inner }
         };
-        let local = with(&pseudo);
-        let inner = local.plan(&Query::new([d.x, d.y], [c.x, c.y]));
-        let seconds = t0.elapsed().as_secs_f64();
-        let status = match inner.status {
-            Status::Ok => Status::Ok,
-            Status::StartNotFree => Status::StartHeadingBlocked,
-            Status::GoalNotFree => Status::GoalHeadingUnreachable,
-            // Reachable without the goal's garage: it is the heading that cannot be achieved.
-            _ if query.goal_heading.is_some()
-                && with(&pseudo[..pseudo.len() - 1]).plan(&Query::new([d.x, d.y], [b.x, b.y])).status == Status::Ok =>
-            {
-                Status::GoalHeadingUnreachable
-            }
-            other => other,
-        };
-        if status != Status::Ok {
-            let mut r = PlanResult::failed(status, inner.expanded, seconds);
+        if inner.status != Status::Ok {
+            let mut r = failed(inner.status, inner.expanded);
             r.pseudo_obstacles = pseudo;
             return r;
         }
+        // The guide from A to B; the tiny legs A-D and C-B only marked the headings.
         let mut via = vec![a];
-        via.extend(inner.via_points.iter().copied().filter(|&p| p != a));
-        if via.last() != Some(&b) {
-            via.push(b);
+        via.extend(inner.via_points.iter().copied().filter(|&p| p != a && p != d && p != c && p != b));
+        via.push(b);
+        // Without a heading, the vehicle faces along the guide's first or last leg.
+        let facing = |h: Option<f64>, p: Coord<f64>, q: Coord<f64>| {
+            h.map_or_else(|| (q.y - p.y).atan2(q.x - p.x) + if sign < 0.0 { PI } else { 0.0 }, f64::to_radians)
+        };
+        let n = via.len();
+        let start = Pose::new(a.x, a.y, facing(query.start_heading, via[0], via[1]));
+        let goal = Pose::new(b.x, b.y, facing(query.goal_heading, via[n - 2], via[n - 1]));
+        if !self.checker.pose_clear(start) {
+            return failed(Status::StartNotFree, inner.expanded);
         }
-        let length = crate::polyline_length(&via);
-        let mut r = PlanResult::found(via, length, vec![], inner.expanded, seconds);
-        let dir = |h: Option<f64>| h.map(|h| heading(h) * sign);
-        self.curve(&mut r, dir(query.start_heading), dir(query.goal_heading), gear);
+        if !self.checker.pose_clear(goal) {
+            return failed(Status::GoalNotFree, inner.expanded);
+        }
+        let setup = DriveSetup { radius: self.omroc, gears, cusp_cost: CUSP_COST * self.omroc };
+        let Some(found) = drive(&via, start, goal, &setup, &self.checker) else {
+            let mut r = failed(Status::CurveBlocked, inner.expanded);
+            r.via_points = via;
+            r.pseudo_obstacles = pseudo;
+            return r;
+        };
+        let segs = segments(&found.legs, goal);
+        let length = segs.iter().map(|s| s.length).sum();
+        let mut r = PlanResult::found(via, found.cost, vec![], inner.expanded + found.expanded, 0.0);
+        r.length = Some(length);
+        r.poses = poses(&segs, self.pose_step);
+        r.cusps = cusps(&segs);
+        r.segments = segs;
         r.pseudo_obstacles = pseudo;
+        r.seconds = t0.elapsed().as_secs_f64();
         r
     }
 
@@ -184,24 +220,3 @@ fn free_leg(fs: &FreeSpace, p: Coord<f64>, q: Coord<f64>) -> bool {
 
 /// Default pose spacing along car-like paths (map units).
 pub const POSE_STEP: f64 = 0.5;
-
-impl CarPlanner {
-    /// Rounds the path's corners with arcs of the turning radius and samples poses.
-    fn curve(&self, r: &mut PlanResult, start_dir: Option<Coord<f64>>, goal_dir: Option<Coord<f64>>, gear: Gear) {
-        // The tiny legs A-D and C-B only mark the headings; the curve starts at A along the heading.
-        let mut via = r.via_points.clone();
-        if start_dir.is_some() && via.len() > 2 {
-            via.remove(1);
-        }
-        if goal_dir.is_some() && via.len() > 2 {
-            via.remove(via.len() - 2);
-        }
-        let fs = &self.base.cspace.free;
-        let free = |p: Coord<f64>| fs.point_free(p);
-        let (segs, bad) =
-            crate::curve::round(&via, start_dir, goal_dir, self.omroc, self.base.cspace.scaling_width, gear, &free);
-        r.poses = crate::curve::poses(&segs, self.pose_step);
-        r.segments = segs;
-        r.unrounded = bad;
-    }
-}

@@ -1,7 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod car;
-mod curve;
+mod drive;
 mod error;
 mod merged;
 mod obstacle;
@@ -13,8 +13,7 @@ mod scene;
 mod search;
 mod view;
 
-pub use car::{CarPlanner, POSE_STEP};
-pub use curve::Unrounded;
+pub use car::{CUSP_COST, CarPlanner, POSE_STEP};
 pub use error::PlanError;
 pub use merged::MergedPlanner;
 pub use obstacle::{ObstacleOptions, ObstaclePlanner, Visibility};

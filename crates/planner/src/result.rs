@@ -20,6 +20,9 @@ pub enum Status {
     /// Car-like: the goal cannot be reached along its heading (the last leg is blocked, or the
     /// goal's pseudo-obstacle cuts it off).
     GoalHeadingUnreachable,
+    /// Car-like: a via-point path exists, but no chain of turns of the minimum radius along it
+    /// keeps the vehicle's footprint clear of the obstacles.
+    CurveBlocked,
 }
 
 impl Status {
@@ -32,6 +35,7 @@ impl Status {
             Status::NoPath => "no_path",
             Status::StartHeadingBlocked => "start_heading_blocked",
             Status::GoalHeadingUnreachable => "goal_heading_unreachable",
+            Status::CurveBlocked => "curve_blocked",
         }
     }
 }
@@ -87,9 +91,9 @@ pub struct PlanResult {
     /// Car-like plans: poses `[x, y, heading_deg, gear]` sampled along the segments.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub poses: Vec<(f64, f64, f64, Gear)>,
-    /// Car-like plans: corners that could not be rounded inside their legs or lane.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub unrounded: Vec<crate::curve::Unrounded>,
+    /// Car-like plans: where the gear changes.
+    #[serde(skip_serializing_if = "Vec::is_empty", serialize_with = "ser_points")]
+    pub cusps: Vec<Coord<f64>>,
     /// Car-like plans: the pseudo-obstacles placed at the start and the goal.
     #[serde(skip_serializing_if = "Vec::is_empty", serialize_with = "ser_rings")]
     pub pseudo_obstacles: Vec<Vec<Coord<f64>>>,
@@ -174,7 +178,7 @@ impl PlanResult {
             note: None,
             segments: vec![],
             poses: vec![],
-            unrounded: vec![],
+            cusps: vec![],
             pseudo_obstacles: vec![],
         }
     }
