@@ -3,9 +3,9 @@
 
 use crate::{Gear, Segment};
 use geo::Coord;
-use petgraph::graph::{DiGraph, NodeIndex};
-use petgraph::visit::EdgeRef;
-use rayon::prelude::*;
+use petgraph::visit::{Data, EdgeRef, GraphBase, IntoEdgeReferences, IntoEdges, IntoNeighbors, NodeIndexable};
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 use viaplan_geom::{FootprintChecker, Maneuver, Pose, Steer, dubins, dubins_reverse, reeds_shepp};
 use viaplan_graph::dist;
@@ -52,7 +52,9 @@ struct Node {
 
 /// Guide poses along `via`: on every leg every `spacing`, and at every inner corner facing the
 /// leg before, the bisector and the leg after. Headings are the direction of travel, turned by
-/// pi for reverse; both for mixed gears.
+/// pi for reverse. Mixed plans face along the guide too (a manoeuvre may still drive a stretch
+/// backwards, and the poses out of the start and into the goal come in both gears): facing
+/// both ways doubled the search for the same plans on the parking fixture.
 fn guide_poses(via: &[Coord<f64>], spacing: f64, gears: Gears) -> Vec<Node> {
     let mut out = Vec::new();
     let mut s0 = 0.0;
@@ -60,7 +62,7 @@ fn guide_poses(via: &[Coord<f64>], spacing: f64, gears: Gears) -> Vec<Node> {
         match gears {
             Gears::Forward => vec![motion],
             Gears::Reverse => vec![motion + PI],
-            Gears::Mixed => vec![motion, motion + PI],
+            Gears::Mixed => vec![motion],
         }
     };
     let angle = |a: Coord<f64>, b: Coord<f64>| (b.y - a.y).atan2(b.x - a.x);
@@ -164,11 +166,175 @@ fn last_gear(m: &Maneuver) -> Option<bool> {
     m.pieces().last().map(|p| p.is_reverse())
 }
 
+/// The drive search's graph, generated as the search goes: the candidates between two poses
+/// are computed the first time a state of the first pose is expanded, then kept.
+struct DriveGraph<'a> {
+    poses: &'a [Node],
+    states: &'a [State],
+    by_pose: &'a [Vec<usize>],
+    reach: &'a [Vec<usize>],
+    setup: &'a DriveSetup,
+    /// Candidates per pose pair, and where each pair's list is.
+    options: RefCell<Vec<PairOptions>>,
+    slot: RefCell<HashMap<(usize, usize), usize>>,
+}
+
+/// An edge of the drive graph: one candidate manoeuvre between two states.
+#[derive(Debug, Clone, Copy)]
+struct DriveEdge {
+    source: u32,
+    target: u32,
+    cost: f64,
+    pair: u32,
+    k: u32,
+}
+
+impl EdgeRef for DriveEdge {
+    type NodeId = u32;
+    type EdgeId = (u32, u32, u32);
+    type Weight = f64;
+    fn source(&self) -> u32 {
+        self.source
+    }
+    fn target(&self) -> u32 {
+        self.target
+    }
+    fn weight(&self) -> &f64 {
+        &self.cost
+    }
+    fn id(&self) -> (u32, u32, u32) {
+        (self.source, self.target, self.pair * CANDIDATES as u32 + self.k)
+    }
+}
+
+impl GraphBase for DriveGraph<'_> {
+    type NodeId = u32;
+    type EdgeId = (u32, u32, u32);
+}
+
+impl Data for DriveGraph<'_> {
+    type NodeWeight = ();
+    type EdgeWeight = f64;
+}
+
+impl NodeIndexable for DriveGraph<'_> {
+    fn node_bound(&self) -> usize {
+        self.states.len()
+    }
+    fn to_index(&self, a: u32) -> usize {
+        a as usize
+    }
+    fn from_index(&self, i: usize) -> u32 {
+        i as u32
+    }
+}
+
+impl IntoNeighbors for &DriveGraph<'_> {
+    type Neighbors = std::iter::Map<std::vec::IntoIter<DriveEdge>, fn(DriveEdge) -> u32>;
+    fn neighbors(self, a: u32) -> Self::Neighbors {
+        self.edges(a).map(|e| e.target)
+    }
+}
+
+impl IntoEdgeReferences for &DriveGraph<'_> {
+    type EdgeRef = DriveEdge;
+    type EdgeReferences = std::vec::IntoIter<DriveEdge>;
+    fn edge_references(self) -> Self::EdgeReferences {
+        (0..self.states.len() as u32).flat_map(|n| self.edges(n)).collect::<Vec<_>>().into_iter()
+    }
+}
+
+impl IntoEdges for &DriveGraph<'_> {
+    type Edges = std::vec::IntoIter<DriveEdge>;
+    fn edges(self, a: u32) -> Self::Edges {
+        let u = a as usize;
+        let i = self.states[u].pose;
+        self.fill(i);
+        let mut out = Vec::new();
+        for &j in &self.reach[i] {
+            let pair = self.slot.borrow()[&(i, j)];
+            let options = self.options.borrow();
+            for (k, (cost, m)) in options[pair].2.iter().enumerate() {
+                for &v in &self.by_pose[j] {
+                    if self.states[v].reversing.is_some() && self.states[v].reversing != last_gear(m) {
+                        continue;
+                    }
+                    let extra = junction(self.states[u].reversing, m, self.setup.cusp_cost);
+                    out.push(DriveEdge {
+                        source: a,
+                        target: v as u32,
+                        cost: cost + extra,
+                        pair: pair as u32,
+                        k: k as u32,
+                    });
+                }
+            }
+        }
+        out.into_iter()
+    }
+}
+
+impl DriveGraph<'_> {
+    /// Computes the candidates from pose `i` to every pose in its reach that has none yet (in
+    /// sequence: a parallel loop over a few dozen pairs costs more in wake-ups than it saves).
+    fn fill(&self, i: usize) {
+        let todo: Vec<usize> = {
+            let slot = self.slot.borrow();
+            self.reach[i].iter().copied().filter(|j| !slot.contains_key(&(i, *j))).collect()
+        };
+        let from = self.poses[i].pose;
+        let new: Vec<PairOptions> =
+            todo.iter().map(|&j| (i, j, candidates(from, self.poses[j].pose, self.setup))).collect();
+        let (mut options, mut slot) = (self.options.borrow_mut(), self.slot.borrow_mut());
+        for o in new {
+            slot.insert((o.0, o.1), options.len());
+            options.push(o);
+        }
+    }
+
+    /// The candidate an edge stands for, with the pose it starts from.
+    fn maneuver(&self, pair: usize, k: usize) -> (Pose, Maneuver) {
+        let options = self.options.borrow();
+        let (i, _, c) = &options[pair];
+        (self.poses[*i].pose, c[k].1)
+    }
+}
+
+/// Checks a lazy edge's manoeuvre against the footprint when the search pops it.
+struct Sweep<'a, 'g> {
+    graph: &'g DriveGraph<'a>,
+    checker: &'a FootprintChecker,
+}
+
+impl<'g> EdgeFilter<&'g DriveGraph<'_>> for Sweep<'_, 'g> {
+    fn is_lazy(&mut self, _: &DriveEdge) -> bool {
+        true
+    }
+    fn verify(&mut self, e: &DriveEdge) -> bool {
+        let (from, m) = self.graph.maneuver(e.pair as usize, e.k as usize);
+        self.checker.maneuver_clear(from, &m)
+    }
+}
+
+/// The shortest distance from `p` to `goal` of one gear or of Reeds-Shepp, ignoring obstacles:
+/// a consistent heuristic for the drive search (a quasi-metric, and a lower bound on every
+/// chain of manoeuvres).
+fn lower_bound(p: Pose, goal: Pose, setup: &DriveSetup) -> f64 {
+    let r = setup.radius;
+    let c = match setup.gears {
+        Gears::Forward => dubins(p, goal, r),
+        Gears::Reverse => dubins_reverse(p, goal, r),
+        Gears::Mixed => reeds_shepp(p, goal, r),
+    };
+    c.first().map_or(0.0, Maneuver::length)
+}
+
 /// Searches for the cheapest chain of collision-free manoeuvres from `start` to `goal` through
 /// poses sampled along `via` (start and goal included as its ends). Every manoeuvre is a lazy
 /// edge, checked against the footprint only when the search would close its target through it;
 /// with mixed gears the search state includes the gear, so that a change of gear between two
-/// manoeuvres costs a cusp as one inside a manoeuvre does.
+/// manoeuvres costs a cusp as one inside a manoeuvre does. The heuristic is the obstacle-free
+/// Dubins or Reeds-Shepp distance to the goal.
 pub(crate) fn drive(
     via: &[Coord<f64>],
     start: Pose,
@@ -194,77 +360,46 @@ pub(crate) fn drive(
     for (k, st) in states.iter().enumerate() {
         by_pose[st.pose].push(k);
     }
-    let mut g: DiGraph<(), (usize, usize, f64)> = DiGraph::with_capacity(states.len(), 0);
-    for _ in &states {
-        g.add_node(());
-    }
-    // The candidates of every pose pair in reach, in parallel; then their edges, in order.
-    let options: Vec<PairOptions> = (0..goal_pose)
-        .into_par_iter()
-        .flat_map_iter(|i| {
-            let poses = &poses;
-            (1..poses.len()).filter_map(move |j| {
-                let ds = poses[j].s - poses[i].s;
-                let ahead = ds > 0.0 || (j == goal_pose && ds >= 0.0);
-                (ahead && ds <= REACH * r).then(|| (i, j, candidates(poses[i].pose, poses[j].pose, setup)))
-            })
+    // Which poses one manoeuvre may reach from each: ahead along the guide, within reach.
+    let reach: Vec<Vec<usize>> = (0..poses.len())
+        .map(|i| {
+            (1..poses.len())
+                .filter(|&j| {
+                    let ds = poses[j].s - poses[i].s;
+                    i != goal_pose && (ds > 0.0 || (j == goal_pose && ds >= 0.0)) && ds <= REACH * r
+                })
+                .collect()
         })
         .collect();
-    for (pair, (i, j, c)) in options.iter().enumerate() {
-        for &u in &by_pose[*i] {
-            for &v in &by_pose[*j] {
-                for (k, (cost, m)) in c.iter().enumerate() {
-                    if states[v].reversing.is_some() && states[v].reversing != last_gear(m) {
-                        continue;
-                    }
-                    let extra = junction(states[u].reversing, m, setup.cusp_cost);
-                    g.add_edge(NodeIndex::new(u), NodeIndex::new(v), (pair, k, cost + extra));
-                }
-            }
-        }
-    }
-    struct Sweep<'a> {
-        poses: &'a [Node],
-        options: &'a [PairOptions],
-        checker: &'a FootprintChecker,
-    }
-    impl Sweep<'_> {
-        fn clear(&self, pair: usize, k: usize) -> bool {
-            let (from, _, c) = &self.options[pair];
-            self.checker.maneuver_clear(self.poses[*from].pose, &c[k].1)
-        }
-    }
-    impl<'a, G> EdgeFilter<G> for Sweep<'a>
-    where
-        G: petgraph::visit::IntoEdges<EdgeRef = petgraph::graph::EdgeReference<'a, (usize, usize, f64)>>,
-    {
-        fn is_lazy(&mut self, _: &G::EdgeRef) -> bool {
-            true
-        }
-        fn verify(&mut self, e: &G::EdgeRef) -> bool {
-            let (pair, k, _) = *e.weight();
-            self.clear(pair, k)
-        }
-    }
-    let gp = goal.xy();
-    let mut filter = Sweep { poses: &poses, options: &options, checker };
+    let h: Vec<f64> = poses.iter().map(|p| lower_bound(p.pose, goal, setup)).collect();
+    let graph = DriveGraph {
+        poses: &poses,
+        states: &states,
+        by_pose: &by_pose,
+        reach: &reach,
+        setup,
+        options: RefCell::new(Vec::new()),
+        slot: RefCell::new(HashMap::new()),
+    };
     let out = astar_filtered(
-        &g,
-        NodeIndex::new(0),
-        |n| n.index() == goal_state,
-        |e| e.weight().2,
-        |n| dist(poses[states[n.index()].pose].pose.xy(), gp),
-        &mut filter,
+        &graph,
+        0,
+        |n| n as usize == goal_state,
+        |e| e.cost,
+        |n| h[states[n as usize].pose],
+        &mut Sweep { graph: &graph, checker },
     );
     let (_, path) = out.path?;
     let mut legs: Vec<(Pose, Maneuver)> = Vec::with_capacity(path.len());
     for w in path.windows(2) {
         // The cheapest edge between the two states that verifies: the one the search took.
-        let mut edges: Vec<_> = g.edges_connecting(w[0], w[1]).map(|e| (*e.weight(), e.id())).collect();
-        edges.sort_by(|x, y| x.0.2.total_cmp(&y.0.2).then(x.1.cmp(&y.1)));
-        let ((pair, k, _), _) = edges.into_iter().find(|((pair, k, _), _)| filter.clear(*pair, *k))?;
-        let (from, _, c) = &options[pair];
-        legs.push((poses[*from].pose, c[k].1));
+        let mut edges: Vec<DriveEdge> = (&graph).edges(w[0]).filter(|e| e.target == w[1]).collect();
+        edges.sort_by(|x, y| x.cost.total_cmp(&y.cost).then(x.k.cmp(&y.k)));
+        let e = edges.into_iter().find(|e| {
+            let (from, m) = graph.maneuver(e.pair as usize, e.k as usize);
+            checker.maneuver_clear(from, &m)
+        })?;
+        legs.push(graph.maneuver(e.pair as usize, e.k as usize));
     }
     shortcut(&mut legs, goal, setup, checker);
     let cost = chain_cost(&legs, setup.cusp_cost);
