@@ -137,6 +137,10 @@ pub struct FreeSpace {
     has_boundary: bool,
     max_x: f64,
     bbox: Option<Rect<f64>>,
+    /// Per vertex: the wedges of the rings with a corner there, and their regions.
+    corner_wedges: Vec<Vec<(Wedge, u32)>>,
+    /// Regions (obstacles, then boundary regions).
+    regions: u32,
 }
 
 fn key(c: Coord<f64>) -> (u64, u64) {
@@ -248,15 +252,65 @@ impl FreeSpace {
             }
             Some(Rect::new(lo, hi))
         };
-        let mut fs = FreeSpace { vertices, cones: Vec::new(), edges, tree, n_obstacles, has_boundary, max_x, bbox };
-        let cones: Vec<Cone> = (0..fs.vertices.len())
-            .map(|i| {
-                let corners: Vec<(Wedge, u32)> = std::mem::take(&mut corner_wedges[i]);
-                fs.cone_with_corners(fs.vertices[i], corners)
-            })
-            .collect();
+        let mut fs = FreeSpace {
+            vertices,
+            cones: Vec::new(),
+            edges,
+            tree,
+            n_obstacles,
+            has_boundary,
+            max_x,
+            bbox,
+            corner_wedges,
+            regions,
+        };
+        let cones: Vec<Cone> =
+            (0..fs.vertices.len()).map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges[i].clone())).collect();
         fs.cones = cones;
         fs
+    }
+
+    /// The cone at `x` with query-local convex polygons `extra` (counter-clockwise rings without
+    /// the closing point) blocked as well: what a path may do at `x` when those polygons are
+    /// laid over this free space, without rebuilding it.
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// let fs = FreeSpace::new(&[polygon![(x: 1.0, y: 1.0), (x: 2.0, y: 1.0), (x: 2.0, y: 2.0), (x: 1.0, y: 2.0)]], None);
+    /// // A square touching the obstacle's corner (1, 1) from the south-west closes the point.
+    /// let sq = vec![coord! { x: 0.0, y: 0.0 }, coord! { x: 1.0, y: 0.0 }, coord! { x: 1.0, y: 1.0 }, coord! { x: 0.0, y: 1.0 }];
+    /// let c = fs.cone_with(coord! { x: 1.0, y: 1.0 }, &[sq]);
+    /// assert!(c.is_free());
+    /// assert!(!c.passes(coord! { x: 0.0, y: 2.0 }, coord! { x: 2.0, y: 0.0 }));
+    /// assert!(fs.cone_at(coord! { x: 1.0, y: 1.0 }).passes(coord! { x: 0.0, y: 2.0 }, coord! { x: 2.0, y: 0.0 }));
+    /// ```
+    pub fn cone_with(&self, x: Coord<f64>, extra: &[Vec<Coord<f64>>]) -> Cone {
+        let mut wedges: Vec<(Wedge, u32)> = Vec::new();
+        let env = AABB::from_point([x.x, x.y]);
+        if let Some(e) =
+            self.tree.locate_in_envelope_intersecting(&env).map(|i| &self.edges[i.id as usize]).find(|e| e.a == x)
+        {
+            wedges.extend_from_slice(&self.corner_wedges[e.a_id as usize]);
+        }
+        for (k, ring) in extra.iter().enumerate() {
+            let region = self.regions + k as u32;
+            let n = ring.len();
+            let mut inside = n >= 3;
+            for i in 0..n {
+                let (prev, cur, next) = (ring[(i + n - 1) % n], ring[i], ring[(i + 1) % n]);
+                if cur == x {
+                    wedges.push((Wedge { from: next, to: prev }, region));
+                } else if on_open_segment(cur, next, x) {
+                    wedges.push((Wedge { from: next, to: cur }, region));
+                }
+                inside &= orient(cur, next, x) > 0;
+            }
+            if inside {
+                return Cone::blocked(x);
+            }
+        }
+        self.cone_with_corners(x, wedges)
     }
 
     /// The cone at `x`, given the corner wedges of rings that have a vertex at `x`.

@@ -1,24 +1,36 @@
 //! Car-like robots (Rankin & Crane, "Pseudo-Obstacles"): headings at the start and the goal are
-//! enforced by query-local pseudo-obstacles; forward or reverse.
+//! enforced by query-local pseudo-obstacles; the via-point path they give is then driven with
+//! turns of the minimum radius, forward, in reverse or changing gear, with the footprint checked.
 
 use crate::drive::{DriveSetup, Gears, cusps, drive, poses, segments};
-use crate::{ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Status, Visibility};
-use geo::{Coord, LineString, Polygon};
+use crate::overlay::Overlay;
+use crate::{ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Status};
+use geo::{Coord, Polygon};
 use std::f64::consts::PI;
 use std::time::Instant;
-use viaplan_geom::{ConfigSpace, Footprint, FootprintChecker, FreeSpace, Pose};
+use viaplan_geom::{Footprint, FootprintChecker, FreeSpace, Pose};
 use viaplan_map::{Direction, Map, Query, VehicleKind};
 
-/// The car-like planner: the obstacle planner, with a pseudo-obstacle at the start and one at
-/// the goal for queries that give headings.
+/// The car-like planner, in two steps that both run on the shared A*.
 ///
-/// At the start A, moving along direction u (the heading, or its opposite in reverse), a solid
-/// rectangle EFGH lies behind A: its side EH (4 omroc long) passes through A square to u and it
-/// reaches 2 omroc back. The search starts from D just ahead of A, so the path leaves along the
-/// heading and can only turn back around E or H, as a car on its turning circle would. At the
-/// goal B the same "one-car garage", rotated 180 degrees, lies ahead of B; the search ends at C
-/// just before B, so the last leg arrives along the goal heading. A reverse query rotates both
-/// by 180 degrees. The pseudo-obstacles exist for that query only.
+/// **Guide** (the paper's method). At the start A, moving along direction u (the heading, or its
+/// opposite in reverse), a solid rectangle EFGH lies behind A: its side EH (4 omroc long) passes
+/// through A square to u and it reaches 2 omroc back. The search starts from D just ahead of A,
+/// so the path leaves along the heading and can only turn back around E or H, as a car on its
+/// turning circle would. At the goal B the same "one-car garage", rotated 180 degrees, lies
+/// ahead of B; the search ends at C just before B, so the last leg arrives along the goal
+/// heading. A reverse query rotates both by 180 degrees. The garages are laid over the prepared
+/// obstacle planner for that query only; nothing is rebuilt. Mixed-gear queries use no garages.
+///
+/// **Drive.** Poses along the guide (every omroc on its legs; at its corners facing the leg
+/// before, the bisector and the leg after, and pushed out of the corner; on the straight lines
+/// out of the start and into the goal along their headings) are joined by Dubins curves of one
+/// gear, or by Reeds-Shepp and Dubins curves when the gear may change. The A* picks the
+/// cheapest chain; each curve is a lazy edge whose footprint sweep is checked, continuously and
+/// against the original obstacles and boundary, only when the search would use it. Its
+/// heuristic is the obstacle-free Dubins or Reeds-Shepp distance. A change of gear costs
+/// [`CUSP_COST`] turning radii. The plan is deterministic; its length is the shortest over the
+/// poses tried, not over all curves.
 #[derive(Debug, Clone)]
 pub struct CarPlanner {
     base: ObstaclePlanner,
@@ -80,10 +92,6 @@ fn garage(at: Coord<f64>, dir: Coord<f64>, omroc: f64) -> Vec<Coord<f64>> {
     vec![e, Coord { x: e.x + d * dir.x, y: e.y + d * dir.y }, Coord { x: h.x + d * dir.x, y: h.y + d * dir.y }, h]
 }
 
-fn ring(pts: &[Coord<f64>]) -> Polygon<f64> {
-    Polygon::new(LineString::from(pts.to_vec()), vec![])
-}
-
 impl Planner for CarPlanner {
     fn name(&self) -> &'static str {
         "car"
@@ -129,35 +137,21 @@ impl Planner for CarPlanner {
                 pseudo.push(garage(b, v, self.omroc));
             }
         }
+        // The garages are laid over the prepared planner for this query only.
         let inner = if pseudo.is_empty() {
             self.base.plan(&Query::new([a.x, a.y], [b.x, b.y]))
         } else {
-            // The query's own configuration space: the map's plus the pseudo-obstacles.
-            let with = |extra: &[Vec<Coord<f64>>]| -> ObstaclePlanner {
-                let mut grown = cs.grown.clone();
-                grown.extend(extra.iter().map(|p| ring(p)));
-                let free = FreeSpace::new(&grown, cs.boundary.as_deref());
-                let local = ConfigSpace {
-                    scaling_width: cs.scaling_width,
-                    grown_from: vec![],
-                    grown,
-                    boundary: cs.boundary.clone(),
-                    free,
-                };
-                ObstaclePlanner::from_config_space(
-                    local,
-                    &ObstacleOptions { visibility: Visibility::OnDemand, ..Default::default() },
-                    t0,
-                )
-            };
-            let inner = with(&pseudo).plan(&Query::new([d.x, d.y], [c.x, c.y]));
+            let inner = self.base.plan_with(&Query::new([d.x, d.y], [c.x, c.y]), &Overlay::new(&pseudo));
             let status = match inner.status {
                 Status::Ok => Status::Ok,
                 Status::StartNotFree => Status::StartHeadingBlocked,
                 Status::GoalNotFree => Status::GoalHeadingUnreachable,
                 // Reachable without the goal's garage: it is the heading that cannot be achieved.
                 _ if query.goal_heading.is_some()
-                    && with(&pseudo[..pseudo.len() - 1]).plan(&Query::new([d.x, d.y], [b.x, b.y])).status
+                    && self
+                        .base
+                        .plan_with(&Query::new([d.x, d.y], [b.x, b.y]), &Overlay::new(&pseudo[..pseudo.len() - 1]))
+                        .status
                         == Status::Ok =>
                 {
                     Status::GoalHeadingUnreachable

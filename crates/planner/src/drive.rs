@@ -50,21 +50,15 @@ struct Node {
     s: f64,
 }
 
-/// Guide poses along `via`: on every leg every `spacing`, and at every inner corner facing the
-/// leg before, the bisector and the leg after. Headings are the direction of travel, turned by
+/// Guide poses along `via`: on every leg every `spacing` (the turning radius), at every inner
+/// corner facing the leg before, the bisector and the leg after, and pushed out of the corner. Headings are the direction of travel, turned by
 /// pi for reverse. Mixed plans face along the guide too (a manoeuvre may still drive a stretch
 /// backwards, and the poses out of the start and into the goal come in both gears): facing
 /// both ways doubled the search for the same plans on the parking fixture.
 fn guide_poses(via: &[Coord<f64>], spacing: f64, gears: Gears) -> Vec<Node> {
     let mut out = Vec::new();
     let mut s0 = 0.0;
-    let faces = |motion: f64| -> Vec<f64> {
-        match gears {
-            Gears::Forward => vec![motion],
-            Gears::Reverse => vec![motion + PI],
-            Gears::Mixed => vec![motion],
-        }
-    };
+    let face = |motion: f64| if gears == Gears::Reverse { motion + PI } else { motion };
     let angle = |a: Coord<f64>, b: Coord<f64>| (b.y - a.y).atan2(b.x - a.x);
     for k in 0..via.len().saturating_sub(1) {
         let (a, b) = (via[k], via[k + 1]);
@@ -74,8 +68,17 @@ fn guide_poses(via: &[Coord<f64>], spacing: f64, gears: Gears) -> Vec<Node> {
             let before = angle(via[k - 1], a);
             let half = 0.5 * (th - before + PI).rem_euclid(TAU) - 0.5 * PI;
             for m in [before, before + half, th] {
-                for h in faces(m) {
-                    out.push(Node { pose: Pose::new(a.x, a.y, h), s: s0 });
+                out.push(Node { pose: Pose::new(a.x, a.y, face(m)), s: s0 });
+            }
+            // A turning circle tangent to both legs cuts the corner by `dev` towards the obstacle
+            // inside the turn: poses pushed out along the bisector let the drive swing wide.
+            let dev = (spacing * (1.0 / half.cos().abs().max(1e-3) - 1.0)).min(2.0 * spacing);
+            if dev > 1e-3 * spacing {
+                let m = before + half;
+                let out_dir = if half > 0.0 { (m.sin(), -m.cos()) } else { (-m.sin(), m.cos()) };
+                for d in [0.5 * dev, dev, 2.0 * dev] {
+                    let p = Pose::new(a.x + d * out_dir.0, a.y + d * out_dir.1, face(m));
+                    out.push(Node { pose: p, s: s0 });
                 }
             }
         }
@@ -86,9 +89,7 @@ fn guide_poses(via: &[Coord<f64>], spacing: f64, gears: Gears) -> Vec<Node> {
                 break;
             }
             let p = Coord { x: a.x + (b.x - a.x) * t / len, y: a.y + (b.y - a.y) * t / len };
-            for h in faces(th) {
-                out.push(Node { pose: Pose::new(p.x, p.y, h), s: s0 + t });
-            }
+            out.push(Node { pose: Pose::new(p.x, p.y, face(th)), s: s0 + t });
         }
         s0 += len;
     }

@@ -5,6 +5,7 @@ mod drive;
 mod error;
 mod merged;
 mod obstacle;
+mod overlay;
 mod planner;
 mod registry;
 mod result;

@@ -1,6 +1,7 @@
 //! Rankin & Crane's obstacle-avoiding planner: A* over the reduced visibility graph of the
 //! grown obstacles' convex corners and the dilated boundary's concave corners.
 
+use crate::overlay::Overlay;
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
@@ -157,22 +158,43 @@ impl Planner for ObstaclePlanner {
     }
 
     fn plan(&self, query: &Query) -> PlanResult {
+        self.plan_with(query, &Overlay::default())
+    }
+
+    fn scene(&self) -> Scene<'_> {
+        Scene {
+            grown: &self.cspace.grown,
+            boundary: self.cspace.boundary.as_deref(),
+            nodes: &self.node_pos,
+            graph: self.graph.as_ref(),
+            prepare_seconds: self.prepare_seconds,
+            scaling_width: self.cspace.scaling_width,
+        }
+    }
+}
+
+impl ObstaclePlanner {
+    /// Plans `query` with the query-local convex obstacles of `overlay` added: their corners
+    /// become path nodes for this query, and every edge into their inside is dropped; the
+    /// prepared planner is only read.
+    pub(crate) fn plan_with(&self, query: &Query, overlay: &Overlay) -> PlanResult {
         let t0 = Instant::now();
         let (mut s, g) = (query.start, query.goal);
         let fs = self.free();
-        let mut cs = fs.cone_at(s);
+        let cone = |x: Coord<f64>| if overlay.is_empty() { fs.cone_at(x) } else { fs.cone_with(x, overlay.rings()) };
+        let mut cs = cone(s);
         let mut lead_in = None;
         if !cs.is_free() {
             match self.leave_obstacles.then(|| self.exit_point(s)).flatten() {
                 Some(exit) => {
                     lead_in = Some(s);
                     s = exit;
-                    cs = fs.cone_at(s);
+                    cs = cone(s);
                 }
                 None => return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64()),
             }
         }
-        let cg = if g == s { cs.clone() } else { fs.cone_at(g) };
+        let cg = if g == s { cs.clone() } else { cone(g) };
         if !cg.is_free() {
             return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
         }
@@ -184,7 +206,35 @@ impl Planner for ObstaclePlanner {
             r.seconds = t0.elapsed().as_secs_f64();
             return r;
         }
-        let q = ObstacleQuery { p: self, s, g, cs, cg };
+        // Where the overlay touches the prepared obstacles, a point may close (two obstacles
+        // meeting there): the overlay's corners and the prepared vertices on its sides get
+        // their combined cones, and paths through them are checked against those.
+        let mut pinch: Vec<(Coord<f64>, Cone)> = Vec::new();
+        let mut extra: Vec<Coord<f64>> = Vec::new();
+        for x in overlay.corners() {
+            let c = cone(x);
+            if c.is_free() && !pinch.iter().any(|p| p.0 == x) {
+                if !self.node_pos.contains(&x) {
+                    extra.push(x);
+                }
+                pinch.push((x, c));
+            }
+        }
+        for ring in overlay.rings() {
+            let (lo, hi) = ring.iter().fold((ring[0], ring[0]), |(lo, hi), p| {
+                (Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) }, Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) })
+            });
+            let env = rstar::AABB::from_corners([lo.x, lo.y], [hi.x, hi.y]);
+            for item in fs.edge_tree().locate_in_envelope_intersecting(&env) {
+                let e = &fs.edges()[item.id() as usize];
+                for v in [e.a, e.b] {
+                    if overlay.on_boundary(v) && !pinch.iter().any(|p| p.0 == v) {
+                        pinch.push((v, cone(v)));
+                    }
+                }
+            }
+        }
+        let q = ObstacleQuery { p: self, s, g, cs, cg, overlay, extra, pinch };
         let n = self.nodes.len() as u32;
         let view = QueryView { source: &q };
         let mut filter = ObstacleFilter { q: &q };
@@ -202,26 +252,20 @@ impl Planner for ObstaclePlanner {
             }
         }
     }
-
-    fn scene(&self) -> Scene<'_> {
-        Scene {
-            grown: &self.cspace.grown,
-            boundary: self.cspace.boundary.as_deref(),
-            nodes: &self.node_pos,
-            graph: self.graph.as_ref(),
-            prepare_seconds: self.prepare_seconds,
-            scaling_width: self.cspace.scaling_width,
-        }
-    }
 }
 
-/// One query's view: the prepared nodes `0..n`, the start `n` and the goal `n + 1`.
+/// One query's view: the prepared nodes `0..n`, the start `n`, the goal `n + 1` and the free
+/// corners of the overlay from `n + 2`.
 struct ObstacleQuery<'a> {
     p: &'a ObstaclePlanner,
     s: Coord<f64>,
     g: Coord<f64>,
     cs: Cone,
     cg: Cone,
+    overlay: &'a Overlay,
+    extra: Vec<Coord<f64>>,
+    /// Points where the overlay meets the prepared obstacles, with their combined cones.
+    pinch: Vec<(Coord<f64>, Cone)>,
 }
 
 impl ObstacleQuery<'_> {
@@ -232,15 +276,17 @@ impl ObstacleQuery<'_> {
             self.p.node_pos[v as usize]
         } else if v == n {
             self.s
-        } else {
+        } else if v == n + 1 {
             self.g
+        } else {
+            self.extra[(v - n - 2) as usize]
         }
     }
 }
 
 impl EdgeSource for ObstacleQuery<'_> {
     fn node_bound(&self) -> usize {
-        self.p.nodes.len() + 2
+        self.p.nodes.len() + 2 + self.extra.len()
     }
 
     fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
@@ -249,20 +295,32 @@ impl EdgeSource for ObstacleQuery<'_> {
         let edge =
             |source: u32, target: u32, a: Coord<f64>, b: Coord<f64>| ViewEdge { source, target, weight: dist(a, b) };
         let fs = self.p.free();
-        if v == n {
-            out.push(edge(v, n + 1, self.s, self.g));
-            visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, self.s, &[], None, |j| {
+        let to_extra = |out: &mut Vec<ViewEdge>, from: Coord<f64>| {
+            for (k, &x) in self.extra.iter().enumerate() {
+                let t = n + 2 + k as u32;
+                if t != v && x != from {
+                    out.push(edge(v, t, from, x));
+                }
+            }
+        };
+        if v == n || v > n + 1 {
+            // The start, or a corner of the overlay: everything it may see.
+            let from = self.pos(v);
+            out.push(edge(v, n + 1, from, self.g));
+            visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, from, &[], None, |j| {
                 let node = &nodes[j as usize];
-                if node.tangent(self.s) {
-                    out.push(edge(v, j, self.s, node.pos));
+                if node.tangent(from) {
+                    out.push(edge(v, j, from, node.pos));
                 }
             });
+            to_extra(out, from);
             return;
         }
-        if v > n {
+        if v == n + 1 {
             return;
         }
         let a = &nodes[v as usize];
+        to_extra(out, a.pos);
         match &self.p.graph {
             Some(graph) => {
                 out.extend(graph.neighbours(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }))
@@ -297,6 +355,29 @@ struct ObstacleFilter<'a, 'b> {
 impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a, 'b> {
     fn admit(&mut self, pred: Option<u32>, e: &ViewEdge) -> bool {
         let n = self.q.p.nodes.len() as u32;
+        if !self.q.overlay.is_empty() {
+            let (a, b) = (self.q.pos(e.source), self.q.pos(e.target));
+            if self.q.overlay.inside(b) || self.q.overlay.blocks(a, b) {
+                return false;
+            }
+            for (x, cone) in &self.q.pinch {
+                let ok = if *x == a {
+                    // Leaving a meeting point: into a free sector, the one the path came in by.
+                    match (cone.free_sector(b), pred.map(|p| self.q.pos(p))) {
+                        (None, _) => false,
+                        (Some(k), Some(p)) => cone.free_sector(p) == Some(k),
+                        (Some(_), None) => true,
+                    }
+                } else if *x == b {
+                    cone.free_sector(a).is_some()
+                } else {
+                    !viaplan_geom::on_open_segment(a, b, *x) || cone.passes(a, b)
+                };
+                if !ok {
+                    return false;
+                }
+            }
+        }
         if let Some(cos) = self.q.p.critical_cos {
             let (a, b, g) = (self.q.pos(e.source), self.q.pos(e.target), self.q.g);
             let (u, w) = ((b.x - a.x, b.y - a.y), (g.x - a.x, g.y - a.y));
@@ -327,5 +408,74 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
             return false;
         }
         q.p.free().segment_clear(a, b)
+    }
+}
+
+#[cfg(test)]
+mod overlay_tests {
+    use super::*;
+    use geo::LineString;
+    use proptest::prelude::*;
+    use viaplan_map::Obstacle;
+
+    fn rect(x: f64, y: f64, w: f64, h: f64) -> Vec<Coord<f64>> {
+        vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }]
+    }
+
+    fn poly(r: &[Coord<f64>]) -> Polygon<f64> {
+        Polygon::new(LineString::from(r.to_vec()), vec![])
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// Laying query-local rectangles over the prepared planner gives the same answers as
+        /// rebuilding the configuration space with them (the car planner's old way), on lattice
+        /// maps where obstacles and rectangles touch, overlap and line up.
+        #[test]
+        fn an_overlay_plans_as_a_rebuilt_configuration_space(
+            obs in prop::collection::vec((0i32..18, 0i32..18, 1i32..5, 1i32..5), 0..10),
+            extra in prop::collection::vec((0i32..18, 0i32..18, 1i32..5, 1i32..5, 0i32..4), 1..3),
+            (sx, sy, gx, gy) in (0i32..=40, 0i32..=40, 0i32..=40, 0i32..=40),
+        ) {
+            let map = Map {
+                boundary: Some(poly(&rect(0.0, 0.0, 20.0, 20.0))),
+                obstacles: obs
+                    .iter()
+                    .map(|&(x, y, w, h)| Obstacle {
+                        polygon: poly(&rect(x as f64, y as f64, w as f64, h as f64)),
+                        shape: viaplan_map::Shape::Polygon,
+                    })
+                    .collect(),
+                ..Map::default()
+            };
+            // Rectangles, some turned by 30 degrees about their first corner.
+            let rings: Vec<Vec<Coord<f64>>> = extra
+                .iter()
+                .map(|&(x, y, w, h, turn)| {
+                    let (s, c) = (f64::from(turn) * 30f64.to_radians()).sin_cos();
+                    let o = Coord { x: x as f64, y: y as f64 };
+                    rect(0.0, 0.0, w as f64, h as f64)
+                        .into_iter()
+                        .map(|p| Coord { x: o.x + p.x * c - p.y * s, y: o.y + p.x * s + p.y * c })
+                        .collect()
+                })
+                .collect();
+            let query = Query::new([sx as f64 * 0.5, sy as f64 * 0.5], [gx as f64 * 0.5, gy as f64 * 0.5]);
+            for visibility in [Visibility::Precomputed, Visibility::OnDemand] {
+                let options = ObstacleOptions { visibility, ..Default::default() };
+                let prepared = ObstaclePlanner::new(&map, &options).expect("prepare");
+                let got = prepared.plan_with(&query, &Overlay::new(&rings));
+                let cs = &prepared.cspace;
+                let mut grown = cs.grown.clone();
+                grown.extend(rings.iter().map(|r| poly(r)));
+                let free = FreeSpace::new(&grown, cs.boundary.as_deref());
+                let local = ConfigSpace { scaling_width: 0.0, grown_from: vec![], grown, boundary: cs.boundary.clone(), free };
+                let want = ObstaclePlanner::from_config_space(local, &options, Instant::now()).plan(&query);
+                prop_assert_eq!(got.status, want.status, "{:?} vs {:?}", got.via_points, want.via_points);
+                if let (Some(a), Some(b)) = (got.length, want.length) {
+                    prop_assert!((a - b).abs() < 1e-9 * (1.0 + b), "length {} vs {}: {:?} vs {:?}", a, b, got.via_points, want.via_points);
+                }
+            }
+        }
     }
 }
