@@ -110,14 +110,22 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             rows.push(row("viaplan roads", osm, format!("{} roads", num(&v, "roads").unwrap_or(0.0)), &v, note));
         }
     }
-    // Car-like queries: the parking fixture, forward and reverse.
+    // Car-like queries: the parking fixture (a reverse park into a 9 m kerbside gap, a mixed-gear
+    // park from behind the gap, a forward nose-in bay), and the v1000 map with a 8 x 4 car of
+    // omroc 10 between its 50 query points, headings and gears varied.
     let mut cmd = Command::new(bin.join("viaplan-bench"));
     cmd.arg(root.join("fixtures/parking.json")).args(["--planner", "car", "--repeat", "20"]);
     if let Some(v) = viaplan_bench(cmd)? {
+        let lengths: Vec<String> = v
+            .get("lengths")
+            .and_then(Value::as_array)
+            .map(|l| l.iter().map(|x| x.as_f64().map_or("-".into(), |x| format!("{x:.2}"))).collect())
+            .unwrap_or_default();
         let note = format!(
-            "{} of {} ok; headings by pseudo-obstacles, forward and reverse",
+            "{} of {} ok, lengths {} (deterministic, footprint swept exactly)",
             num(&v, "ok").unwrap_or(0.0),
-            num(&v, "queries").unwrap_or(0.0)
+            num(&v, "queries").unwrap_or(0.0),
+            lengths.join(" / ")
         );
         rows.push(row(
             "viaplan car",
@@ -126,6 +134,18 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             &v,
             note,
         ));
+    }
+    let car_v1000 = tmp.join("car_v1000.json");
+    car_map(&root.join("fixtures/bench/v1000.json"), &car_v1000)?;
+    let mut cmd = Command::new(bin.join("viaplan-bench"));
+    cmd.arg(&car_v1000).args(["--planner", "car", "--repeat", "3"]);
+    if let Some(v) = viaplan_bench(cmd)? {
+        let note = format!(
+            "{} of {} ok (the rest: start or goal footprint not free, or no drive), 8 x 4 car, omroc 10",
+            num(&v, "ok").unwrap_or(0.0),
+            num(&v, "queries").unwrap_or(0.0)
+        );
+        rows.push(row("viaplan car", "v1000", "1000".into(), &v, note));
     }
     for (name, path, vis) in &envs {
         let mut cmd = Command::new(bin.join("viaplan-bench"));
@@ -200,6 +220,46 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
     } else if !no_peers {
         eprintln!("peers not installed ({} missing): run ../shared/peers/setup.sh to compare", py.display());
     }
+    // OMPL's Reeds-Shepp RRTConnect on the parking fixture, 20 seeded runs per query.
+    let has_ompl = py.exists()
+        && Command::new(&py).args(["-c", "import ompl, shapely"]).output().is_ok_and(|o| o.status.success());
+    if !no_peers && has_ompl {
+        let mut cmd = Command::new(&py);
+        cmd.arg(root.join("xtask/peers/ompl_car.py")).arg(root.join("fixtures/parking.json")).args(["--seeds", "20"]);
+        eprintln!("$ {cmd:?}");
+        if let Ok(out) = cmd.output()
+            && out.status.success()
+        {
+            let v = json_of(&out.stdout)?;
+            let per: Vec<String> = v
+                .get("per_query")
+                .and_then(Value::as_array)
+                .map(|q| {
+                    q.iter()
+                        .map(|q| format!("{:.1}-{:.1}", num(q, "length_min").unwrap_or(0.0), num(q, "length_max").unwrap_or(0.0)))
+                        .collect()
+                })
+                .unwrap_or_default();
+            rows.push(Row {
+                who: "ompl RRTConnect (Reeds-Shepp, Python checker)".into(),
+                env: "parking".into(),
+                vertices: "16".into(),
+                prep: "-".into(),
+                median: secs(num(&v, "query_median_s")),
+                p95: secs(num(&v, "query_p95_s")),
+                rss: "-".into(),
+                note: format!(
+                    "{} of {} solved; lengths per query {}; {} clip an obstacle between checks",
+                    num(&v, "solved").unwrap_or(0.0),
+                    num(&v, "runs").unwrap_or(0.0),
+                    per.join(" / "),
+                    num(&v, "clipped").unwrap_or(0.0)
+                ),
+            });
+        }
+    } else if !no_peers && py.exists() {
+        eprintln!("OMPL not in the peers' venv: {} -m pip install ompl shapely", py.display());
+    }
     let mut table = String::from(
         "| planner | map | vertices | preprocess | query median | query p95 | peak RSS | notes |\n|---|---|---|---|---|---|---|---|\n",
     );
@@ -212,5 +272,22 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
     println!("{table}");
     std::fs::write(tmp.join("bench.md"), &table)?;
     eprintln!("table written to {}", tmp.join("bench.md").display());
+    Ok(())
+}
+
+/// A car-like variant of an obstacle map: an 8 x 4 steered vehicle (omroc 10, rs 3, rear axle
+/// 1.5 ahead of its rear), and the map's queries with headings and gears cycling.
+fn car_map(from: &Path, to: &Path) -> Result<()> {
+    let mut m: Value = serde_json::from_str(&std::fs::read_to_string(from)?)?;
+    m["vehicle"] = serde_json::json!({"kind": "steered", "width": 4.0, "length": 8.0, "min_turning_radius": 10.0,
+        "scaling_width": 3.0, "rear_overhang": 1.5});
+    if let Some(qs) = m.get_mut("queries").and_then(Value::as_array_mut) {
+        for (i, q) in qs.iter_mut().enumerate() {
+            q["start_heading"] = ((i * 37) % 360).into();
+            q["goal_heading"] = ((i * 71) % 360).into();
+            q["direction"] = ["forward", "reverse", "mixed"][i % 3].into();
+        }
+    }
+    std::fs::write(to, serde_json::to_string(&m)?)?;
     Ok(())
 }
