@@ -236,7 +236,13 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
                 .and_then(Value::as_array)
                 .map(|q| {
                     q.iter()
-                        .map(|q| format!("{:.1}-{:.1}", num(q, "length_min").unwrap_or(0.0), num(q, "length_max").unwrap_or(0.0)))
+                        .map(|q| {
+                            format!(
+                                "{:.1}-{:.1}",
+                                num(q, "length_min").unwrap_or(0.0),
+                                num(q, "length_max").unwrap_or(0.0)
+                            )
+                        })
                         .collect()
                 })
                 .unwrap_or_default();

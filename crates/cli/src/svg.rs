@@ -282,6 +282,22 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
                 }
             }
         }
+        if let Some(p) = r.blocked_at {
+            // Where a car's drive got stuck: a red cross.
+            let (x, y) = f.px(p);
+            let _ = writeln!(
+                s,
+                r##"<path d="M{:.1} {:.1} L{:.1} {:.1} M{:.1} {:.1} L{:.1} {:.1}" stroke="#c0392b" stroke-width="2.5"/>"##,
+                x - 6.0,
+                y - 6.0,
+                x + 6.0,
+                y + 6.0,
+                x - 6.0,
+                y + 6.0,
+                x + 6.0,
+                y - 6.0
+            );
+        }
         for ring in &r.pseudo_obstacles {
             let pts = points_attr(&f, ring);
             let _ = writeln!(

@@ -183,11 +183,15 @@ impl Planner for CarPlanner {
             return failed(Status::GoalNotFree, inner.expanded);
         }
         let setup = DriveSetup { radius: self.omroc, gears, cusp_cost: CUSP_COST * self.omroc };
-        let Some(found) = drive(&via, start, goal, &setup, &self.checker) else {
-            let mut r = failed(Status::CurveBlocked, inner.expanded);
-            r.via_points = via;
-            r.pseudo_obstacles = pseudo;
-            return r;
+        let found = match drive(&via, start, goal, &setup, &self.checker) {
+            Ok(found) => found,
+            Err(stuck) => {
+                let mut r = failed(Status::CurveBlocked, inner.expanded + stuck.expanded);
+                r.via_points = via;
+                r.blocked_at = Some(stuck.at);
+                r.pseudo_obstacles = pseudo;
+                return r;
+            }
         };
         let segs = segments(&found.legs, goal);
         let length = segs.iter().map(|s| s.length).sum();

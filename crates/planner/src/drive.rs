@@ -4,7 +4,7 @@
 use crate::{Gear, Segment};
 use geo::Coord;
 use petgraph::visit::{Data, EdgeRef, GraphBase, IntoEdgeReferences, IntoEdges, IntoNeighbors, NodeIndexable};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 use viaplan_geom::{FootprintChecker, Maneuver, Pose, Steer, dubins, dubins_reverse, reeds_shepp};
@@ -31,6 +31,15 @@ pub(crate) struct DriveSetup {
     pub gears: Gears,
     /// Extra cost of every change of gear (map units).
     pub cusp_cost: f64,
+}
+
+/// No drive: where the search got stuck.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Stuck {
+    /// The first guide point past the farthest pose reached.
+    pub at: Coord<f64>,
+    /// Nodes expanded.
+    pub expanded: usize,
 }
 
 /// A drive found: the manoeuvres from pose to pose, their total cost and the search's effort.
@@ -178,6 +187,8 @@ struct DriveGraph<'a> {
     /// Candidates per pose pair, and where each pair's list is.
     options: RefCell<Vec<PairOptions>>,
     slot: RefCell<HashMap<(usize, usize), usize>>,
+    /// How far along the guide the expanded states reach.
+    farthest: Cell<f64>,
 }
 
 /// An edge of the drive graph: one candidate manoeuvre between two states.
@@ -250,6 +261,7 @@ impl IntoEdges for &DriveGraph<'_> {
     fn edges(self, a: u32) -> Self::Edges {
         let u = a as usize;
         let i = self.states[u].pose;
+        self.farthest.set(self.farthest.get().max(self.poses[i].s));
         self.fill(i);
         let mut out = Vec::new();
         for &j in &self.reach[i] {
@@ -342,7 +354,7 @@ pub(crate) fn drive(
     goal: Pose,
     setup: &DriveSetup,
     checker: &FootprintChecker,
-) -> Option<Drive> {
+) -> Result<Drive, Stuck> {
     let r = setup.radius;
     let total: f64 = via.windows(2).map(|w| dist(w[0], w[1])).sum();
     let mut poses = vec![Node { pose: start, s: 0.0 }];
@@ -381,6 +393,7 @@ pub(crate) fn drive(
         setup,
         options: RefCell::new(Vec::new()),
         slot: RefCell::new(HashMap::new()),
+        farthest: Cell::new(0.0),
     };
     let out = astar_filtered(
         &graph,
@@ -390,7 +403,20 @@ pub(crate) fn drive(
         |n| h[states[n as usize].pose],
         &mut Sweep { graph: &graph, checker },
     );
-    let (_, path) = out.path?;
+    let Some((_, path)) = out.path else {
+        // The first guide point beyond the farthest pose reached: the corner that could not be
+        // driven round (or the goal).
+        let reached = graph.farthest.get();
+        let mut s0 = 0.0;
+        let at = via
+            .windows(2)
+            .find_map(|w| {
+                s0 += dist(w[0], w[1]);
+                (s0 > reached + 1e-9 * (1.0 + s0)).then_some(w[1])
+            })
+            .unwrap_or(goal.xy());
+        return Err(Stuck { at, expanded: out.expanded });
+    };
     let mut legs: Vec<(Pose, Maneuver)> = Vec::with_capacity(path.len());
     for w in path.windows(2) {
         // The cheapest edge between the two states that verifies: the one the search took.
@@ -399,12 +425,13 @@ pub(crate) fn drive(
         let e = edges.into_iter().find(|e| {
             let (from, m) = graph.maneuver(e.pair as usize, e.k as usize);
             checker.maneuver_clear(from, &m)
-        })?;
+        });
+        let e = e.ok_or(Stuck { at: goal.xy(), expanded: out.expanded })?;
         legs.push(graph.maneuver(e.pair as usize, e.k as usize));
     }
     shortcut(&mut legs, goal, setup, checker);
     let cost = chain_cost(&legs, setup.cusp_cost);
-    Some(Drive { legs, cost, expanded: out.expanded })
+    Ok(Drive { legs, cost, expanded: out.expanded })
 }
 
 /// Length plus a cusp cost for every change of gear, inside manoeuvres and between them.

@@ -94,6 +94,11 @@ pub struct PlanResult {
     /// Car-like plans: where the gear changes.
     #[serde(skip_serializing_if = "Vec::is_empty", serialize_with = "ser_points")]
     pub cusps: Vec<Coord<f64>>,
+    /// Car-like, `curve_blocked`: the first via-point past the farthest the drive got, the
+    /// corner (or goal) that no turn of the minimum radius could get round with the footprint
+    /// clear.
+    #[serde(skip_serializing_if = "Option::is_none", serialize_with = "ser_opt_point")]
+    pub blocked_at: Option<Coord<f64>>,
     /// Car-like plans: the pseudo-obstacles placed at the start and the goal.
     #[serde(skip_serializing_if = "Vec::is_empty", serialize_with = "ser_rings")]
     pub pseudo_obstacles: Vec<Vec<Coord<f64>>>,
@@ -179,6 +184,7 @@ impl PlanResult {
             segments: vec![],
             poses: vec![],
             cusps: vec![],
+            blocked_at: None,
             pseudo_obstacles: vec![],
         }
     }

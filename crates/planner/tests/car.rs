@@ -241,8 +241,41 @@ fn every_status() {
     // A free reference point whose footprint overlaps a parked car is not a free start: the
     // nose, 3.2 ahead of the axle at (-3, 2), is over the car at x = 0.
     assert_eq!(p.plan(&q([-3.0, 2.0], 0.0, [20.0, 6.0], 0.0, Direction::Forward)).status, Status::StartNotFree);
-    // A free guide that no turn of radius 2 can follow with the footprint clear.
-    assert_eq!(p.plan(&q([-12.0, 6.0], 0.0, PARKED, 0.0, Direction::Forward)).status, Status::CurveBlocked);
+    // A free guide that no turn of radius 2 can follow with the footprint clear: the result
+    // names the guide point the drive could not get past.
+    let r = p.plan(&q([-12.0, 6.0], 0.0, PARKED, 0.0, Direction::Forward));
+    assert_eq!(r.status, Status::CurveBlocked);
+    let at = r.blocked_at.expect("blocked_at");
+    assert!(r.via_points.contains(&at), "{at:?} not on the guide {:?}", r.via_points);
+    // And no path at all: a wall across the street.
+    let walled = STREET.replace(r#""obstacles": ["#, r#""obstacles": [[[-8, 0], [-7, 0], [-7, 12], [-8, 12]], "#);
+    let r = planner(&walled).plan(&q([-12.0, 6.0], 0.0, [20.0, 6.0], 0.0, Direction::Mixed));
+    assert_eq!(r.status, Status::NoPath, "{r:?}");
+}
+
+#[test]
+fn plans_are_the_same_on_every_run_and_in_parallel() {
+    let p = planner(STREET);
+    let queries: Vec<Query> = [Direction::Forward, Direction::Reverse, Direction::Mixed]
+        .into_iter()
+        .flat_map(|d| {
+            [
+                q([-12.0, 6.0], 0.0, PARKED, 0.0, d),
+                q([24.0, 6.0], 0.0, PARKED, 0.0, d),
+                q([-12.0, 6.0], 90.0, [20.0, 8.0], 270.0, d),
+            ]
+        })
+        .collect();
+    let strip = |mut r: PlanResult| {
+        r.seconds = 0.0;
+        r
+    };
+    let once: Vec<PlanResult> = queries.iter().map(|q| strip(p.plan(q))).collect();
+    let again: Vec<PlanResult> = queries.iter().map(|q| strip(p.plan(q))).collect();
+    let parallel: Vec<PlanResult> = p.plan_all(&queries).into_iter().map(strip).collect();
+    assert_eq!(once, again);
+    assert_eq!(once, parallel);
+    assert!(once.iter().filter(|r| r.status == Status::Ok).count() >= 6);
 }
 
 #[test]
