@@ -1,9 +1,10 @@
 //! Curvature-feasible, footprint-checked driving along a via-point path: Dubins or Reeds-Shepp
 //! manoeuvres between poses sampled along the path, chosen by the shared A*.
 
+use crate::view::{EdgeSource, QueryView};
 use crate::{Gear, Segment};
 use geo::Coord;
-use petgraph::visit::{Data, EdgeRef, GraphBase, IntoEdgeReferences, IntoEdges, IntoNeighbors, NodeIndexable};
+use petgraph::visit::EdgeRef;
 use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
@@ -219,51 +220,18 @@ impl EdgeRef for DriveEdge {
     }
 }
 
-impl GraphBase for DriveGraph<'_> {
-    type NodeId = u32;
-    type EdgeId = (u32, u32, u32);
-}
+impl EdgeSource for DriveGraph<'_> {
+    type Edge = DriveEdge;
 
-impl Data for DriveGraph<'_> {
-    type NodeWeight = ();
-    type EdgeWeight = f64;
-}
-
-impl NodeIndexable for DriveGraph<'_> {
     fn node_bound(&self) -> usize {
         self.states.len()
     }
-    fn to_index(&self, a: u32) -> usize {
-        a as usize
-    }
-    fn from_index(&self, i: usize) -> u32 {
-        i as u32
-    }
-}
 
-impl IntoNeighbors for &DriveGraph<'_> {
-    type Neighbors = std::iter::Map<std::vec::IntoIter<DriveEdge>, fn(DriveEdge) -> u32>;
-    fn neighbors(self, a: u32) -> Self::Neighbors {
-        self.edges(a).map(|e| e.target)
-    }
-}
-
-impl IntoEdgeReferences for &DriveGraph<'_> {
-    type EdgeRef = DriveEdge;
-    type EdgeReferences = std::vec::IntoIter<DriveEdge>;
-    fn edge_references(self) -> Self::EdgeReferences {
-        (0..self.states.len() as u32).flat_map(|n| self.edges(n)).collect::<Vec<_>>().into_iter()
-    }
-}
-
-impl IntoEdges for &DriveGraph<'_> {
-    type Edges = std::vec::IntoIter<DriveEdge>;
-    fn edges(self, a: u32) -> Self::Edges {
+    fn edges_from(&self, a: u32, out: &mut Vec<DriveEdge>) {
         let u = a as usize;
         let i = self.states[u].pose;
         self.farthest.set(self.farthest.get().max(self.poses[i].s));
         self.fill(i);
-        let mut out = Vec::new();
         for &j in &self.reach[i] {
             let pair = self.slot.borrow()[&(i, j)];
             let options = self.options.borrow();
@@ -283,7 +251,6 @@ impl IntoEdges for &DriveGraph<'_> {
                 }
             }
         }
-        out.into_iter()
     }
 }
 
@@ -319,7 +286,7 @@ struct Sweep<'a, 'g> {
     checker: &'a FootprintChecker,
 }
 
-impl<'g> EdgeFilter<&'g DriveGraph<'_>> for Sweep<'_, 'g> {
+impl<'g, 'a> EdgeFilter<QueryView<'g, DriveGraph<'a>>> for Sweep<'a, 'g> {
     fn is_lazy(&mut self, _: &DriveEdge) -> bool {
         true
     }
@@ -396,7 +363,7 @@ pub(crate) fn drive(
         farthest: Cell::new(0.0),
     };
     let out = astar_filtered(
-        &graph,
+        QueryView { source: &graph },
         0,
         |n| n as usize == goal_state,
         |e| e.cost,
@@ -420,7 +387,9 @@ pub(crate) fn drive(
     let mut legs: Vec<(Pose, Maneuver)> = Vec::with_capacity(path.len());
     for w in path.windows(2) {
         // The cheapest edge between the two states that verifies: the one the search took.
-        let mut edges: Vec<DriveEdge> = (&graph).edges(w[0]).filter(|e| e.target == w[1]).collect();
+        let mut edges: Vec<DriveEdge> = Vec::new();
+        graph.edges_from(w[0], &mut edges);
+        edges.retain(|e| e.target == w[1]);
         edges.sort_by(|x, y| x.cost.total_cmp(&y.cost).then(x.k.cmp(&y.k)));
         let e = edges.into_iter().find(|e| {
             let (from, m) = graph.maneuver(e.pair as usize, e.k as usize);

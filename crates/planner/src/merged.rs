@@ -131,6 +131,8 @@ impl MergedQuery<'_> {
 }
 
 impl EdgeSource for MergedQuery<'_> {
+    type Edge = ViewEdge;
+
     fn node_bound(&self) -> usize {
         self.goal() as usize + 1 + self.joins.count() as usize
     }

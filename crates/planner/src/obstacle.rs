@@ -285,6 +285,8 @@ impl ObstacleQuery<'_> {
 }
 
 impl EdgeSource for ObstacleQuery<'_> {
+    type Edge = ViewEdge;
+
     fn node_bound(&self) -> usize {
         self.p.nodes.len() + 2 + self.extra.len()
     }

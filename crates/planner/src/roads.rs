@@ -66,6 +66,8 @@ const LANDMARKS: usize = 8;
 struct RoadsOnly<'a>(&'a RoadNetwork);
 
 impl EdgeSource for RoadsOnly<'_> {
+    type Edge = ViewEdge;
+
     fn node_bound(&self) -> usize {
         self.0.node_count()
     }
@@ -258,6 +260,8 @@ impl RoadsQuery<'_> {
 }
 
 impl EdgeSource for RoadsQuery<'_> {
+    type Edge = ViewEdge;
+
     fn node_bound(&self) -> usize {
         self.p.net.node_count() + 2 + 2 * self.p.net.road_count()
     }

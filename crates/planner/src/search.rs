@@ -38,7 +38,7 @@ pub(crate) struct Search<'q, P, K, H> {
 
 impl<P: Fn(u32) -> Coord<f64>, K: Fn(u32, u32) -> LegKind, H: Fn(u32) -> f64> Search<'_, P, K, H> {
     /// Runs A* and builds the result (or the no-path result).
-    pub(crate) fn run<'s, S: EdgeSource, F: EdgeFilter<QueryView<'s, S>>>(
+    pub(crate) fn run<'s, S: EdgeSource<Edge = ViewEdge>, F: EdgeFilter<QueryView<'s, S>>>(
         &self,
         source: &'s S,
         filter: &mut F,

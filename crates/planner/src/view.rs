@@ -32,11 +32,13 @@ impl EdgeRef for ViewEdge {
 }
 
 /// Where a view gets the edges out of a node.
-pub(crate) trait EdgeSource: Sync {
+pub(crate) trait EdgeSource {
+    /// The edges it gives ([`ViewEdge`] unless an edge must say more than its ends and cost).
+    type Edge: EdgeRef<NodeId = u32, Weight = f64, EdgeId: Copy + PartialEq> + Copy;
     /// Number of nodes, start and goal included.
     fn node_bound(&self) -> usize;
     /// Appends the edges out of `node` to `out`.
-    fn edges_from(&self, node: u32, out: &mut Vec<ViewEdge>);
+    fn edges_from(&self, node: u32, out: &mut Vec<Self::Edge>);
 }
 
 /// A petgraph view over an [`EdgeSource`].
@@ -54,7 +56,7 @@ impl<S: EdgeSource> Copy for QueryView<'_, S> {}
 
 impl<S: EdgeSource> GraphBase for QueryView<'_, S> {
     type NodeId = u32;
-    type EdgeId = (u32, u32);
+    type EdgeId = <S::Edge as EdgeRef>::EdgeId;
 }
 
 impl<S: EdgeSource> GraphRef for QueryView<'_, S> {}
@@ -77,7 +79,7 @@ impl<S: EdgeSource> NodeIndexable for QueryView<'_, S> {
 }
 
 impl<S: EdgeSource> IntoEdges for QueryView<'_, S> {
-    type Edges = std::vec::IntoIter<ViewEdge>;
+    type Edges = std::vec::IntoIter<S::Edge>;
     fn edges(self, a: u32) -> Self::Edges {
         let mut v = Vec::new();
         self.source.edges_from(a, &mut v);
@@ -86,15 +88,15 @@ impl<S: EdgeSource> IntoEdges for QueryView<'_, S> {
 }
 
 impl<S: EdgeSource> IntoNeighbors for QueryView<'_, S> {
-    type Neighbors = std::iter::Map<std::vec::IntoIter<ViewEdge>, fn(ViewEdge) -> u32>;
+    type Neighbors = std::iter::Map<std::vec::IntoIter<S::Edge>, fn(S::Edge) -> u32>;
     fn neighbors(self, a: u32) -> Self::Neighbors {
-        self.edges(a).map(|e| e.target)
+        self.edges(a).map(|e| e.target())
     }
 }
 
 impl<S: EdgeSource> IntoEdgeReferences for QueryView<'_, S> {
-    type EdgeRef = ViewEdge;
-    type EdgeReferences = std::vec::IntoIter<ViewEdge>;
+    type EdgeRef = S::Edge;
+    type EdgeReferences = std::vec::IntoIter<S::Edge>;
     fn edge_references(self) -> Self::EdgeReferences {
         let mut v = Vec::new();
         for n in 0..self.source.node_bound() as u32 {
