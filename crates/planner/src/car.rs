@@ -25,7 +25,7 @@ use viaplan_map::{Direction, Map, Query, VehicleKind};
 /// **Drive.** Poses along the guide (every omroc on its legs; at its corners facing the leg
 /// before, the bisector and the leg after, and pushed out of the corner; on the straight lines
 /// out of the start and into the goal along their headings) are joined by Dubins curves of one
-/// gear, or by Reeds-Shepp and Dubins curves when the gear may change. The A* picks the
+/// gear, or by Reeds-Shepp curves when the gear may change. The A* picks the
 /// cheapest chain; each curve is a lazy edge whose footprint sweep is checked, continuously and
 /// against the original obstacles and boundary, only when the search would use it. Its
 /// heuristic is the obstacle-free Dubins or Reeds-Shepp distance. A change of gear costs

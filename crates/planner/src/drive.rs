@@ -19,7 +19,7 @@ pub(crate) enum Gears {
     Forward,
     /// Reverse only.
     Reverse,
-    /// Both, changing gear where it pays (Reeds-Shepp and both Dubins families).
+    /// Both, changing gear where it pays (Reeds-Shepp).
     Mixed,
 }
 
@@ -133,12 +133,7 @@ fn candidates(a: Pose, b: Pose, setup: &DriveSetup) -> Vec<(f64, Maneuver)> {
     let all = match setup.gears {
         Gears::Forward => dubins(a, b, r),
         Gears::Reverse => dubins_reverse(a, b, r),
-        Gears::Mixed => {
-            let mut v = reeds_shepp(a, b, r);
-            v.extend(dubins(a, b, r));
-            v.extend(dubins_reverse(a, b, r));
-            v
-        }
+        Gears::Mixed => reeds_shepp(a, b, r),
     };
     let mut out: Vec<(f64, Maneuver)> =
         all.into_iter().map(|m| (m.length() + setup.cusp_cost * m.cusps() as f64, m)).collect();
