@@ -7,7 +7,7 @@ use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
 use viaplan_map::{Map, path_feature};
-use viaplan_planner::{PlannerOptions, Visibility, planner_by_name};
+use viaplan_planner::{CarOptions, PlannerOptions, Visibility, planner_by_name};
 
 #[derive(Args)]
 pub(crate) struct PlanArgs {
@@ -55,6 +55,12 @@ pub(crate) struct PlanArgs {
     /// Car-like plans: sample poses every this many map units.
     #[arg(long, default_value_t = viaplan_planner::POSE_STEP)]
     pose_step: f64,
+    /// Car-like plans with `"direction": "mixed"`: what a change of gear costs, in turning radii.
+    #[arg(long, default_value_t = viaplan_planner::CUSP_COST, value_name = "RADII")]
+    cusp_cost: f64,
+    /// Car-like plans: reverse driving costs its length times this (at least 1).
+    #[arg(long, default_value_t = 1.0)]
+    reverse_factor: f64,
     /// Plan only the first N queries.
     #[arg(long)]
     limit: Option<usize>,
@@ -87,7 +93,8 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     options.roads.off_road_factor = args.off_road_factor;
     options.roads.scaling_width = args.scaling_width;
     options.roads.max_off_road_leg = args.max_off_road_leg;
-    options.pose_step = Some(args.pose_step);
+    options.car =
+        CarOptions { pose_step: args.pose_step, cusp_cost: args.cusp_cost, reverse_factor: args.reverse_factor };
     let steered =
         map.vehicle.is_some_and(|v| v.kind == viaplan_map::VehicleKind::Steered && v.min_turning_radius.is_some());
     let name = args.planner.clone().unwrap_or_else(|| {

@@ -29,18 +29,35 @@ use viaplan_map::{Direction, Map, Query, VehicleKind};
 /// cheapest chain; each curve is a lazy edge whose footprint sweep is checked, continuously and
 /// against the original obstacles and boundary, only when the search would use it. Its
 /// heuristic is the obstacle-free Dubins or Reeds-Shepp distance. A change of gear costs
-/// [`CUSP_COST`] turning radii. The plan is deterministic; its length is the shortest over the
+/// [`CarOptions::cusp_cost`] turning radii and reverse driving may cost more per metre. The plan is deterministic; its length is the shortest over the
 /// poses tried, not over all curves.
 #[derive(Debug, Clone)]
 pub struct CarPlanner {
     base: ObstaclePlanner,
     omroc: f64,
-    pose_step: f64,
+    options: CarOptions,
     checker: FootprintChecker,
 }
 
-/// The cost of one change of gear, in turning radii of driving.
+/// The default cost of one change of gear, in turning radii of driving.
 pub const CUSP_COST: f64 = 1.0;
+
+/// Settings of the car-like planner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarOptions {
+    /// Sample poses every this many map units ([`POSE_STEP`]).
+    pub pose_step: f64,
+    /// What a change of gear costs, in turning radii of driving ([`CUSP_COST`]).
+    pub cusp_cost: f64,
+    /// Reverse driving costs its length times this (at least 1; default 1).
+    pub reverse_factor: f64,
+}
+
+impl Default for CarOptions {
+    fn default() -> Self {
+        CarOptions { pose_step: POSE_STEP, cusp_cost: CUSP_COST, reverse_factor: 1.0 }
+    }
+}
 
 impl CarPlanner {
     /// Prepares the obstacle planner for the map's steered vehicle.
@@ -48,19 +65,25 @@ impl CarPlanner {
     /// # Errors
     /// [`PlanError::Unsupported`] without a steered vehicle with `min_turning_radius`.
     pub fn new(map: &Map, options: &ObstacleOptions) -> Result<Self, PlanError> {
-        Self::with_pose_step(map, options, POSE_STEP)
+        Self::with_options(map, options, CarOptions::default())
     }
 
-    /// As [`CarPlanner::new`], sampling poses every `pose_step` map units.
+    /// As [`CarPlanner::new`], with car settings.
     ///
     /// # Errors
-    /// As [`CarPlanner::new`], and [`PlanError::Unsupported`] for a step that is not positive.
-    pub fn with_pose_step(map: &Map, options: &ObstacleOptions, pose_step: f64) -> Result<Self, PlanError> {
-        if !(pose_step.is_finite() && pose_step > 0.0) {
-            return Err(PlanError::Unsupported {
-                planner: "car",
-                reason: format!("the pose step must be positive, not {pose_step}"),
-            });
+    /// As [`CarPlanner::new`], and [`PlanError::Unsupported`] for a pose step that is not
+    /// positive, a negative cusp cost or a reverse factor below 1 (which would make the search's
+    /// heuristic overestimate).
+    pub fn with_options(map: &Map, options: &ObstacleOptions, car: CarOptions) -> Result<Self, PlanError> {
+        let bad = |reason: String| PlanError::Unsupported { planner: "car", reason };
+        if !(car.pose_step.is_finite() && car.pose_step > 0.0) {
+            return Err(bad(format!("the pose step must be positive, not {}", car.pose_step)));
+        }
+        if !(car.cusp_cost.is_finite() && car.cusp_cost >= 0.0) {
+            return Err(bad(format!("the cusp cost must be 0 or more, not {}", car.cusp_cost)));
+        }
+        if !(car.reverse_factor.is_finite() && car.reverse_factor >= 1.0) {
+            return Err(bad(format!("the reverse factor must be 1 or more, not {}", car.reverse_factor)));
         }
         let (vehicle, omroc) = match map.vehicle {
             Some(v) if v.kind == VehicleKind::Steered => v.min_turning_radius.map(|r| (v, r)),
@@ -73,7 +96,7 @@ impl CarPlanner {
         let originals: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
         let footprint = Footprint { length: vehicle.length, width: vehicle.width, rear: vehicle.rear() };
         let checker = FootprintChecker::new(&originals, map.boundary.as_ref(), footprint);
-        Ok(CarPlanner { base: ObstaclePlanner::new(map, options)?, omroc, pose_step, checker })
+        Ok(CarPlanner { base: ObstaclePlanner::new(map, options)?, omroc, options: car, checker })
     }
 }
 
@@ -182,7 +205,12 @@ impl Planner for CarPlanner {
         if !self.checker.pose_clear(goal) {
             return failed(Status::GoalNotFree, inner.expanded);
         }
-        let setup = DriveSetup { radius: self.omroc, gears, cusp_cost: CUSP_COST * self.omroc };
+        let setup = DriveSetup {
+            radius: self.omroc,
+            gears,
+            cusp_cost: self.options.cusp_cost * self.omroc,
+            reverse_factor: self.options.reverse_factor,
+        };
         let found = match drive(&via, start, goal, &setup, &self.checker) {
             Ok(found) => found,
             Err(stuck) => {
@@ -197,7 +225,7 @@ impl Planner for CarPlanner {
         let length = segs.iter().map(|s| s.length).sum();
         let mut r = PlanResult::found(via, found.cost, vec![], inner.expanded + found.expanded, 0.0);
         r.length = Some(length);
-        r.poses = poses(&segs, self.pose_step);
+        r.poses = poses(&segs, self.options.pose_step);
         r.cusps = cusps(&segs);
         r.segments = segs;
         r.pseudo_obstacles = pseudo;

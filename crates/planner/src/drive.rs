@@ -32,6 +32,17 @@ pub(crate) struct DriveSetup {
     pub gears: Gears,
     /// Extra cost of every change of gear (map units).
     pub cusp_cost: f64,
+    /// Reverse driving costs its length times this (at least 1).
+    pub reverse_factor: f64,
+}
+
+impl DriveSetup {
+    /// What driving `m` costs: its length, reverse pieces weighted, plus its cusps.
+    fn cost(&self, m: &Maneuver) -> f64 {
+        let driven: f64 =
+            m.pieces().iter().map(|p| if p.is_reverse() { self.reverse_factor * -p.length } else { p.length }).sum();
+        driven + self.cusp_cost * m.cusps() as f64
+    }
 }
 
 /// No drive: where the search got stuck.
@@ -135,8 +146,7 @@ fn candidates(a: Pose, b: Pose, setup: &DriveSetup) -> Vec<(f64, Maneuver)> {
         Gears::Reverse => dubins_reverse(a, b, r),
         Gears::Mixed => reeds_shepp(a, b, r),
     };
-    let mut out: Vec<(f64, Maneuver)> =
-        all.into_iter().map(|m| (m.length() + setup.cusp_cost * m.cusps() as f64, m)).collect();
+    let mut out: Vec<(f64, Maneuver)> = all.into_iter().map(|m| (setup.cost(&m), m)).collect();
     out.sort_by(|x, y| x.0.total_cmp(&y.0));
     out.dedup_by(|x, y| (x.0 - y.0).abs() <= 1e-12 * (1.0 + x.0) && x.1.pieces().len() == y.1.pieces().len());
     out.truncate(CANDIDATES);
@@ -394,16 +404,16 @@ pub(crate) fn drive(
         legs.push(graph.maneuver(e.pair as usize, e.k as usize));
     }
     shortcut(&mut legs, goal, setup, checker);
-    let cost = chain_cost(&legs, setup.cusp_cost);
+    let cost = chain_cost(&legs, setup);
     Ok(Drive { legs, cost, expanded: out.expanded })
 }
 
-/// Length plus a cusp cost for every change of gear, inside manoeuvres and between them.
-fn chain_cost(legs: &[(Pose, Maneuver)], cusp_cost: f64) -> f64 {
+/// The cost of a chain: every manoeuvre's, plus a cusp for every change of gear between them.
+fn chain_cost(legs: &[(Pose, Maneuver)], setup: &DriveSetup) -> f64 {
     let mut cost = 0.0;
     let mut gear = None;
     for (_, m) in legs {
-        cost += m.length() + cusp_cost * m.cusps() as f64 + junction(gear, m, cusp_cost);
+        cost += setup.cost(m) + junction(gear, m, setup.cusp_cost);
         gear = last_gear(m).or(gear);
     }
     cost
@@ -414,7 +424,7 @@ fn chain_cost(legs: &[(Pose, Maneuver)], cusp_cost: f64) -> f64 {
 fn shortcut(legs: &mut Vec<(Pose, Maneuver)>, goal: Pose, setup: &DriveSetup, checker: &FootprintChecker) {
     let mut i = 0;
     while i + 1 < legs.len() {
-        let before = chain_cost(legs, setup.cusp_cost);
+        let before = chain_cost(legs, setup);
         let mut done = false;
         for j in (i + 2..=legs.len()).rev() {
             let to = if j == legs.len() { goal } else { legs[j].0 };
@@ -422,7 +432,7 @@ fn shortcut(legs: &mut Vec<(Pose, Maneuver)>, goal: Pose, setup: &DriveSetup, ch
                 let mut trial: Vec<(Pose, Maneuver)> = legs[..i].to_vec();
                 trial.push((legs[i].0, m));
                 trial.extend_from_slice(&legs[j..]);
-                if chain_cost(&trial, setup.cusp_cost) >= before - 1e-9 * (1.0 + before) {
+                if chain_cost(&trial, setup) >= before - 1e-9 * (1.0 + before) {
                     continue;
                 }
                 if checker.maneuver_clear(legs[i].0, &trial[i].1) {

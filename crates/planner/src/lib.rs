@@ -14,7 +14,7 @@ mod scene;
 mod search;
 mod view;
 
-pub use car::{CUSP_COST, CarPlanner, POSE_STEP};
+pub use car::{CUSP_COST, CarOptions, CarPlanner, POSE_STEP};
 pub use error::PlanError;
 pub use merged::MergedPlanner;
 pub use obstacle::{ObstacleOptions, ObstaclePlanner, Visibility};

@@ -1,5 +1,6 @@
 use crate::{
-    CarPlanner, MergedPlanner, ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions, RoadsPlanner,
+    CarOptions, CarPlanner, MergedPlanner, ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions,
+    RoadsPlanner,
 };
 use viaplan_map::Map;
 
@@ -13,8 +14,8 @@ pub struct PlannerOptions {
     pub obstacle: ObstacleOptions,
     /// Settings of the roads planner.
     pub roads: RoadsOptions,
-    /// Car-like planner: pose spacing (`None`: [`crate::POSE_STEP`]).
-    pub pose_step: Option<f64>,
+    /// Settings of the car-like planner.
+    pub car: CarOptions,
 }
 
 /// Prepares the planner called `name` for `map`.
@@ -34,11 +35,7 @@ pub fn planner_by_name(name: &str, map: &Map, options: &PlannerOptions) -> Resul
         "obstacle" => Ok(Box::new(ObstaclePlanner::new(map, &options.obstacle)?)),
         "roads" => Ok(Box::new(RoadsPlanner::new(map, &options.roads)?)),
         "merged" => Ok(Box::new(MergedPlanner::new(map, &options.obstacle, &options.roads)?)),
-        "car" => Ok(Box::new(CarPlanner::with_pose_step(
-            map,
-            &options.obstacle,
-            options.pose_step.unwrap_or(crate::POSE_STEP),
-        )?)),
+        "car" => Ok(Box::new(CarPlanner::with_options(map, &options.obstacle, options.car)?)),
         _ => Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") }),
     }
 }

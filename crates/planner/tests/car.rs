@@ -349,3 +349,31 @@ mod drives {
         assert!(4 * found >= 3 * n, "{found} of {n} found");
     }
 }
+
+#[test]
+fn reverse_driving_and_cusps_can_cost_more() {
+    use viaplan_planner::CarOptions;
+    let m = map(STREET);
+    let query = q([-12.0, 6.0], 0.0, PARKED, 0.0, Direction::Mixed);
+    let reversed =
+        |r: &PlanResult| -> f64 { r.segments.iter().filter(|s| s.gear == Gear::Reverse).map(|s| s.length).sum() };
+    let plain = planner(STREET).plan(&query);
+    let options = CarOptions { reverse_factor: 3.0, cusp_cost: 2.0, ..CarOptions::default() };
+    let dear = CarPlanner::with_options(&m, &Default::default(), options).expect("prepare").plan(&query);
+    assert_eq!(dear.status, Status::Ok, "{dear:?}");
+    check_drive(&m, &query, &dear, 2.0).expect("a feasible, clear drive");
+    // The cost is forward metres, three times the reverse ones, and 2 radii (4 m) per cusp.
+    let forward: f64 = dear.segments.iter().filter(|s| s.gear == Gear::Forward).map(|s| s.length).sum();
+    let want = forward + 3.0 * reversed(&dear) + 4.0 * dear.cusps.len() as f64;
+    assert!((dear.cost.expect("cost") - want).abs() < 1e-9 * want, "{:?} vs {want}", dear.cost);
+    assert!(reversed(&dear) <= reversed(&plain) + 1e-9);
+    // Settings that would break the search are refused, by name.
+    for bad in [
+        CarOptions { reverse_factor: 0.5, ..CarOptions::default() },
+        CarOptions { cusp_cost: -1.0, ..CarOptions::default() },
+        CarOptions { pose_step: 0.0, ..CarOptions::default() },
+    ] {
+        let e = CarPlanner::with_options(&m, &Default::default(), bad).expect_err("refused").to_string();
+        assert!(e.contains("must be"), "{e}");
+    }
+}
