@@ -22,7 +22,7 @@ fn words(x: f64, y: f64, phi: f64) -> Vec<([Steer; 3], [f64; 3])> {
     // LSL: outer tangent between the left circles.
     let (dx, dy) = (gl.0, gl.1 - 1.0);
     let t = turn(dy.atan2(dx));
-    out.push(([L, S, L], [t, dx.hypot(dy), turn(phi - t)]));
+    out.push(([L, S, L], [t, (dx * dx + dy * dy).sqrt(), turn(phi - t)]));
     // LSR: inner tangent from the start's left circle to the goal's right circle.
     let (dx, dy) = (gr.0, gr.1 - 1.0);
     let d2 = dx * dx + dy * dy;
@@ -33,7 +33,7 @@ fn words(x: f64, y: f64, phi: f64) -> Vec<([Steer; 3], [f64; 3])> {
     }
     // LRL: a right circle touching both left circles.
     let (dx, dy) = (gl.0, gl.1 - 1.0);
-    let d = dx.hypot(dy);
+    let d = (dx * dx + dy * dy).sqrt();
     if d <= 4.0 {
         let (theta, gamma) = (dy.atan2(dx), (0.25 * d).acos());
         for alpha in [theta + gamma, theta - gamma] {

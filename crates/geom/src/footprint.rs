@@ -130,13 +130,13 @@ impl FootprintChecker {
         };
         let dtheta = piece.turn(r);
         let corners = self.footprint.corners(from);
-        let reach = corners.iter().map(|p| (p.x - c.x).hypot(p.y - c.y)).fold(0.0, f64::max) + self.eps;
+        let reach = corners.iter().map(|p| norm(p.x - c.x, p.y - c.y)).fold(0.0, f64::max) + self.eps;
         let (lo, hi) = (Coord { x: c.x - reach, y: c.y - reach }, Coord { x: c.x + reach, y: c.y + reach });
         let (sd, cd) = dtheta.sin_cos();
         // The arc a point `p` sweeps about `c` while turning by `d` (sine and cosine given).
         let arc = |p: Coord<f64>, d: f64, (s, co): (f64, f64)| {
             let (dx, dy) = (p.x - c.x, p.y - c.y);
-            let rho = dx.hypot(dy);
+            let rho = norm(dx, dy);
             let u = if rho > 0.0 { (dx / rho, dy / rho) } else { (1.0, 0.0) };
             let v = (u.0 * co - u.1 * s, u.0 * s + u.1 * co);
             let (start, end) = if d >= 0.0 { (u, v) } else { (v, u) };
@@ -192,7 +192,7 @@ impl Arc {
         if self.len >= TAU - tol {
             return true;
         }
-        let n = px.hypot(py);
+        let n = norm(px, py);
         if n == 0.0 {
             return true;
         }
@@ -202,7 +202,7 @@ impl Arc {
         if self.len <= PI {
             // Inside the convex wedge from start to end (and not at its antipode).
             let (bx, by) = (s.0 + e.0, s.1 + e.1);
-            let bn = bx.hypot(by);
+            let bn = norm(bx, by);
             let front = if bn > 1e-12 { (px * bx + py * by) / (n * bn) } else { (-s.1 * px + s.0 * py) / n };
             cs >= -tol && ce >= -tol && front >= -tol
         } else {
@@ -237,9 +237,15 @@ impl Arc {
             }
         }
         // The segment's ends inside the band (a segment wholly within eps of the circle).
-        let near = |px: f64, py: f64| (px.hypot(py) - rho).abs() <= eps;
+        let near = |px: f64, py: f64| (norm(px, py) - rho).abs() <= eps;
         (near(fx, fy) && self.covers(fx, fy, tol)) || (near(fx + dx, fy + dy) && self.covers(fx + dx, fy + dy, tol))
     }
+}
+
+/// The length of `(x, y)` (map-sized values: no overflow for hypot to guard against).
+#[inline]
+fn norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
 }
 
 /// Whether the segment `a`-`b` meets the closed box `[u0, u1] x [w0, w1]` (Liang-Barsky).

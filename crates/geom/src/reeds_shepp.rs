@@ -21,7 +21,8 @@ fn wrap(a: f64) -> f64 {
 }
 
 fn polar(x: f64, y: f64) -> (f64, f64) {
-    (x.hypot(y), y.atan2(x))
+    // sqrt, not hypot: the arguments are a few turning radii, and hypot was a fifth of the time.
+    ((x * x + y * y).sqrt(), y.atan2(x))
 }
 
 /// Up to five signed piece lengths (normalised units).
@@ -84,7 +85,7 @@ fn lrl(x: f64, y: f64, phi: f64) -> Option<Lens> {
 /// 8.7: L+ R+ L- R-.
 fn lrlr_inner(x: f64, y: f64, phi: f64) -> Option<Lens> {
     let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
-    let rho = 0.25 * (2.0 + xi.hypot(eta));
+    let rho = 0.25 * (2.0 + (xi * xi + eta * eta).sqrt());
     if rho > 1.0 {
         return None;
     }
