@@ -52,15 +52,15 @@ fn tau_omega(u: f64, v: f64, xi: f64, eta: f64, phi: f64) -> (f64, f64) {
 }
 
 /// 8.1: L+ S+ L+.
-fn lsl(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (u, t) = polar(x - phi.sin(), y - 1.0 + phi.cos());
+fn lsl(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (u, t) = polar(x - sp, y - 1.0 + cp);
     let v = wrap(phi - t);
     (t >= -ZERO && v >= -ZERO).then(|| Lens::of(&[t, u, v]))
 }
 
 /// 8.2: L+ S+ R+.
-fn lsr(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (d, t1) = polar(x + phi.sin(), y - 1.0 - phi.cos());
+fn lsr(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (d, t1) = polar(x + sp, y - 1.0 - cp);
     if d * d < 4.0 {
         return None;
     }
@@ -71,8 +71,8 @@ fn lsr(x: f64, y: f64, phi: f64) -> Option<Lens> {
 }
 
 /// 8.3/8.4: L+ R- L.
-fn lrl(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (d, theta) = polar(x - phi.sin(), y - 1.0 + phi.cos());
+fn lrl(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (d, theta) = polar(x - sp, y - 1.0 + cp);
     if d > 4.0 {
         return None;
     }
@@ -83,8 +83,8 @@ fn lrl(x: f64, y: f64, phi: f64) -> Option<Lens> {
 }
 
 /// 8.7: L+ R+ L- R-.
-fn lrlr_inner(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
+fn lrlr_inner(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (xi, eta) = (x + sp, y - 1.0 - cp);
     let rho = 0.25 * (2.0 + (xi * xi + eta * eta).sqrt());
     if rho > 1.0 {
         return None;
@@ -95,8 +95,8 @@ fn lrlr_inner(x: f64, y: f64, phi: f64) -> Option<Lens> {
 }
 
 /// 8.8: L+ R- L- R+.
-fn lrlr_outer(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
+fn lrlr_outer(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (xi, eta) = (x + sp, y - 1.0 - cp);
     let rho = (20.0 - xi * xi - eta * eta) / 16.0;
     if !(0.0..=1.0).contains(&rho) {
         return None;
@@ -110,8 +110,8 @@ fn lrlr_outer(x: f64, y: f64, phi: f64) -> Option<Lens> {
 }
 
 /// 8.9: L+ R-(pi/2) S- L-.
-fn lrsl(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (rho, theta) = polar(x - phi.sin(), y - 1.0 + phi.cos());
+fn lrsl(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (rho, theta) = polar(x - sp, y - 1.0 + cp);
     if rho < 2.0 {
         return None;
     }
@@ -123,8 +123,8 @@ fn lrsl(x: f64, y: f64, phi: f64) -> Option<Lens> {
 }
 
 /// 8.10: L+ R-(pi/2) S- R-.
-fn lrsr(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
+fn lrsr(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (xi, eta) = (x + sp, y - 1.0 - cp);
     let (rho, theta) = polar(-eta, xi);
     if rho < 2.0 {
         return None;
@@ -135,8 +135,8 @@ fn lrsr(x: f64, y: f64, phi: f64) -> Option<Lens> {
 }
 
 /// 8.11: L+ R-(pi/2) S- L-(pi/2) R+.
-fn lrslr(x: f64, y: f64, phi: f64) -> Option<Lens> {
-    let (xi, eta) = (x + phi.sin(), y - 1.0 - phi.cos());
+fn lrslr(x: f64, y: f64, phi: f64, sp: f64, cp: f64) -> Option<Lens> {
+    let (xi, eta) = (x + sp, y - 1.0 - cp);
     let (rho, _) = polar(xi, eta);
     if rho < 2.0 {
         return None;
@@ -150,7 +150,8 @@ fn lrslr(x: f64, y: f64, phi: f64) -> Option<Lens> {
     (t >= -ZERO && v >= -ZERO).then(|| Lens::of(&[t, -FRAC_PI_2, u, -FRAC_PI_2, v]))
 }
 
-type Formula = fn(f64, f64, f64) -> Option<Lens>;
+/// A formula: `(x, y, phi, sin phi, cos phi)` to the piece lengths, if the word fits.
+type Formula = fn(f64, f64, f64, f64, f64) -> Option<Lens>;
 
 /// Each formula with its word; `true` where the "backwards" variant (the path read from the
 /// goal) is a different word family.
@@ -179,13 +180,15 @@ pub fn reeds_shepp(from: Pose, to: Pose, r: f64) -> Vec<Maneuver> {
     let (s, c) = from.heading.sin_cos();
     let (x, y) = ((c * dx + s * dy) / r, (-s * dx + c * dy) / r);
     let phi = to.heading - from.heading;
+    // sin and cos of phi once: every variant uses phi or -phi.
+    let (sphi, cphi) = phi.sin_cos();
     let mut out = Vec::with_capacity(48);
     for (formula, word, backwards) in FAMILIES {
         for back in [false, true] {
             if back && !backwards {
                 continue;
             }
-            let (bx, by) = if back { (x * phi.cos() + y * phi.sin(), x * phi.sin() - y * phi.cos()) } else { (x, y) };
+            let (bx, by) = if back { (x * cphi + y * sphi, x * sphi - y * cphi) } else { (x, y) };
             for (flip, reflect) in [(false, false), (true, false), (false, true), (true, true)] {
                 let (qx, qy, qphi) = match (flip, reflect) {
                     (false, false) => (bx, by, phi),
@@ -193,7 +196,8 @@ pub fn reeds_shepp(from: Pose, to: Pose, r: f64) -> Vec<Maneuver> {
                     (false, true) => (bx, -by, -phi),
                     (true, true) => (-bx, -by, phi),
                 };
-                let Some(lens) = formula(qx, qy, wrap(qphi)) else { continue };
+                let (sp, cp) = (if flip != reflect { -sphi } else { sphi }, cphi);
+                let Some(lens) = formula(qx, qy, wrap(qphi), sp, cp) else { continue };
                 let mut pieces = [Piece { steer: S, length: 0.0 }; 5];
                 for (k, (&w, &l)) in word.iter().zip(&lens.v[..lens.n]).enumerate() {
                     let steer = match (reflect, w) {
