@@ -4,7 +4,7 @@
 
 use crate::drive::{DriveSetup, Gears, cusps, drive, poses, segments};
 use crate::overlay::Overlay;
-use crate::{ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Status};
+use crate::{Gear, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -100,6 +100,44 @@ impl CarPlanner {
     }
 }
 
+impl CarPlanner {
+    /// The paper's guide: from D to C with the garages laid over the prepared planner for this
+    /// query only; its statuses say which heading failed. `None` when one end lies in the other
+    /// end's garage (start and goal close together): the garages then say nothing about the
+    /// headings.
+    fn garage_guide(
+        &self,
+        query: &Query,
+        pseudo: &[Vec<Coord<f64>>],
+        d: Coord<f64>,
+        c: Coord<f64>,
+    ) -> Option<PlanResult> {
+        let b = query.goal;
+        let overlay = Overlay::new(pseudo);
+        if overlay.inside(d) || overlay.inside(c) {
+            return None;
+        }
+        let inner = self.base.plan_with(&Query::new([d.x, d.y], [c.x, c.y]), &overlay);
+        let status = match inner.status {
+            Status::Ok => Status::Ok,
+            Status::StartNotFree => Status::StartHeadingBlocked,
+            Status::GoalNotFree => Status::GoalHeadingUnreachable,
+            // Reachable without the goal's garage: it is the heading that cannot be achieved.
+            _ if query.goal_heading.is_some()
+                && self
+                    .base
+                    .plan_with(&Query::new([d.x, d.y], [b.x, b.y]), &Overlay::new(&pseudo[..pseudo.len() - 1]))
+                    .status
+                    == Status::Ok =>
+            {
+                Status::GoalHeadingUnreachable
+            }
+            other => other,
+        };
+        Some(PlanResult { status, ..inner })
+    }
+}
+
 fn heading(deg: f64) -> Coord<f64> {
     let r = deg.to_radians();
     Coord { x: r.cos(), y: r.sin() }
@@ -160,50 +198,22 @@ impl Planner for CarPlanner {
                 pseudo.push(garage(b, v, self.omroc));
             }
         }
-        // The garages are laid over the prepared planner for this query only.
-        let inner = if pseudo.is_empty() {
-            self.base.plan(&Query::new([a.x, a.y], [b.x, b.y]))
-        } else {
-            let inner = self.base.plan_with(&Query::new([d.x, d.y], [c.x, c.y]), &Overlay::new(&pseudo));
-            let status = match inner.status {
-                Status::Ok => Status::Ok,
-                Status::StartNotFree => Status::StartHeadingBlocked,
-                Status::GoalNotFree => Status::GoalHeadingUnreachable,
-                // Reachable without the goal's garage: it is the heading that cannot be achieved.
-                _ if query.goal_heading.is_some()
-                    && self
-                        .base
-                        .plan_with(&Query::new([d.x, d.y], [b.x, b.y]), &Overlay::new(&pseudo[..pseudo.len() - 1]))
-                        .status
-                        == Status::Ok =>
-                {
-                    Status::GoalHeadingUnreachable
-                }
-                other => other,
-            };
-            PlanResult { status, ..inner }
+        // Already there, facing the right way: nothing to drive.
+        let same_heading = match (query.start_heading, query.goal_heading) {
+            (Some(h0), Some(h1)) => (h1 - h0).rem_euclid(360.0) == 0.0,
+            _ => true,
         };
-        if inner.status != Status::Ok {
-            let mut r = failed(inner.status, inner.expanded);
-            r.pseudo_obstacles = pseudo;
+        if a == b && same_heading {
+            let h = query.start_heading.or(query.goal_heading).unwrap_or(0.0).to_radians();
+            if !self.checker.pose_clear(Pose::new(a.x, a.y, h)) {
+                return failed(Status::StartNotFree, 0);
+            }
+            let mut r = PlanResult::found(vec![a, b], 0.0, vec![], 0, 0.0);
+            r.length = Some(0.0);
+            let gear = if gears == Gears::Reverse { Gear::Reverse } else { Gear::Forward };
+            r.poses = vec![(a.x, a.y, h.to_degrees().rem_euclid(360.0), gear)];
+            r.seconds = t0.elapsed().as_secs_f64();
             return r;
-        }
-        // The guide from A to B; the tiny legs A-D and C-B only marked the headings.
-        let mut via = vec![a];
-        via.extend(inner.via_points.iter().copied().filter(|&p| p != a && p != d && p != c && p != b));
-        via.push(b);
-        // Without a heading, the vehicle faces along the guide's first or last leg.
-        let facing = |h: Option<f64>, p: Coord<f64>, q: Coord<f64>| {
-            h.map_or_else(|| (q.y - p.y).atan2(q.x - p.x) + if sign < 0.0 { PI } else { 0.0 }, f64::to_radians)
-        };
-        let n = via.len();
-        let start = Pose::new(a.x, a.y, facing(query.start_heading, via[0], via[1]));
-        let goal = Pose::new(b.x, b.y, facing(query.goal_heading, via[n - 2], via[n - 1]));
-        if !self.checker.pose_clear(start) {
-            return failed(Status::StartNotFree, inner.expanded);
-        }
-        if !self.checker.pose_clear(goal) {
-            return failed(Status::GoalNotFree, inner.expanded);
         }
         let setup = DriveSetup {
             radius: self.omroc,
@@ -211,23 +221,71 @@ impl Planner for CarPlanner {
             cusp_cost: self.options.cusp_cost * self.omroc,
             reverse_factor: self.options.reverse_factor,
         };
-        let found = match drive(&via, start, goal, &setup, &self.checker) {
-            Ok(found) => found,
-            Err(stuck) => {
-                let mut r = failed(Status::CurveBlocked, inner.expanded + stuck.expanded);
-                r.via_points = via;
-                r.blocked_at = Some(stuck.at);
-                r.pseudo_obstacles = pseudo;
-                return r;
+        // The garage guide first; if it fails, or cannot be driven, the plain shortest path as a
+        // guide (the drive meets the headings itself; garages that overlap each other or the other
+        // end would otherwise refuse a start and goal a few metres apart). The first failure is
+        // the one reported.
+        let plain = || self.base.plan(&Query::new([a.x, a.y], [b.x, b.y]));
+        let guides = if pseudo.is_empty() { 1 } else { 2 };
+        let mut expanded = 0;
+        let mut first_failure: Option<PlanResult> = None;
+        for attempt in 0..guides {
+            let inner = if attempt == 0 && !pseudo.is_empty() {
+                match self.garage_guide(query, &pseudo, d, c) {
+                    Some(inner) => inner,
+                    None => continue,
+                }
+            } else {
+                plain()
+            };
+            expanded += inner.expanded;
+            if inner.status != Status::Ok {
+                first_failure.get_or_insert_with(|| failed(inner.status, 0));
+                continue;
             }
-        };
-        let segs = segments(&found.legs, goal);
-        let length = segs.iter().map(|s| s.length).sum();
-        let mut r = PlanResult::found(via, found.cost, vec![], inner.expanded + found.expanded, 0.0);
-        r.length = Some(length);
-        r.poses = poses(&segs, self.options.pose_step);
-        r.cusps = cusps(&segs);
-        r.segments = segs;
+            // The guide from A to B; the tiny legs A-D and C-B only marked the headings.
+            let mut via = vec![a];
+            via.extend(inner.via_points.iter().copied().filter(|&p| p != a && p != d && p != c && p != b));
+            via.push(b);
+            // Without a heading, the vehicle faces along the guide's first or last leg.
+            let facing = |h: Option<f64>, p: Coord<f64>, q: Coord<f64>| {
+                h.map_or_else(|| (q.y - p.y).atan2(q.x - p.x) + if sign < 0.0 { PI } else { 0.0 }, f64::to_radians)
+            };
+            let n = via.len();
+            let start = Pose::new(a.x, a.y, facing(query.start_heading, via[0], via[1]));
+            let goal = Pose::new(b.x, b.y, facing(query.goal_heading, via[n - 2], via[n - 1]));
+            if !self.checker.pose_clear(start) {
+                return failed(Status::StartNotFree, expanded);
+            }
+            if !self.checker.pose_clear(goal) {
+                return failed(Status::GoalNotFree, expanded);
+            }
+            match drive(&via, start, goal, &setup, &self.checker) {
+                Ok(found) => {
+                    let segs = segments(&found.legs, goal);
+                    let length = segs.iter().map(|s| s.length).sum();
+                    let mut r = PlanResult::found(via, found.cost, vec![], expanded + found.expanded, 0.0);
+                    r.length = Some(length);
+                    r.poses = poses(&segs, self.options.pose_step);
+                    r.cusps = cusps(&segs);
+                    r.segments = segs;
+                    r.pseudo_obstacles = pseudo;
+                    r.seconds = t0.elapsed().as_secs_f64();
+                    return r;
+                }
+                Err(stuck) => {
+                    expanded += stuck.expanded;
+                    first_failure.get_or_insert_with(|| {
+                        let mut r = failed(Status::CurveBlocked, 0);
+                        r.via_points = via;
+                        r.blocked_at = Some(stuck.at);
+                        r
+                    });
+                }
+            }
+        }
+        let mut r = first_failure.unwrap_or_else(|| failed(Status::NoPath, 0));
+        r.expanded = expanded;
         r.pseudo_obstacles = pseudo;
         r.seconds = t0.elapsed().as_secs_f64();
         r

@@ -322,8 +322,8 @@ mod drives {
     }
 
     /// The same invariants on a fixed spread of 60 queries around the parked cars, where at
-    /// least three quarters must be found (so the property above is not vacuous). 51 are; the
-    /// other nine start facing a wall or the kerb too closely to turn in their one gear, or
+    /// least three quarters must be found (so the property above is not vacuous). 52 are; the
+    /// other eight start facing a wall or the kerb too closely to turn in their one gear, or
     /// put the goal's footprint on a parked car.
     #[test]
     fn most_queries_around_the_parked_cars_are_driven() {
@@ -376,4 +376,30 @@ fn reverse_driving_and_cusps_can_cost_more() {
         let e = CarPlanner::with_options(&m, &Default::default(), bad).expect_err("refused").to_string();
         assert!(e.contains("must be"), "{e}");
     }
+}
+
+#[test]
+fn start_and_goal_close_together() {
+    let (m, p) = (map(STREET), planner(STREET));
+    // Already there: nothing to drive, one pose.
+    let r = p.plan(&q([-10.0, 6.0], 0.0, [-10.0, 6.0], 360.0, Direction::Forward));
+    assert_eq!((r.status, r.length, r.poses.len()), (Status::Ok, Some(0.0), 1), "{r:?}");
+    // Turning round on the spot: a loop in one gear, a three-point turn with mixed gears.
+    for dir in [Direction::Forward, Direction::Mixed] {
+        let query = q([-10.0, 6.0], 0.0, [-10.0, 6.0], 180.0, dir);
+        let r = p.plan(&query);
+        assert_eq!(r.status, Status::Ok, "{dir:?}: {r:?}");
+        check_drive(&m, &query, &r, 2.0).expect("a feasible, clear drive");
+        assert_eq!(r.cusps.is_empty(), dir == Direction::Forward);
+    }
+    // A goal 1 mm behind the reverse motion lies in the start's garage: the garages say nothing
+    // then, and the answer comes from the drive (no reverse-only loop fits between the kerb and
+    // the far side), not a blocked heading.
+    let r = p.plan(&q([-10.0, 6.0], 0.0, [-9.999, 6.0], 0.0, Direction::Reverse));
+    assert_eq!(r.status, Status::CurveBlocked, "{r:?}");
+    // With mixed gears it is a short shuffle.
+    let query = q([-10.0, 6.0], 0.0, [-9.999, 6.0], 0.0, Direction::Mixed);
+    let r = p.plan(&query);
+    assert_eq!(r.status, Status::Ok, "{r:?}");
+    check_drive(&m, &query, &r, 2.0).expect("a feasible, clear drive");
 }
