@@ -321,6 +321,42 @@ mod drives {
         }
     }
 
+    /// The same invariants on random maps of up to eight boxes, some touching or overlapping.
+    fn boxes() -> impl Strategy<Value = String> {
+        prop::collection::vec((0i32..36, 0i32..26, 1i32..7, 1i32..7), 0..8).prop_map(|b| {
+            let obstacles: Vec<String> = b
+                .iter()
+                .map(|&(x, y, w, h)| {
+                    format!("[[{x}, {y}], [{}, {y}], [{}, {}], [{x}, {}]]", x + w, x + w, y + h, y + h)
+                })
+                .collect();
+            format!(
+                r#"{{"boundary": [[0, 0], [40, 0], [40, 30], [0, 30]], "obstacles": [{}],
+                "vehicle": {{"kind": "steered", "width": 1.8, "length": 4.0, "min_turning_radius": 2.0,
+                             "scaling_width": 1.0, "rear_overhang": 0.8}}}}"#,
+                obstacles.join(", ")
+            )
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(40))]
+        #[test]
+        fn drives_on_random_maps_are_feasible_and_clear(
+            json in boxes(),
+            sx in 3.0..37.0f64, sy in 3.0..27.0f64, sh in 0.0..360.0f64,
+            gx in 3.0..37.0f64, gy in 3.0..27.0f64, gh in 0.0..360.0f64, k in 0u8..3,
+        ) {
+            let m = map(&json);
+            let query = q([sx, sy], sh, [gx, gy], gh, direction(k));
+            let r = CarPlanner::new(&m, &Default::default()).expect("prepare").plan(&query);
+            prop_assume!(r.status == Status::Ok);
+            if let Err(e) = check_drive(&m, &query, &r, 2.0) {
+                prop_assert!(false, "{}", e);
+            }
+        }
+    }
+
     /// The same invariants on a fixed spread of 60 queries around the parked cars, where at
     /// least three quarters must be found (so the property above is not vacuous). 52 are; the
     /// other eight start facing a wall or the kerb too closely to turn in their one gear, or
