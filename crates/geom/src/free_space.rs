@@ -5,6 +5,7 @@ use crate::cone::{Cone, Wedge};
 use crate::measure::{closest_on_segment, signed_area2};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
+use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{AABB, PointDistance, RTree, RTreeObject, SelectionFunction};
 use std::collections::HashMap;
 
@@ -135,12 +136,13 @@ pub struct FreeSpace {
     tree: RTree<EdgeItem>,
     n_obstacles: u32,
     has_boundary: bool,
-    max_x: f64,
     bbox: Option<Rect<f64>>,
     /// Per vertex: the wedges of the rings with a corner there, and their regions.
     corner_wedges: Vec<Vec<(Wedge, u32)>>,
     /// Regions (obstacles, then boundary regions).
     regions: u32,
+    /// Each region's bounding box, for the inside tests.
+    region_boxes: RTree<GeomWithData<Rectangle<[f64; 2]>, u32>>,
 }
 
 fn key(c: Coord<f64>) -> (u64, u64) {
@@ -241,7 +243,21 @@ impl FreeSpace {
             })
             .collect();
         let tree = RTree::bulk_load(items);
-        let max_x = vertices.iter().map(|c| c.x).fold(f64::NEG_INFINITY, f64::max);
+        let mut boxes: Vec<Option<([f64; 2], [f64; 2])>> = vec![None; regions as usize];
+        for e in &edges {
+            let b = boxes[e.region as usize].get_or_insert(([e.a.x, e.a.y], [e.a.x, e.a.y]));
+            for p in [e.a, e.b] {
+                b.0 = [b.0[0].min(p.x), b.0[1].min(p.y)];
+                b.1 = [b.1[0].max(p.x), b.1[1].max(p.y)];
+            }
+        }
+        let region_boxes = RTree::bulk_load(
+            boxes
+                .into_iter()
+                .enumerate()
+                .filter_map(|(r, b)| b.map(|(lo, hi)| GeomWithData::new(Rectangle::from_corners(lo, hi), r as u32)))
+                .collect(),
+        );
         let bbox = if vertices.is_empty() {
             None
         } else {
@@ -259,10 +275,10 @@ impl FreeSpace {
             tree,
             n_obstacles,
             has_boundary,
-            max_x,
             bbox,
             corner_wedges,
             regions,
+            region_boxes,
         };
         let cones: Vec<Cone> =
             (0..fs.vertices.len()).map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges[i].clone())).collect();
@@ -345,16 +361,50 @@ impl FreeSpace {
         } else {
             return false;
         }
-        let env = AABB::from_corners([x.x, x.y], [self.max_x, x.y]);
+        // Only the regions whose box holds x can hold x; a ray from x to the nearest side of
+        // their boxes crosses all the edges that decide.
+        let mut candidates: Vec<u32> = Vec::new();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for item in self.region_boxes.locate_all_at_point(&[x.x, x.y]) {
+            let r = item.data;
+            if touching.binary_search(&r).is_err() {
+                candidates.push(r);
+                let env = item.geom().envelope();
+                lo = [lo[0].min(env.lower()[0]), lo[1].min(env.lower()[1])];
+                hi = [hi[0].max(env.upper()[0]), hi[1].max(env.upper()[1])];
+            }
+        }
+        if candidates.is_empty() {
+            return self.has_boundary && !boundary_touched;
+        }
+        candidates.sort_unstable();
+        // The shortest way out of the candidates' boxes: +x, +y, -x or -y. Each direction is a
+        // rotation of the +x ray (rotations keep orientation, so the crossing rule is the same).
+        let ways = [hi[0] - x.x, hi[1] - x.y, x.x - lo[0], x.y - lo[1]];
+        let way = (0..4).min_by(|&i, &j| ways[i].total_cmp(&ways[j])).unwrap_or(0);
+        let turn = |p: Coord<f64>| match way {
+            0 => p,
+            1 => Coord { x: p.y, y: -p.x },
+            2 => Coord { x: -p.x, y: -p.y },
+            _ => Coord { x: -p.y, y: p.x },
+        };
+        let env = match way {
+            0 => AABB::from_corners([x.x, x.y], [hi[0], x.y]),
+            1 => AABB::from_corners([x.x, x.y], [x.x, hi[1]]),
+            2 => AABB::from_corners([lo[0], x.y], [x.x, x.y]),
+            _ => AABB::from_corners([x.x, lo[1]], [x.x, x.y]),
+        };
+        let tx = turn(x);
         let (mut w_obs, mut w_bnd) = (0i64, 0i64);
         for item in self.tree.locate_in_envelope_intersecting(&env) {
             let e = &self.edges[item.id as usize];
-            if touching.binary_search(&e.region).is_ok() {
+            if candidates.binary_search(&e.region).is_err() {
                 continue;
             }
-            let w = if e.a.y <= x.y && x.y < e.b.y && orient(e.a, e.b, x) > 0 {
+            let (a, b) = (turn(e.a), turn(e.b));
+            let w = if a.y <= tx.y && tx.y < b.y && orient(a, b, tx) > 0 {
                 1
-            } else if e.b.y <= x.y && x.y < e.a.y && orient(e.a, e.b, x) < 0 {
+            } else if b.y <= tx.y && tx.y < a.y && orient(a, b, tx) < 0 {
                 -1
             } else {
                 0

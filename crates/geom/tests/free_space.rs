@@ -1,0 +1,57 @@
+//! `FreeSpace` point tests against geo: a point off every edge is free exactly when it is inside
+//! the boundary and inside no obstacle.
+
+use geo::{Contains, Coord, LineString, Polygon};
+use proptest::prelude::*;
+use viaplan_geom::FreeSpace;
+
+fn ring(pts: &[(f64, f64)]) -> LineString<f64> {
+    LineString::from(pts.iter().map(|&(x, y)| Coord { x, y }).collect::<Vec<_>>())
+}
+
+/// Boxes and triangles on a lattice (touching, overlapping, nested), some with a hole.
+fn shapes() -> impl Strategy<Value = Vec<Polygon<f64>>> {
+    prop::collection::vec((0i32..30, 0i32..30, 1i32..9, 1i32..9, 0u8..4), 0..25).prop_map(|v| {
+        v.into_iter()
+            .map(|(x, y, w, h, kind)| {
+                let (x, y, w, h) = (f64::from(x), f64::from(y), f64::from(w), f64::from(h));
+                match kind {
+                    0 => Polygon::new(ring(&[(x, y), (x + w, y), (x + w, y + h), (x, y + h)]), vec![]),
+                    1 => Polygon::new(ring(&[(x, y), (x + w, y), (x, y + h)]), vec![]),
+                    2 => Polygon::new(ring(&[(x, y + h), (x + w, y + h), (x + w, y)]), vec![]),
+                    _ if w >= 3.0 && h >= 3.0 => Polygon::new(
+                        ring(&[(x, y), (x + w, y), (x + w, y + h), (x, y + h)]),
+                        vec![ring(&[
+                            (x + 1.0, y + 1.0),
+                            (x + w - 1.0, y + 1.0),
+                            (x + w - 1.0, y + h - 1.0),
+                            (x + 1.0, y + h - 1.0),
+                        ])],
+                    ),
+                    _ => Polygon::new(ring(&[(x, y), (x + w, y), (x + w, y + h), (x, y + h)]), vec![]),
+                }
+            })
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    #[test]
+    fn point_free_agrees_with_geo(
+        obstacles in shapes(),
+        bounded in any::<bool>(),
+        pts in prop::collection::vec((-3.0..40.0f64, -3.0..40.0f64), 40),
+    ) {
+        let boundary = Polygon::new(ring(&[(1.0, 1.0), (35.0, 1.0), (35.0, 35.0), (1.0, 35.0)]), vec![]);
+        let b = [boundary.clone()];
+        let fs = FreeSpace::new(&obstacles, bounded.then_some(&b[..]));
+        for (x, y) in pts {
+            // Off the lattice, so off every edge (edges lie on integer lines or lattice diagonals).
+            let (x, y) = (x.floor() + 0.5 + 0.1234 * (x - x.floor() - 0.5), y.floor() + 0.37);
+            let p = Coord { x, y };
+            let want = obstacles.iter().all(|o| !o.contains(&p)) && (!bounded || boundary.contains(&p));
+            prop_assert_eq!(fs.point_free(p), want, "at {:?}", p);
+        }
+    }
+}
