@@ -214,7 +214,8 @@ impl RoadNetwork {
         for (k, w) in chain.windows(2).enumerate() {
             let (a, b) = (self.nodes[w[0] as usize], self.nodes[w[1] as usize]);
             let (t, c) = viaplan_geom::closest_on_segment(a, b, p);
-            let d = dist(c, p);
+            // Squared: the order is the same, and this runs for every road on every query.
+            let d = (c.x - p.x) * (c.x - p.x) + (c.y - p.y) * (c.y - p.y);
             if best.is_none_or(|b| d < b.0) {
                 best = Some((d, k, t, c));
             }
