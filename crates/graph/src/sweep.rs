@@ -214,67 +214,104 @@ pub fn visible_candidates_within(
     blocked: &[(Coord<f64>, Coord<f64>)],
     skip: Option<u32>,
     radius: f64,
-    mut visit: impl FnMut(u32),
+    visit: impl FnMut(u32),
 ) {
-    let r2 = radius * radius;
-    let mut zb = DepthBuffer { x, depth: [f64::INFINITY; BINS] };
-    for &(from, to) in blocked {
-        zb.block(from, to);
-    }
-    let px = [x.x, x.y];
-    let edges = fs.edges();
-    let mut stack: Vec<&ParentNode<EdgeItem>> = vec![fs.edge_tree().root()];
-    while let Some(p) = stack.pop() {
-        if p.envelope().distance_2(&px) > r2 {
-            continue;
+    Shadows::around(fs, x, blocked, radius).candidates(points, index, skip, visit);
+}
+
+/// The shadows the edges cast around a point, within a radius: built once, they cull any
+/// number of point sets (the merged planner asks for obstacle corners and road nodes from the
+/// same point).
+///
+/// ```
+/// use geo::{coord, polygon};
+/// use viaplan_geom::FreeSpace;
+/// use viaplan_graph::{NodeTree, Shadows};
+/// let fs = FreeSpace::new(&[polygon![(x: 1.0, y: -1.0), (x: 2.0, y: -1.0), (x: 2.0, y: 1.0), (x: 1.0, y: 1.0)]], None);
+/// let pts = [coord! { x: 5.0, y: 0.0 }, coord! { x: 0.0, y: 5.0 }];
+/// let tree = NodeTree::from_points(&pts);
+/// let mut seen = Vec::new();
+/// Shadows::around(&fs, coord! { x: 0.0, y: 0.0 }, &[], f64::INFINITY).candidates(&pts, &tree, None, |j| seen.push(j));
+/// assert_eq!(seen, [1]); // the first point is behind the box
+/// ```
+pub struct Shadows {
+    zb: DepthBuffer,
+    r2: f64,
+}
+
+impl Shadows {
+    /// Fills the depth buffer at `x` from the edges within `radius` (walking the edge R-tree
+    /// nearest child first and skipping subtrees already hidden); `blocked` lists wedges known
+    /// to be blocked at `x`.
+    pub fn around(fs: &FreeSpace, x: Coord<f64>, blocked: &[(Coord<f64>, Coord<f64>)], radius: f64) -> Self {
+        let r2 = radius * radius;
+        let mut zb = DepthBuffer { x, depth: [f64::INFINITY; BINS] };
+        for &(from, to) in blocked {
+            zb.block(from, to);
         }
-        if let Some(bins) = zb.box_bins(&p.envelope()) {
-            if zb.hidden(bins, p.envelope().distance_2(&px)) {
+        let px = [x.x, x.y];
+        let edges = fs.edges();
+        let mut stack: Vec<&ParentNode<EdgeItem>> = vec![fs.edge_tree().root()];
+        while let Some(p) = stack.pop() {
+            if p.envelope().distance_2(&px) > r2 {
                 continue;
             }
-        }
-        let mut parents: Vec<(f64, &ParentNode<EdgeItem>)> = Vec::new();
-        for c in p.children() {
-            match c {
-                RTreeNode::Leaf(l) => {
-                    let e = &edges[l.id() as usize];
-                    if e.a != x && e.b != x {
-                        zb.add_edge(e.a, e.b);
-                    }
+            if let Some(bins) = zb.box_bins(&p.envelope()) {
+                if zb.hidden(bins, p.envelope().distance_2(&px)) {
+                    continue;
                 }
-                RTreeNode::Parent(q) => parents.push((q.envelope().distance_2(&px), q)),
             }
+            let mut parents: Vec<(f64, &ParentNode<EdgeItem>)> = Vec::new();
+            for c in p.children() {
+                match c {
+                    RTreeNode::Leaf(l) => {
+                        let e = &edges[l.id() as usize];
+                        if e.a != x && e.b != x {
+                            zb.add_edge(e.a, e.b);
+                        }
+                    }
+                    RTreeNode::Parent(q) => parents.push((q.envelope().distance_2(&px), q)),
+                }
+            }
+            // Nearest last, so it is walked first.
+            parents.sort_by(|a, b| b.0.total_cmp(&a.0));
+            stack.extend(parents.into_iter().map(|(_, q)| q));
         }
-        // Nearest last, so it is walked first.
-        parents.sort_by(|a, b| b.0.total_cmp(&a.0));
-        stack.extend(parents.into_iter().map(|(_, q)| q));
+        Shadows { zb, r2 }
     }
-    let mut nstack = vec![index.tree.root()];
-    while let Some(p) = nstack.pop() {
-        if p.envelope().distance_2(&px) > r2 {
-            continue;
-        }
-        if let Some(bins) = zb.box_bins(&p.envelope()) {
-            if zb.hidden(bins, p.envelope().distance_2(&px)) {
+
+    /// Calls `visit` with every point of `points` (indexed by `index`) within the radius that
+    /// no shadow hides; `skip` is never visited.
+    pub fn candidates(&self, points: &[Coord<f64>], index: &NodeTree, skip: Option<u32>, mut visit: impl FnMut(u32)) {
+        let (zb, r2, x) = (&self.zb, self.r2, self.zb.x);
+        let px = [x.x, x.y];
+        let mut nstack = vec![index.tree.root()];
+        while let Some(p) = nstack.pop() {
+            if p.envelope().distance_2(&px) > r2 {
                 continue;
             }
-        }
-        for c in p.children() {
-            match c {
-                RTreeNode::Leaf(l) => {
-                    let node = l.data;
-                    let pos = points[node as usize];
-                    if Some(node) == skip || pos == x {
-                        continue;
-                    }
-                    let k = ((angle(x, pos) / BIN_W).floor() as usize).min(BINS - 1);
-                    let d2 = l.distance_2(&px);
-                    if d2 > r2 || zb.depth[k] * (1.0 + REL) < d2 {
-                        continue;
-                    }
-                    visit(node);
+            if let Some(bins) = zb.box_bins(&p.envelope()) {
+                if zb.hidden(bins, p.envelope().distance_2(&px)) {
+                    continue;
                 }
-                RTreeNode::Parent(q) => nstack.push(q),
+            }
+            for c in p.children() {
+                match c {
+                    RTreeNode::Leaf(l) => {
+                        let node = l.data;
+                        let pos = points[node as usize];
+                        if Some(node) == skip || pos == x {
+                            continue;
+                        }
+                        let k = ((angle(x, pos) / BIN_W).floor() as usize).min(BINS - 1);
+                        let d2 = l.distance_2(&px);
+                        if d2 > r2 || zb.depth[k] * (1.0 + REL) < d2 {
+                            continue;
+                        }
+                        visit(node);
+                    }
+                    RTreeNode::Parent(q) => nstack.push(q),
+                }
             }
         }
     }

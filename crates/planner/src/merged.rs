@@ -8,7 +8,7 @@ use crate::{LegKind, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Pl
 use geo::Coord;
 use std::time::Instant;
 use viaplan_geom::Cone;
-use viaplan_graph::{NodeTree, RoadLine, RoadNetwork, dist, visible_candidates, visible_candidates_within};
+use viaplan_graph::{NodeTree, RoadLine, RoadNetwork, Shadows, dist, visible_candidates};
 use viaplan_map::{Map, Query};
 use viaplan_search::EdgeFilter;
 
@@ -107,12 +107,17 @@ impl MergedQuery<'_> {
         out: &mut Vec<ViewEdge>,
     ) {
         let (r, f) = (self.r(), self.p.factor);
+        if !corners && v < r {
+            return;
+        }
         let o = &self.p.obstacle;
         let corner = self.corner(v).copied();
         let fs = &o.cspace.free;
         let radius = if v == self.start() { f64::INFINITY } else { self.p.max_leg };
+        // One set of shadows for both kinds of target.
+        let shadows = Shadows::around(fs, x, blocked, radius);
         if corners {
-            visible_candidates_within(fs, &o.node_pos, &o.node_tree, x, blocked, corner.map(|_| v - r), radius, |j| {
+            shadows.candidates(&o.node_pos, &o.node_tree, corner.map(|_| v - r), |j| {
                 let b = &o.nodes[j as usize];
                 if b.tangent(x) && corner.is_none_or(|a| a.tangent(b.pos)) {
                     out.push(ViewEdge { source: v, target: r + j, weight: f * dist(x, b.pos) });
@@ -120,7 +125,7 @@ impl MergedQuery<'_> {
             });
         }
         if v >= r {
-            visible_candidates_within(fs, self.p.net.nodes(), &self.p.road_tree, x, blocked, None, radius, |j| {
+            shadows.candidates(self.p.net.nodes(), &self.p.road_tree, None, |j| {
                 let p = self.p.net.nodes()[j as usize];
                 if corner.is_none_or(|a| a.tangent(p)) {
                     out.push(ViewEdge { source: v, target: j, weight: f * dist(x, p) });
