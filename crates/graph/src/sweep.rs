@@ -228,7 +228,7 @@ pub fn visible_candidates_within(
 /// use viaplan_geom::FreeSpace;
 /// use viaplan_graph::{NodeTree, Shadows};
 /// let fs = FreeSpace::new(&[polygon![(x: 1.0, y: -1.0), (x: 2.0, y: -1.0), (x: 2.0, y: 1.0), (x: 1.0, y: 1.0)]], None);
-/// let pts = [coord! { x: 5.0, y: 0.0 }, coord! { x: 0.0, y: 5.0 }];
+/// let pts = [coord! { x: 5.0, y: 0.3 }, coord! { x: 0.0, y: 5.0 }];
 /// let tree = NodeTree::from_points(&pts);
 /// let mut seen = Vec::new();
 /// Shadows::around(&fs, coord! { x: 0.0, y: 0.0 }, &[], f64::INFINITY).candidates(&pts, &tree, None, |j| seen.push(j));
