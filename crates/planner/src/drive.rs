@@ -59,7 +59,7 @@ pub(crate) struct Stuck {
 pub(crate) struct Drive {
     /// Each manoeuvre with the pose it starts from.
     pub legs: Vec<(Pose, Maneuver)>,
-    /// Length plus cusp costs.
+    /// Length (reverse weighted) plus cusp costs.
     pub cost: f64,
     /// Nodes expanded.
     pub expanded: usize,
@@ -72,10 +72,11 @@ struct Node {
 }
 
 /// Guide poses along `via`: on every leg every `spacing` (the turning radius), at every inner
-/// corner facing the leg before, the bisector and the leg after, and pushed out of the corner. Headings are the direction of travel, turned by
-/// pi for reverse. Mixed plans face along the guide too (a manoeuvre may still drive a stretch
-/// backwards, and the poses out of the start and into the goal come in both gears): facing
-/// both ways doubled the search for the same plans on the parking fixture.
+/// corner facing the leg before, the bisector and the leg after, and pushed out of the corner.
+/// Headings are the direction of travel, turned by pi for reverse. Mixed plans face along the
+/// guide too (a manoeuvre may still drive a stretch backwards, and the poses out of the start
+/// and into the goal come in both gears): facing both ways doubled the search for the same
+/// plans on the parking fixture.
 fn guide_poses(via: &[Coord<f64>], spacing: f64, gears: Gears) -> Vec<Node> {
     let mut out = Vec::new();
     let mut s0 = 0.0;
@@ -148,7 +149,16 @@ fn candidates(a: Pose, b: Pose, setup: &DriveSetup) -> Vec<(f64, Maneuver)> {
     };
     let mut out: Vec<(f64, Maneuver)> = all.into_iter().map(|m| (setup.cost(&m), m)).collect();
     out.sort_by(|x, y| x.0.total_cmp(&y.0));
-    out.dedup_by(|x, y| (x.0 - y.0).abs() <= 1e-12 * (1.0 + x.0) && x.1.pieces().len() == y.1.pieces().len());
+    // The same curve found by two formulas (not two curves of equal length: mirror images are
+    // exactly the alternatives a blocked side needs).
+    let same = |a: &Maneuver, b: &Maneuver| {
+        a.pieces().len() == b.pieces().len()
+            && a.pieces()
+                .iter()
+                .zip(b.pieces())
+                .all(|(p, q)| p.steer == q.steer && (p.length - q.length).abs() <= 1e-9 * r)
+    };
+    out.dedup_by(|x, y| same(&x.1, &y.1));
     out.truncate(CANDIDATES);
     out
 }
