@@ -164,7 +164,20 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
         std::fs::write(p, picture).with_context(|| format!("writing {}", p.display()))?;
     }
     if let Some(p) = &args.geojson {
-        let paths = results.iter().map(|r| path_feature(&r.via_points, r.length, r.status.as_str())).collect();
+        // Car plans: the driven curve, through its sampled poses, not the guide.
+        let paths = results
+            .iter()
+            .map(|r| {
+                if r.poses.is_empty() {
+                    return path_feature(&r.via_points, r.length, r.status.as_str());
+                }
+                let pts: Vec<geo::Coord<f64>> = r.poses.iter().map(|p| geo::Coord { x: p.0, y: p.1 }).collect();
+                let mut f = path_feature(&pts, r.length, r.status.as_str());
+                f["properties"]["sampled_every"] = serde_json::json!(args.pose_step);
+                f["properties"]["cusps"] = serde_json::json!(r.cusps.len());
+                f
+            })
+            .collect();
         let text = serde_json::to_string(&map.to_geojson(paths))?;
         std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?;
     }

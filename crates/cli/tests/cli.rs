@@ -186,12 +186,14 @@ fn vehicle_clearance_and_steering_warnings() {
 
 #[test]
 fn car_plans_carry_segments_poses_and_cusps_and_are_drawn() {
-    let svg = tmp("parking.svg");
+    let (svg, gj) = (tmp("parking.svg"), tmp("parking.geojson"));
     let out = viaplan()
         .arg("plan")
         .arg(root().join("fixtures/parking.json"))
         .arg("--svg")
         .arg(&svg)
+        .arg("--geojson")
+        .arg(&gj)
         .arg("--pose-step")
         .arg("0.25")
         .output()
@@ -215,6 +217,12 @@ fn car_plans_carry_segments_poses_and_cusps_and_are_drawn() {
     assert_eq!(poses[0][3], "reverse");
     // The mixed query states where its gear changes.
     assert!(!results[1]["cusps"].as_array().expect("cusps").is_empty());
+    // The GeoJSON path of a car plan is the driven curve through its poses, not the guide.
+    let g: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&gj).expect("geojson")).expect("json");
+    let path =
+        g["features"].as_array().expect("features").iter().find(|f| f["properties"]["role"] == "path").expect("a path");
+    assert_eq!(path["geometry"]["coordinates"].as_array().map(Vec::len), Some(poses.len()));
+    assert_eq!(path["properties"]["sampled_every"], 0.25);
     let picture = std::fs::read_to_string(&svg).expect("svg");
     assert!(picture.contains(" A") && picture.contains("stroke-dasharray=\"5 3\"") && picture.contains("rotate(45"));
 }
