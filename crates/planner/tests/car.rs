@@ -358,8 +358,9 @@ mod drives {
     }
 
     /// The same invariants on a fixed spread of 60 queries around the parked cars, where at
-    /// least three quarters must be found (so the property above is not vacuous). 52 are; the
-    /// other eight start facing a wall or the kerb too closely to turn in their one gear, or
+    /// least three quarters must be found (so the property above is not vacuous), and every
+    /// mixed-gear one with a free goal. 52 are; the other eight start facing a wall or the kerb
+    /// too closely to turn in their one gear, or
     /// put the goal's footprint on a parked car.
     #[test]
     fn most_queries_around_the_parked_cars_are_driven() {
@@ -380,6 +381,9 @@ mod drives {
             if r.status == Status::Ok {
                 found += 1;
                 check_drive(&m, &query, &r, 2.0).unwrap_or_else(|e| panic!("query {i} {query:?}: {e}"));
+            } else {
+                // Free to change gear, the car can always shuffle out of a tight start.
+                assert!(query.direction != Direction::Mixed || r.status == Status::GoalNotFree, "query {i}: {r:?}");
             }
         }
         assert!(4 * found >= 3 * n, "{found} of {n} found");
