@@ -360,8 +360,7 @@ mod drives {
     /// The same invariants on a fixed spread of 60 queries around the parked cars, where at
     /// least three quarters must be found (so the property above is not vacuous), and every
     /// mixed-gear one with a free goal. 52 are; the other eight start facing a wall or the kerb
-    /// too closely to turn in their one gear, or
-    /// put the goal's footprint on a parked car.
+    /// too closely to turn in their one gear, or put the goal's footprint on a parked car.
     #[test]
     fn most_queries_around_the_parked_cars_are_driven() {
         let (m, p) = (map(STREET), planner(STREET));
