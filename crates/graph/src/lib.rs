@@ -8,5 +8,5 @@ mod visibility;
 
 pub use node::{PathNode, path_nodes};
 pub use road::{RoadLine, RoadNetwork};
-pub use sweep::{NodeTree, Shadows, visible_candidates, visible_candidates_within};
+pub use sweep::{NodeTree, Shadows, visible_candidates};
 pub use visibility::{VisibilityGraph, bitangent_visible, dist};

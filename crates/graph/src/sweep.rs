@@ -190,7 +190,7 @@ impl DepthBuffer {
 /// segment to it would properly cross that edge. Culling is conservative: the nodes passed to
 /// `visit` still need the exact segment test, and no visible node is ever skipped. `blocked`
 /// lists counter-clockwise wedges `(from, to)` known to be blocked at `x` (the corner of the node
-/// at `x`); `skip` is a node never visited.
+/// at `x`); `skip` is a node never visited. [`Shadows`] culls several point sets from one point.
 pub fn visible_candidates(
     fs: &FreeSpace,
     points: &[Coord<f64>],
@@ -200,23 +200,7 @@ pub fn visible_candidates(
     skip: Option<u32>,
     visit: impl FnMut(u32),
 ) {
-    visible_candidates_within(fs, points, index, x, blocked, skip, f64::INFINITY, visit)
-}
-
-/// [`visible_candidates`] limited to points within distance `radius` of `x` (the edge and
-/// node trees are not walked beyond it).
-#[allow(clippy::too_many_arguments, reason = "the sweep's inputs; a struct would only rename them")]
-pub fn visible_candidates_within(
-    fs: &FreeSpace,
-    points: &[Coord<f64>],
-    index: &NodeTree,
-    x: Coord<f64>,
-    blocked: &[(Coord<f64>, Coord<f64>)],
-    skip: Option<u32>,
-    radius: f64,
-    visit: impl FnMut(u32),
-) {
-    Shadows::around(fs, x, blocked, radius).candidates(points, index, skip, visit);
+    Shadows::around(fs, x, blocked, f64::INFINITY).candidates(points, index, skip, visit);
 }
 
 /// The shadows the edges cast around a point, within a radius: built once, they cull any
