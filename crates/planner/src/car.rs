@@ -266,7 +266,7 @@ impl Planner for CarPlanner {
                     let length = segs.iter().map(|s| s.length).sum();
                     let mut r = PlanResult::found(via, found.cost, vec![], expanded + found.expanded, 0.0);
                     r.length = Some(length);
-                    r.poses = poses(&segs, self.options.pose_step);
+                    r.poses = poses(&found.legs, goal, self.options.pose_step);
                     r.cusps = cusps(&segs);
                     r.segments = segs;
                     r.pseudo_obstacles = pseudo;

@@ -8,7 +8,7 @@ use petgraph::visit::EdgeRef;
 use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
-use viaplan_geom::{FootprintChecker, Maneuver, Pose, Steer, dubins, dubins_reverse, reeds_shepp};
+use viaplan_geom::{FootprintChecker, Maneuver, Piece, Pose, Steer, dubins, dubins_reverse, reeds_shepp};
 use viaplan_graph::dist;
 use viaplan_search::{EdgeFilter, astar_filtered};
 
@@ -538,44 +538,40 @@ fn unit(v: Coord<f64>) -> Coord<f64> {
     Coord { x: v.x / n, y: v.y / n }
 }
 
-/// Poses `[x, y, heading_deg, gear]` every `step` along the segments, at every cusp and at the
-/// very end. The heading is the vehicle's: opposite to the motion in reverse.
-pub(crate) fn poses(segs: &[Segment], step: f64) -> Vec<(f64, f64, f64, Gear)> {
+/// Poses `[x, y, heading_deg, gear]` every `step` along the drive, at every cusp and exactly at
+/// `goal` at the end, advanced along the manoeuvres' own pieces. The heading is the vehicle's:
+/// opposite to the motion in reverse.
+pub(crate) fn poses(legs: &[(Pose, Maneuver)], goal: Pose, step: f64) -> Vec<(f64, f64, f64, Gear)> {
+    let sample = |p: Pose, gear| (p.x, p.y, p.heading.to_degrees().rem_euclid(360.0), gear);
+    let gear_of = |reverse: bool| if reverse { Gear::Reverse } else { Gear::Forward };
+    let pieces: Vec<(Pose, Piece, f64)> = legs
+        .iter()
+        .flat_map(|(from, m)| {
+            let r = m.radius();
+            m.pieces().iter().scan(*from, move |p, piece| {
+                let start = *p;
+                *p = piece.advance(start, r, piece.length);
+                Some((start, *piece, r))
+            })
+        })
+        .collect();
     let mut out = Vec::new();
     let mut carry = 0.0;
-    for (i, s) in segs.iter().enumerate() {
+    for (i, (from, piece, r)) in pieces.iter().enumerate() {
+        let (len, sign, gear) = (piece.length.abs(), piece.length.signum(), gear_of(piece.is_reverse()));
         let mut t = carry;
-        while t < s.length {
-            out.push(pose_at(s, t));
+        while t < len {
+            out.push(sample(piece.advance(*from, *r, sign * t), gear));
             t += step;
         }
-        carry = t - s.length;
-        if segs.get(i + 1).is_some_and(|n| n.gear != s.gear) {
-            out.push(pose_at(s, s.length));
+        carry = t - len;
+        if pieces.get(i + 1).is_some_and(|n| n.1.is_reverse() != piece.is_reverse()) {
+            out.push(sample(piece.advance(*from, *r, piece.length), gear));
             carry = 0.0;
         }
     }
-    if let Some(s) = segs.last() {
-        out.push(pose_at(s, s.length));
+    if let Some((_, piece, _)) = pieces.last() {
+        out.push(sample(goal, gear_of(piece.is_reverse())));
     }
     out
-}
-
-fn pose_at(s: &Segment, t: f64) -> (f64, f64, f64, Gear) {
-    let flip = if s.gear == Gear::Reverse { 180.0 } else { 0.0 };
-    match (s.center, s.radius) {
-        (Some(c), Some(r)) => {
-            let a0 = (s.start.y - c.y).atan2(s.start.x - c.x);
-            let left = s.turn == Some("left");
-            let a = if left { a0 + t / r } else { a0 - t / r };
-            let (x, y) = (c.x + r * a.cos(), c.y + r * a.sin());
-            let motion = if left { a + PI / 2.0 } else { a - PI / 2.0 };
-            (x, y, (motion.to_degrees() + flip).rem_euclid(360.0), s.gear)
-        }
-        _ => {
-            let u = unit(sub(s.end, s.start));
-            let (x, y) = (s.start.x + t * u.x, s.start.y + t * u.y);
-            (x, y, (u.y.atan2(u.x).to_degrees() + flip).rem_euclid(360.0), s.gear)
-        }
-    }
 }
