@@ -31,6 +31,18 @@ impl NodeTree {
         Self::from_points(&pts)
     }
 
+    /// The indexed point at exactly `p`, if there is one.
+    ///
+    /// ```
+    /// use geo::coord;
+    /// let t = viaplan_graph::NodeTree::from_points(&[coord! { x: 3.0, y: 4.0 }]);
+    /// assert_eq!(t.at(coord! { x: 3.0, y: 4.0 }), Some(0));
+    /// assert_eq!(t.at(coord! { x: 3.0, y: 4.5 }), None);
+    /// ```
+    pub fn at(&self, p: Coord<f64>) -> Option<u32> {
+        self.tree.locate_at_point(&[p.x, p.y]).map(|n| n.data)
+    }
+
     /// Indexes any points (item `i` is point `i`).
     pub fn from_points(points: &[Coord<f64>]) -> Self {
         let items = points.iter().enumerate().map(|(i, p)| GeomWithData::new([p.x, p.y], i as u32)).collect();

@@ -214,7 +214,7 @@ impl ObstaclePlanner {
         for x in overlay.corners() {
             let c = cone(x);
             if c.is_free() && !pinch.iter().any(|p| p.0 == x) {
-                if !self.node_pos.contains(&x) {
+                if self.node_tree.at(x).is_none() {
                     extra.push(x);
                 }
                 pinch.push((x, c));
