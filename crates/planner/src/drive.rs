@@ -299,6 +299,18 @@ impl DriveGraph<'_> {
 struct Sweep<'a, 'g> {
     graph: &'g DriveGraph<'a>,
     checker: &'a FootprintChecker,
+    /// Verdicts so far, by `(pair, k)`: a candidate is swept once however many gear states use it.
+    verdicts: HashMap<(u32, u32), bool>,
+}
+
+impl Sweep<'_, '_> {
+    fn clear(&mut self, e: &DriveEdge) -> bool {
+        let (graph, checker) = (self.graph, self.checker);
+        *self.verdicts.entry((e.pair, e.k)).or_insert_with(|| {
+            let (from, m) = graph.maneuver(e.pair as usize, e.k as usize);
+            checker.maneuver_clear(from, &m)
+        })
+    }
 }
 
 impl<'g, 'a> EdgeFilter<QueryView<'g, DriveGraph<'a>>> for Sweep<'a, 'g> {
@@ -306,8 +318,7 @@ impl<'g, 'a> EdgeFilter<QueryView<'g, DriveGraph<'a>>> for Sweep<'a, 'g> {
         true
     }
     fn verify(&mut self, e: &DriveEdge) -> bool {
-        let (from, m) = self.graph.maneuver(e.pair as usize, e.k as usize);
-        self.checker.maneuver_clear(from, &m)
+        self.clear(e)
     }
 }
 
@@ -377,13 +388,14 @@ pub(crate) fn drive(
         slot: RefCell::new(HashMap::new()),
         farthest: Cell::new(0.0),
     };
+    let mut filter = Sweep { graph: &graph, checker, verdicts: HashMap::new() };
     let out = astar_filtered(
         QueryView { source: &graph },
         0,
         |n| n as usize == goal_state,
         |e| e.cost,
         |n| h[states[n as usize].pose],
-        &mut Sweep { graph: &graph, checker },
+        &mut filter,
     );
     let Some((_, path)) = out.path else {
         // The first guide point beyond the farthest pose reached: the corner that could not be
@@ -406,10 +418,7 @@ pub(crate) fn drive(
         graph.edges_from(w[0], &mut edges);
         edges.retain(|e| e.target == w[1]);
         edges.sort_by(|x, y| x.cost.total_cmp(&y.cost).then(x.k.cmp(&y.k)));
-        let e = edges.into_iter().find(|e| {
-            let (from, m) = graph.maneuver(e.pair as usize, e.k as usize);
-            checker.maneuver_clear(from, &m)
-        });
+        let e = edges.into_iter().find(|e| filter.clear(e));
         let e = e.ok_or(Stuck { at: goal.xy(), expanded: out.expanded })?;
         legs.push(graph.maneuver(e.pair as usize, e.k as usize));
     }
