@@ -225,19 +225,12 @@ impl Planner for CarPlanner {
         // guide (the drive meets the headings itself; garages that overlap each other or the other
         // end would otherwise refuse a start and goal a few metres apart). The first failure is
         // the one reported.
-        let plain = || self.base.plan(&Query::new([a.x, a.y], [b.x, b.y]));
-        let guides = if pseudo.is_empty() { 1 } else { 2 };
+        let garaged = if pseudo.is_empty() { None } else { self.garage_guide(query, &pseudo, d, c) };
+        let plain = std::iter::once_with(|| self.base.plan(&Query::new([a.x, a.y], [b.x, b.y])));
         let mut expanded = 0;
         let mut first_failure: Option<PlanResult> = None;
-        for attempt in 0..guides {
-            let inner = if attempt == 0 && !pseudo.is_empty() {
-                match self.garage_guide(query, &pseudo, d, c) {
-                    Some(inner) => inner,
-                    None => continue,
-                }
-            } else {
-                plain()
-            };
+        let mut driven: Option<Vec<Coord<f64>>> = None;
+        for inner in garaged.into_iter().chain(plain) {
             expanded += inner.expanded;
             if inner.status != Status::Ok {
                 first_failure.get_or_insert_with(|| failed(inner.status, 0));
@@ -247,6 +240,9 @@ impl Planner for CarPlanner {
             let mut via = vec![a];
             via.extend(inner.via_points.iter().copied().filter(|&p| p != a && p != d && p != c && p != b));
             via.push(b);
+            if driven.as_ref() == Some(&via) {
+                continue; // the same guide as the one that could not be driven
+            }
             // Without a heading, the vehicle faces along the guide's first or last leg.
             let facing = |h: Option<f64>, p: Coord<f64>, q: Coord<f64>| {
                 h.map_or_else(|| (q.y - p.y).atan2(q.x - p.x) + if sign < 0.0 { PI } else { 0.0 }, f64::to_radians)
@@ -277,10 +273,11 @@ impl Planner for CarPlanner {
                     expanded += stuck.expanded;
                     first_failure.get_or_insert_with(|| {
                         let mut r = failed(Status::CurveBlocked, 0);
-                        r.via_points = via;
+                        r.via_points = via.clone();
                         r.blocked_at = Some(stuck.at);
                         r
                     });
+                    driven = Some(via);
                 }
             }
         }
