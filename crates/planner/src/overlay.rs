@@ -65,7 +65,8 @@ impl Overlay {
 
     /// `p` is strictly inside some ring.
     pub(crate) fn inside(&self, p: Coord<f64>) -> bool {
-        self.rings.iter().any(|r| (0..r.len()).all(|i| cross(r[i], r[(i + 1) % r.len()], p) > self.eps))
+        // Exact, as `FreeSpace::cone_with` decides the same question for the cones.
+        self.rings.iter().any(|r| (0..r.len()).all(|i| viaplan_geom::orient(r[i], r[(i + 1) % r.len()], p) > 0))
     }
 
     /// The segment `a`-`b` passes through the inside of some ring.
