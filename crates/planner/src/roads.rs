@@ -216,9 +216,10 @@ impl Joins {
                 push(a, dist(j.p, net.nodes()[a as usize]));
             }
             if let Some(gj) = self.goals[road] {
-                // Along the stretch to the goal's join: forward, or on a two-way road, or to the
-                // very same point (whose rounded parameters may compare either way).
-                if gj.k == j.k && (gj.t >= j.t || gj.p == j.p || !net.is_oneway(road)) {
+                // Along the stretch to the goal's join: forward, or on a two-way road. Two joins
+                // at the same point, projected from different places, may get parameters that
+                // differ by rounding either way: a backward step of 1e-12 of the stretch is none.
+                if gj.k == j.k && (gj.t >= j.t - 1e-12 || gj.p == j.p || !net.is_oneway(road)) {
                     push(self.first + self.roads + i, dist(j.p, gj.p));
                 }
             }
