@@ -1,0 +1,111 @@
+//! Triangular expansion against the exact segment test of every pair, and the faces against
+//! the exact point test.
+
+use geo::{Coord, LineString, Polygon};
+use proptest::prelude::*;
+use viaplan_geom::FreeSpace;
+use viaplan_mesh::FreeMesh;
+
+/// Random rectangles and triangles on a coarse lattice (touching, overlapping, sharing edges,
+/// collinear), some turned by 30 degrees.
+fn scene() -> impl Strategy<Value = Vec<Polygon<f64>>> {
+    prop::collection::vec((0i32..16, 0i32..16, 1i32..5, 1i32..5, 0u8..3, any::<bool>()), 1..18).prop_map(|v| {
+        v.into_iter()
+            .map(|(x, y, w, h, shape, turn)| {
+                let (x, y, w, h) = (x as f64, y as f64, w as f64, h as f64);
+                let mut pts: Vec<Coord<f64>> = if shape == 0 {
+                    vec![Coord { x: 0.0, y: 0.0 }, Coord { x: w, y: 0.0 }, Coord { x: 0.0, y: h }]
+                } else {
+                    vec![Coord { x: 0.0, y: 0.0 }, Coord { x: w, y: 0.0 }, Coord { x: w, y: h }, Coord { x: 0.0, y: h }]
+                };
+                let (s, c) = if turn && shape == 2 { 30f64.to_radians().sin_cos() } else { (0.0, 1.0) };
+                for p in &mut pts {
+                    *p = Coord { x: x + p.x * c - p.y * s, y: y + p.x * s + p.y * c };
+                }
+                Polygon::new(LineString::from(pts), vec![])
+            })
+            .collect()
+    })
+}
+
+fn free_space(obstacles: &[Polygon<f64>], bounded: bool) -> FreeSpace {
+    let b = Polygon::new(LineString::from(vec![(-1.0, -1.0), (21.0, -1.0), (21.0, 21.0), (-1.0, 21.0)]), vec![]);
+    FreeSpace::new(obstacles, if bounded { Some(std::slice::from_ref(&b)) } else { None })
+}
+
+/// Checks the expansion from `p` (a vertex when `v` is given) against every vertex.
+fn check(fs: &FreeSpace, mesh: &FreeMesh, p: Coord<f64>, v: Option<u32>) -> Result<(), TestCaseError> {
+    let mut seen: Vec<(u32, bool)> = Vec::new();
+    match v {
+        Some(v) => mesh.visible_from_vertex(v, None, |w, c| seen.push((w, c))),
+        None => {
+            if !mesh.visible_from_point(p, |w, c| seen.push((w, c))) {
+                // Outside the frame (seven times the map's box): the caller's fallback.
+                let b = fs.bbox().expect("a map");
+                prop_assert!(p.x < b.min().x || p.y < b.min().y || p.x > b.max().x || p.y > b.max().y);
+                return Ok(());
+            }
+        }
+    }
+    let cp = fs.cone_at(p);
+    for (w, &q) in fs.vertices().iter().enumerate() {
+        if q == p {
+            continue;
+        }
+        let free = fs.segment_free(p, &cp, q, &fs.cone_at(q));
+        let reported: Vec<bool> = seen.iter().filter(|s| s.0 == w as u32).map(|s| s.1).collect();
+        if free {
+            prop_assert!(!reported.is_empty(), "{:?} sees {:?} but the expansion missed it", p, q);
+        }
+        if reported.iter().any(|&c| c) {
+            prop_assert!(free, "{:?} to {:?} reported certainly clear but it is not", p, q);
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    #[test]
+    fn expansion_finds_every_visible_vertex(
+        obstacles in scene(),
+        bounded in any::<bool>(),
+        points in prop::collection::vec((-2i32..44, -2i32..44), 1..6),
+    ) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        for v in 0..fs.vertices().len() {
+            let p = fs.vertices()[v];
+            if fs.vertex_cone(v).is_free() {
+                check(&fs, &mesh, p, Some(v as u32))?;
+            }
+        }
+        for (x, y) in points {
+            let p = Coord { x: x as f64 * 0.5, y: y as f64 * 0.5 };
+            if fs.point_free(p) {
+                check(&fs, &mesh, p, None)?;
+            }
+        }
+    }
+}
+
+#[test]
+fn overlapping_obstacles_leave_edges_out_and_mark_their_faces() {
+    let sq = |x: f64, y: f64| {
+        Polygon::new(LineString::from(vec![(x, y), (x + 2.0, y), (x + 2.0, y + 2.0), (x, y + 2.0)]), vec![])
+    };
+    let fs = FreeSpace::new(&[sq(0.0, 0.0), sq(1.0, 1.0)], None);
+    let mesh = FreeMesh::new(&fs).expect("mesh");
+    assert!(mesh.skipped_edges() > 0);
+    assert!(mesh.mixed_faces() > 0);
+    let apart = FreeSpace::new(&[sq(0.0, 0.0), sq(3.0, 0.0)], None);
+    let mesh = FreeMesh::new(&apart).expect("mesh");
+    assert_eq!((mesh.skipped_edges(), mesh.mixed_faces()), (0, 0));
+}
+
+#[test]
+fn huge_coordinates_are_refused_with_the_vertex() {
+    let big = Polygon::new(LineString::from(vec![(0.0, 0.0), (1e61, 0.0), (0.0, 1.0)]), vec![]);
+    let err = FreeMesh::new(&FreeSpace::new(&[big], None)).expect_err("too big");
+    assert!(err.to_string().contains("vertex 1"), "{err}");
+}
