@@ -1,5 +1,10 @@
-//! `viaplan-bench MAP.json [--repeat R] [--visibility auto|precomputed|on-demand] [--max-queries N]
+//! `viaplan-bench MAP.json [--repeat R] [--query-repeat R] [--visibility auto|precomputed|on-demand]
+//! [--max-queries N] [--spread N]
 //! [--planner obstacle|roads|merged] [--road-queries N]`
+//!
+//! `--peer-env OUT.json` writes the map as a `peers-env/1` environment for the peer harness and
+//! exits: obstacles with holes (which that format cannot hold) are cut into triangles that share
+//! edges, which leaves the free space unchanged (zero-width gaps are closed).
 //!
 //! `--road-queries N` replaces the map's queries by N start/goal pairs drawn (with a fixed
 //! seed) from the road points, each moved 3 units off its road.
@@ -42,6 +47,7 @@ fn main() -> Result<()> {
     };
     let opt = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1));
     let repeat: usize = opt("--repeat").map_or(Ok(3), |s| s.parse()).context("--repeat")?;
+    let query_repeat: usize = opt("--query-repeat").map_or(Ok(repeat), |s| s.parse()).context("--query-repeat")?;
     let visibility = match opt("--visibility").map(String::as_str) {
         None | Some("auto") => Visibility::Auto,
         Some("precomputed") => Visibility::Precomputed,
@@ -51,6 +57,14 @@ fn main() -> Result<()> {
     let mut map = Map::from_path(path)?;
     if let Some(n) = opt("--max-queries") {
         map.queries.truncate(n.parse().context("--max-queries")?);
+    }
+    if let Some(n) = opt("--spread") {
+        // N queries evenly spaced over the list (Moving AI scenarios grow longer down the file).
+        let n: usize = n.parse().context("--spread")?;
+        let all = std::mem::take(&mut map.queries);
+        if !all.is_empty() {
+            map.queries = (0..n.min(all.len())).map(|i| all[i * all.len() / n.min(all.len())]).collect();
+        }
     }
     if let Some(n) = opt("--road-queries") {
         let n: usize = n.parse().context("--road-queries")?;
@@ -72,6 +86,9 @@ fn main() -> Result<()> {
             })
             .collect();
     }
+    if let Some(out) = opt("--peer-env") {
+        return write_peer_env(&map, out);
+    }
     let name = opt("--planner").map_or("obstacle", String::as_str);
     let mut options = PlannerOptions::default();
     options.obstacle.visibility = visibility;
@@ -90,7 +107,7 @@ fn main() -> Result<()> {
     for q in &map.queries {
         let mut times = Vec::new();
         let mut last = None;
-        for _ in 0..repeat.max(1) {
+        for _ in 0..query_repeat.max(1) {
             let t0 = Instant::now();
             let r = planner.plan(q);
             times.push(t0.elapsed().as_secs_f64());
@@ -124,5 +141,38 @@ fn main() -> Result<()> {
         "lengths": lengths,
     });
     println!("{out}");
+    Ok(())
+}
+
+/// Writes `map` as a `peers-env/1` environment: rings without holes as they are, polygons with
+/// holes as the triangles of their ear-cut triangulation (which share edges).
+fn write_peer_env(map: &Map, out: &str) -> Result<()> {
+    use geo::TriangulateEarcut;
+    let ring = |ls: &geo::LineString<f64>| {
+        let mut v: Vec<[f64; 2]> = ls.0.iter().map(|c| [c.x, c.y]).collect();
+        if v.len() > 1 && v.first() == v.last() {
+            v.pop();
+        }
+        v
+    };
+    let mut obstacles: Vec<Vec<[f64; 2]>> = Vec::new();
+    for o in &map.obstacles {
+        if o.polygon.interiors().is_empty() {
+            obstacles.push(ring(o.polygon.exterior()));
+        } else {
+            for t in o.polygon.earcut_triangles() {
+                obstacles.push(vec![[t.v1().x, t.v1().y], [t.v2().x, t.v2().y], [t.v3().x, t.v3().y]]);
+            }
+        }
+    }
+    let queries: Vec<_> =
+        map.queries.iter().map(|q| json!({"start": [q.start.x, q.start.y], "goal": [q.goal.x, q.goal.y]})).collect();
+    let env = json!({
+        "format": "peers-env/1",
+        "boundary": map.boundary.as_ref().map(|b| ring(b.exterior())),
+        "obstacles": obstacles,
+        "queries": queries,
+    });
+    std::fs::write(out, env.to_string()).with_context(|| format!("writing {out}"))?;
     Ok(())
 }

@@ -144,6 +144,17 @@ impl Cone {
         }
     }
 
+    /// How many separate free sectors leave the apex: 0 when it is blocked, 1 for an open cone
+    /// or a plain corner, more at a point where obstacles touch (a path may end there coming
+    /// from any of them, but never pass from one to another).
+    pub fn free_sector_count(&self) -> usize {
+        match &self.kind {
+            ConeKind::Open => 1,
+            ConeKind::Blocked => 0,
+            ConeKind::Sectors { free, .. } => free.iter().filter(|&&f| f).count(),
+        }
+    }
+
     /// A straight path from `p` through the apex to `q` (the apex strictly between them on the
     /// segment) stays in the free space near the apex.
     pub fn passes(&self, p: Coord<f64>, q: Coord<f64>) -> bool {

@@ -5,6 +5,7 @@ use crate::cone::{Cone, Wedge};
 use crate::measure::{closest_on_segment, signed_area2};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
+use rayon::prelude::*;
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{AABB, PointDistance, RTree, RTreeObject, SelectionFunction};
 use std::collections::HashMap;
@@ -280,8 +281,11 @@ impl FreeSpace {
             regions,
             region_boxes,
         };
-        let cones: Vec<Cone> =
-            (0..fs.vertices.len()).map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges[i].clone())).collect();
+        // In parallel: each cone may cast a ray (deterministic, `collect` keeps the order).
+        let cones: Vec<Cone> = (0..fs.vertices.len())
+            .into_par_iter()
+            .map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges[i].clone()))
+            .collect();
         fs.cones = cones;
         fs
     }

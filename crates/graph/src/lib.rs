@@ -9,4 +9,4 @@ mod visibility;
 pub use node::{PathNode, path_nodes};
 pub use road::{RoadLine, RoadNetwork};
 pub use sweep::{NodeTree, Shadows, visible_candidates};
-pub use visibility::{VisibilityGraph, bitangent_visible, dist};
+pub use visibility::{VisibilityGraph, bitangent_visible, dist, node_of_vertex};

@@ -3,6 +3,7 @@ use geo::Coord;
 use petgraph::graph::{NodeIndex, UnGraph};
 use rayon::prelude::*;
 use viaplan_geom::FreeSpace;
+use viaplan_mesh::FreeMesh;
 
 /// Whether two path nodes see each other along a common tangent (the reduced visibility graph
 /// keeps only such bitangent edges; they are all a shortest path ever uses).
@@ -47,6 +48,59 @@ impl VisibilityGraph {
             })
             .collect();
         Self::from_pairs(nodes, &lists)
+    }
+
+    /// Builds the graph in parallel (rayon) by triangular expansion over `mesh` (the
+    /// triangulation of `fs`): each node walks the faces it sees, only in directions a tangent
+    /// could take, and the nodes found that pass the tangent filter at both ends are kept;
+    /// those the walk could not prove clear (seen exactly through a vertex, or across faces of
+    /// overlapping obstacles) get the exact segment test. Same graph as [`VisibilityGraph::build`].
+    ///
+    /// # Complexity
+    /// Per node, proportional to the faces in its view (within its tangent wedges), not to the
+    /// map's size.
+    pub fn build_on_mesh(fs: &FreeSpace, nodes: &[PathNode], mesh: &FreeMesh) -> Self {
+        Self::build_on_mesh_with_tangents(fs, nodes, mesh).0
+    }
+
+    /// [`VisibilityGraph::build_on_mesh`], also returning for every node `u` the nodes it sees
+    /// along a line tangent at `u` (tangent or not at the other end), sorted: the edges a
+    /// shortest path from anywhere may take into a node where it ends rather than bends, which
+    /// the landmark heuristic needs for true distances.
+    pub fn build_on_mesh_with_tangents(fs: &FreeSpace, nodes: &[PathNode], mesh: &FreeMesh) -> (Self, Vec<Vec<u32>>) {
+        let node_of = node_of_vertex(fs, nodes);
+        let tangents: Vec<Vec<u32>> = (0..nodes.len())
+            .into_par_iter()
+            .map_init(Vec::new, |found, i| {
+                let a = &nodes[i];
+                found.clear();
+                mesh.visible_from_vertex(a.vertex, Some((a.last, a.first)), |w, certain| {
+                    let j = node_of[w as usize];
+                    if j != u32::MAX && j as usize != i {
+                        found.push((j, !certain));
+                    }
+                });
+                // Each node once; certain if any walk found it clear.
+                found.sort_unstable();
+                found.dedup_by_key(|c| c.0);
+                found
+                    .iter()
+                    .filter(|&&(j, test)| {
+                        let b = &nodes[j as usize];
+                        a.tangent(b.pos) && (!test || fs.segment_clear(a.pos, b.pos))
+                    })
+                    .map(|c| c.0)
+                    .collect()
+            })
+            .collect();
+        let upper: Vec<Vec<u32>> = tangents
+            .par_iter()
+            .enumerate()
+            .map(|(i, l)| {
+                l.iter().copied().filter(|&j| j as usize > i && nodes[j as usize].tangent(nodes[i].pos)).collect()
+            })
+            .collect();
+        (Self::from_pairs(nodes, &upper), tangents)
     }
 
     /// Builds the graph by testing every pair of nodes (no culling): the oracle the culled
@@ -128,6 +182,16 @@ impl VisibilityGraph {
         }
         g
     }
+}
+
+/// For every free-space vertex, the index of its path node (`u32::MAX` for vertices that are
+/// not path nodes).
+pub fn node_of_vertex(fs: &FreeSpace, nodes: &[PathNode]) -> Vec<u32> {
+    let mut node_of = vec![u32::MAX; fs.vertices().len()];
+    for (i, n) in nodes.iter().enumerate() {
+        node_of[n.vertex as usize] = i as u32;
+    }
+    node_of
 }
 
 /// Euclidean distance.

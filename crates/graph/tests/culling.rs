@@ -4,6 +4,7 @@ use geo::{Coord, LineString, Polygon};
 use proptest::prelude::*;
 use viaplan_geom::FreeSpace;
 use viaplan_graph::{NodeTree, VisibilityGraph, path_nodes};
+use viaplan_mesh::FreeMesh;
 
 fn edges(g: &VisibilityGraph) -> Vec<(usize, u32)> {
     (0..g.node_count()).flat_map(|i| g.neighbours(i).map(move |(j, _)| (i, j))).collect()
@@ -27,7 +28,7 @@ fn scene() -> impl Strategy<Value = Vec<Polygon<f64>>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig::with_cases(256))]
     #[test]
     fn culled_build_equals_brute_force(obstacles in scene(), bounded in any::<bool>()) {
         let b = Polygon::new(LineString::from(vec![(-1.0, -1.0), (25.0, -1.0), (25.0, 25.0), (-1.0, 25.0)]), vec![]);
@@ -37,6 +38,8 @@ proptest! {
         let fast = VisibilityGraph::build(&fs, &nodes, &NodeTree::new(&nodes));
         let slow = VisibilityGraph::build_brute_force(&fs, &nodes);
         prop_assert_eq!(edges(&fast), edges(&slow));
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        prop_assert_eq!(edges(&VisibilityGraph::build_on_mesh(&fs, &nodes, &mesh)), edges(&slow));
     }
 }
 
@@ -50,5 +53,7 @@ fn culled_build_equals_brute_force_on_arena() {
     let nodes = path_nodes(&fs);
     let fast = VisibilityGraph::build(&fs, &nodes, &NodeTree::new(&nodes));
     assert_eq!(edges(&fast), edges(&VisibilityGraph::build_brute_force(&fs, &nodes)));
+    let mesh = FreeMesh::new(&fs).expect("mesh");
+    assert_eq!(edges(&VisibilityGraph::build_on_mesh(&fs, &nodes, &mesh)), edges(&fast));
     assert_eq!((nodes.len(), fast.edge_count()), (64, 478));
 }

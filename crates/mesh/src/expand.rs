@@ -17,6 +17,9 @@ struct Step {
     b: u32,
     r: u32,
     l: u32,
+    /// [`Tangent::side`] of the rays `r` and `l` (0 without a tangent filter).
+    side_r: i8,
+    side_l: i8,
     certain: bool,
 }
 
@@ -145,10 +148,31 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         }
     }
 
-    /// Walks from `face` across its edge opposite vertex index `k` (endpoints `a` right and `b`
-    /// left as seen from the viewpoint) with the window from ray `r` to ray `l`.
+    #[inline]
+    fn side(&self, v: u32) -> i8 {
+        self.tangent.map_or(0, |t| t.side(self.p, self.mesh.pos[v as usize]))
+    }
+
+    /// As [`Self::cross_sided`], with the tangent sides of the window's rays still to find.
     #[inline]
     fn cross(&mut self, face: u32, k: usize, a: u32, b: u32, (r, l): (u32, u32), certain: bool) {
+        let (sr, sl) = (self.side(r), self.side(l));
+        self.cross_sided(face, k, (a, b), (r, l), (sr, sl), certain);
+    }
+
+    /// Walks from `face` across its edge opposite vertex index `k` (endpoints `a` right and `b`
+    /// left as seen from the viewpoint) with the window from ray `r` to ray `l`, whose tangent
+    /// sides are `side_r` and `side_l`.
+    #[inline]
+    fn cross_sided(
+        &mut self,
+        face: u32,
+        k: usize,
+        (a, b): (u32, u32),
+        (r, l): (u32, u32),
+        (side_r, side_l): (i8, i8),
+        certain: bool,
+    ) {
         let m = self.mesh;
         if m.walls[face as usize] & (1 << k) != 0 {
             return;
@@ -161,13 +185,11 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         if kind == FaceKind::Blocked {
             return;
         }
-        if let Some(t) = self.tangent {
-            let sr = t.side(self.p, m.pos[r as usize]);
-            if sr != 0 && sr == t.side(self.p, m.pos[l as usize]) {
-                return;
-            }
+        if side_r != 0 && side_r == side_l {
+            // The whole window lies strictly inside the blocked wedge or its mirror image.
+            return;
         }
-        self.stack.push(Step { face: next, a, b, r, l, certain: certain && kind == FaceKind::Free });
+        self.stack.push(Step { face: next, a, b, r, l, side_r, side_l, certain: certain && kind == FaceKind::Free });
     }
 
     fn run(&mut self) {
@@ -203,18 +225,19 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                 } else {
                     self.report_on_ray(o);
                 }
+                let side_o = self.side(o);
                 if sr > 0 {
                     // Right part: across (a, o), the edge opposite b.
-                    self.cross(s.face, ib, s.a, o, (s.r, o), s.certain);
+                    self.cross_sided(s.face, ib, (s.a, o), (s.r, o), (s.side_r, side_o), s.certain);
                 }
                 if sl < 0 {
                     // Left part: across (o, b), the edge opposite a.
-                    self.cross(s.face, ia, o, s.b, (o, s.l), s.certain);
+                    self.cross_sided(s.face, ia, (o, s.b), (o, s.l), (side_o, s.side_l), s.certain);
                 }
             } else if sr < 0 {
-                self.cross(s.face, ia, o, s.b, (s.r, s.l), s.certain);
+                self.cross_sided(s.face, ia, (o, s.b), (s.r, s.l), (s.side_r, s.side_l), s.certain);
             } else {
-                self.cross(s.face, ib, s.a, o, (s.r, s.l), s.certain);
+                self.cross_sided(s.face, ib, (s.a, o), (s.r, s.l), (s.side_r, s.side_l), s.certain);
             }
         }
     }

@@ -109,3 +109,35 @@ fn huge_coordinates_are_refused_with_the_vertex() {
     let err = FreeMesh::new(&FreeSpace::new(&[big], None)).expect_err("too big");
     assert!(err.to_string().contains("vertex 1"), "{err}");
 }
+
+/// Overlapping rectangles whose edges cross (one edge left out of the triangulation), a turned
+/// square and a boundary: every vertex and a point at the crossing, against the exact test.
+#[test]
+fn crossing_edges_and_a_start_on_the_crossing() {
+    let r = |x: f64, y: f64, w: f64, h: f64| {
+        Polygon::new(LineString::from(vec![(x, y), (x + w, y), (x + w, y + h), (x, y + h)]), vec![])
+    };
+    let (s, c) = 30f64.to_radians().sin_cos();
+    let t: Vec<Coord<f64>> = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+        .iter()
+        .map(|&(x, y)| Coord { x: 2.0 + x * c - y * s, y: 5.0 + x * s + y * c })
+        .collect();
+    let b = r(0.0, 0.0, 20.0, 20.0);
+    let obstacles = [
+        r(8.0, 0.0, 3.0, 4.0),
+        r(0.0, 0.0, 2.0, 3.0),
+        Polygon::new(LineString::from(t), vec![]),
+        r(0.0, 2.0, 1.0, 3.0),
+    ];
+    let fs = FreeSpace::new(&obstacles, Some(std::slice::from_ref(&b)));
+    let mesh = FreeMesh::new(&fs).expect("mesh");
+    assert_eq!(mesh.skipped_edges(), 1);
+    for v in 0..fs.vertices().len() {
+        if fs.vertex_cone(v).is_free() {
+            check(&fs, &mesh, fs.vertices()[v], Some(v as u32)).expect("vertex");
+        }
+    }
+    for p in [Coord { x: 2.5, y: 0.5 }, Coord { x: 1.0, y: 3.0 }] {
+        check(&fs, &mesh, p, None).expect("point");
+    }
+}

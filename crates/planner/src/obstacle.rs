@@ -5,11 +5,13 @@ use crate::overlay::Overlay;
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
+use rayon::prelude::*;
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace, FreeSpace};
-use viaplan_graph::{NodeTree, PathNode, VisibilityGraph, dist, path_nodes, visible_candidates};
+use viaplan_graph::{NodeTree, PathNode, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates};
 use viaplan_map::{Map, Query};
-use viaplan_search::{EdgeFilter, astar_filtered};
+use viaplan_mesh::FreeMesh;
+use viaplan_search::{EdgeFilter, Landmarks, astar_filtered, costs_from};
 
 /// How the obstacle planner finds which nodes see each other.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -64,6 +66,14 @@ pub struct ObstaclePlanner {
     pub(crate) node_pos: Vec<Coord<f64>>,
     pub(crate) node_tree: NodeTree,
     pub(crate) graph: Option<VisibilityGraph>,
+    /// The triangulation of the free space (visibility by triangular expansion); `None` when
+    /// spade could not take the coordinates, and then the angular culling of `visible_candidates`
+    /// is used instead.
+    pub(crate) mesh: Option<FreeMesh>,
+    /// Path node of each free-space vertex (`u32::MAX` if none).
+    pub(crate) node_of: Vec<u32>,
+    /// The ALT heuristic's landmarks (`None` with on-demand visibility).
+    landmarks: Option<GraphLandmarks>,
     prepare_seconds: f64,
     /// Cosine of the critical angle, when that pruning is on.
     critical_cos: Option<f64>,
@@ -93,14 +103,35 @@ impl ObstaclePlanner {
             Visibility::Auto => nodes.len() <= options.precompute_limit,
         };
         let node_tree = NodeTree::new(&nodes);
-        let graph = precompute.then(|| VisibilityGraph::build(&cspace.free, &nodes, &node_tree));
-        let node_pos = nodes.iter().map(|n| n.pos).collect();
+        let mesh = FreeMesh::new(&cspace.free).ok();
+        let node_of = node_of_vertex(&cspace.free, &nodes);
+        let node_pos: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
+        let (graph, landmarks) = match (&mesh, precompute) {
+            (_, false) => (None, None),
+            (Some(mesh), true) => {
+                let (graph, tangents) = VisibilityGraph::build_on_mesh_with_tangents(&cspace.free, &nodes, mesh);
+                // Distances are a metric only where no path node is also a point where obstacles
+                // touch (a path may end there but not pass through from one side to the other).
+                let metric = nodes.iter().all(|n| cspace.free.vertex_cone(n.vertex as usize).free_sector_count() == 1);
+                let lm = metric.then(|| {
+                    let see = |p: Coord<f64>, out: &mut Vec<u32>| {
+                        visible_nodes(&cspace.free, Some(mesh), &node_of, &node_pos, &node_tree, p, out)
+                    };
+                    GraphLandmarks::new(&graph, &tangents, &nodes, see)
+                });
+                (Some(graph), lm)
+            }
+            (None, true) => (Some(VisibilityGraph::build(&cspace.free, &nodes, &node_tree)), None),
+        };
         ObstaclePlanner {
             cspace,
             nodes,
             node_pos,
             node_tree,
             graph,
+            mesh,
+            node_of,
+            landmarks,
             prepare_seconds: t0.elapsed().as_secs_f64(),
             critical_cos: options.critical_angle.map(|deg| deg.clamp(0.0, 180.0).to_radians().cos()),
             leave_obstacles: options.leave_obstacles,
@@ -234,11 +265,26 @@ impl ObstaclePlanner {
                 }
             }
         }
+        // The ALT heuristic needs the goal's costs from the landmarks; laid-over obstacles
+        // would break its consistency, so it is used on the prepared map only.
+        let goal_costs = match &self.landmarks {
+            // At a goal where obstacles touch, paths from its sides cannot pass through it, so
+            // the triangle inequality the bound rests on fails there.
+            Some(lm) if overlay.is_empty() && cg.free_sector_count() == 1 => self.goal_costs(lm, g),
+            _ => None,
+        };
         let q = ObstacleQuery { p: self, s, g, cs, cg, overlay, extra, pinch };
         let n = self.nodes.len() as u32;
         let view = QueryView { source: &q };
         let mut filter = ObstacleFilter { q: &q };
-        let out = astar_filtered(view, n, |v| v == n + 1, |e: ViewEdge| e.weight, |v| dist(q.pos(v), g), &mut filter);
+        let heuristic = |v: u32| {
+            let e = dist(q.pos(v), g);
+            match (&goal_costs, &self.landmarks) {
+                (Some(t), Some(lm)) if v < n => e.max(lm.true_costs.lower_bound_undirected(v as usize, t)),
+                _ => e,
+            }
+        };
+        let out = astar_filtered(view, n, |v| v == n + 1, |e: ViewEdge| e.weight, heuristic, &mut filter);
         let seconds = t0.elapsed().as_secs_f64();
         match out.path {
             None => PlanResult::failed(Status::NoPath, out.expanded, seconds),
@@ -251,6 +297,186 @@ impl ObstaclePlanner {
                 r
             }
         }
+    }
+}
+
+/// How many landmarks the ALT heuristic of the precomputed graph uses.
+const LANDMARKS: usize = 8;
+
+/// The ALT heuristic over the precomputed graph: a few landmark nodes, each with two costs to
+/// every node. `bend_costs` are over paths that may bend at the node (arriving along a tangent:
+/// the graph's edges, or a first leg from the landmark tangent at the node), `true_costs` the
+/// shortest-path distances in free space (the last leg may also arrive off a tangent). True
+/// distances are a metric, so `|d(L, goal) - d(L, v)|` is a consistent lower bound both ways;
+/// distances in the reduced graph alone are not (its edges are tangent at both ends, so it can
+/// be longer between two nodes than free space is; the overlay property test found that). Only
+/// built when no path node is a point where obstacles touch, and only used for goals that are
+/// not such points either: a path may end at one from either side but not pass through it, so
+/// the triangle inequality fails there (the symmetry property test found that).
+#[derive(Debug, Clone)]
+struct GraphLandmarks {
+    bend_costs: Landmarks,
+    true_costs: Landmarks,
+}
+
+impl GraphLandmarks {
+    /// Landmarks at the nodes nearest to the corners and side midpoints of the nodes' bounding
+    /// box (the classic planar choice: far apart and on the rim), their costs found in
+    /// parallel. `tangents[u]` lists the nodes `u` sees along a line tangent at `u`; `see`
+    /// lists every node a point sees (checked exactly).
+    fn new(
+        graph: &VisibilityGraph,
+        tangents: &[Vec<u32>],
+        nodes: &[PathNode],
+        see: impl Fn(Coord<f64>, &mut Vec<u32>) + Sync,
+    ) -> Self {
+        let empty = GraphLandmarks { bend_costs: Landmarks::default(), true_costs: Landmarks::default() };
+        if nodes.is_empty() {
+            return empty;
+        }
+        let (mut lo, mut hi) = (nodes[0].pos, nodes[0].pos);
+        for n in nodes {
+            lo = Coord { x: lo.x.min(n.pos.x), y: lo.y.min(n.pos.y) };
+            hi = Coord { x: hi.x.max(n.pos.x), y: hi.y.max(n.pos.y) };
+        }
+        let mid = Coord { x: 0.5 * (lo.x + hi.x), y: 0.5 * (lo.y + hi.y) };
+        let rim = [
+            lo,
+            Coord { x: mid.x, y: lo.y },
+            Coord { x: hi.x, y: lo.y },
+            Coord { x: hi.x, y: mid.y },
+            hi,
+            Coord { x: mid.x, y: hi.y },
+            Coord { x: lo.x, y: hi.y },
+            Coord { x: lo.x, y: mid.y },
+        ];
+        let mut ids: Vec<usize> = Vec::new();
+        for p in rim.iter().take(LANDMARKS) {
+            let best = (0..nodes.len())
+                .filter(|&i| graph.neighbours(i).next().is_some())
+                .min_by(|&a, &b| dist(nodes[a].pos, *p).total_cmp(&dist(nodes[b].pos, *p)).then(a.cmp(&b)));
+            if let Some(b) = best
+                && !ids.contains(&b)
+            {
+                ids.push(b);
+            }
+        }
+        let costs: Vec<(Vec<f64>, Vec<f64>)> = ids
+            .par_iter()
+            .map(|&l| {
+                let at = nodes[l].pos;
+                let mut seen = Vec::new();
+                see(at, &mut seen);
+                // First legs: to every node the landmark sees, tangent there (it may bend there).
+                let first: Vec<ViewEdge> = seen
+                    .iter()
+                    .filter(|&&v| v as usize != l && nodes[v as usize].tangent(at))
+                    .map(|&v| ViewEdge { source: l as u32, target: v, weight: dist(at, nodes[v as usize].pos) })
+                    .collect();
+                let view = QueryView { source: &FromLandmark { graph, landmark: l as u32, first: &first } };
+                let bend = costs_from(view, l, |e: ViewEdge| e.weight);
+                let mut exact = bend.clone();
+                for &v in &seen {
+                    let d = dist(at, nodes[v as usize].pos);
+                    exact[v as usize] = exact[v as usize].min(d);
+                }
+                for (u, list) in tangents.iter().enumerate() {
+                    if bend[u].is_finite() {
+                        for &v in list {
+                            let d = bend[u] + dist(nodes[u].pos, nodes[v as usize].pos);
+                            exact[v as usize] = exact[v as usize].min(d);
+                        }
+                    }
+                }
+                (bend, exact)
+            })
+            .collect();
+        let (bend, exact): (Vec<Vec<f64>>, Vec<Vec<f64>>) = costs.into_iter().unzip();
+        GraphLandmarks { bend_costs: Landmarks::new(ids.clone(), bend), true_costs: Landmarks::new(ids, exact) }
+    }
+}
+
+/// The precomputed visibility graph with a landmark's first legs in place of its own edges, as a
+/// graph for the landmark Dijkstras.
+struct FromLandmark<'a> {
+    graph: &'a VisibilityGraph,
+    landmark: u32,
+    first: &'a [ViewEdge],
+}
+
+impl EdgeSource for FromLandmark<'_> {
+    type Edge = ViewEdge;
+
+    fn node_bound(&self) -> usize {
+        self.graph.node_count()
+    }
+    fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        if v == self.landmark {
+            out.extend_from_slice(self.first);
+        } else {
+            out.extend(self.graph.neighbours(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
+        }
+    }
+}
+
+/// Every path node `p` sees, checked exactly (sorted, each once): by triangular expansion over
+/// `mesh`, or the angular culling where `p` is outside it.
+fn visible_nodes(
+    fs: &FreeSpace,
+    mesh: Option<&FreeMesh>,
+    node_of: &[u32],
+    node_pos: &[Coord<f64>],
+    node_tree: &NodeTree,
+    p: Coord<f64>,
+    out: &mut Vec<u32>,
+) {
+    let mut found: Vec<u32> = Vec::new();
+    let on_mesh = mesh.is_some_and(|mesh| {
+        mesh.visible_from_point(p, |w, certain| {
+            let j = node_of[w as usize];
+            if j != u32::MAX {
+                found.push(j << 1 | u32::from(!certain));
+            }
+        })
+    });
+    if !on_mesh {
+        visible_candidates(fs, node_pos, node_tree, p, &[], None, |j| found.push(j << 1 | 1));
+    }
+    found.sort_unstable();
+    // One entry per node, the certain one first (its low bit is 0).
+    found.dedup_by_key(|x| *x >> 1);
+    let cp = fs.cone_at(p);
+    for x in found {
+        let (j, test) = (x >> 1, x & 1 == 1);
+        let u = node_pos[j as usize];
+        if u != p && cp.free_sector(u).is_some() && (!test || fs.segment_clear(p, u)) {
+            out.push(j);
+        }
+    }
+}
+
+impl ObstaclePlanner {
+    /// The goal's true distance from each landmark: the least, over the nodes that see the goal
+    /// along a line tangent at the node, of the node's bending cost plus that leg, or the
+    /// straight leg when the landmark sees the goal (every shortest path arrives one of these
+    /// ways). `None` when no landmark reaches the goal.
+    fn goal_costs(&self, lm: &GraphLandmarks, g: Coord<f64>) -> Option<Vec<f64>> {
+        let mut seen = Vec::new();
+        visible_nodes(self.free(), self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, g, &mut seen);
+        let mut costs = vec![f64::INFINITY; lm.bend_costs.count()];
+        for j in seen {
+            let (j, u) = (j as usize, self.node_pos[j as usize]);
+            let leg = dist(u, g);
+            let tangent = self.nodes[j].tangent(g);
+            for (l, c) in costs.iter_mut().enumerate() {
+                if lm.bend_costs.ids()[l] == j {
+                    *c = c.min(leg);
+                } else if tangent {
+                    *c = c.min(lm.bend_costs.from(l, j) + leg);
+                }
+            }
+        }
+        costs.iter().any(|c| c.is_finite()).then_some(costs)
     }
 }
 
@@ -309,12 +535,25 @@ impl EdgeSource for ObstacleQuery<'_> {
             // The start, or a corner of the overlay: everything it may see.
             let from = self.pos(v);
             out.push(edge(v, n + 1, from, self.g));
-            visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, from, &[], None, |j| {
-                let node = &nodes[j as usize];
-                if node.tangent(from) {
-                    out.push(edge(v, j, from, node.pos));
-                }
+            let start = out.len();
+            let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
+                mesh.visible_from_point(from, |w, _| {
+                    let j = self.p.node_of[w as usize];
+                    if j != u32::MAX && nodes[j as usize].tangent(from) {
+                        out.push(edge(v, j, from, nodes[j as usize].pos));
+                    }
+                })
             });
+            if on_mesh {
+                dedup_targets(out, start);
+            } else {
+                visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, from, &[], None, |j| {
+                    let node = &nodes[j as usize];
+                    if node.tangent(from) {
+                        out.push(edge(v, j, from, node.pos));
+                    }
+                });
+            }
             to_extra(out, from);
             return;
         }
@@ -326,6 +565,20 @@ impl EdgeSource for ObstacleQuery<'_> {
         match &self.p.graph {
             Some(graph) => {
                 out.extend(graph.neighbours(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }))
+            }
+            None if self.p.mesh.is_some() => {
+                let mesh = self.p.mesh.as_ref().expect("checked");
+                let start = out.len();
+                mesh.visible_from_vertex(a.vertex, Some((a.last, a.first)), |w, _| {
+                    let j = self.p.node_of[w as usize];
+                    if j != u32::MAX && j != v {
+                        let b = &nodes[j as usize];
+                        if a.tangent(b.pos) && b.tangent(a.pos) {
+                            out.push(edge(v, j, a.pos, b.pos));
+                        }
+                    }
+                });
+                dedup_targets(out, start);
             }
             None => {
                 visible_candidates(
@@ -348,6 +601,19 @@ impl EdgeSource for ObstacleQuery<'_> {
             out.push(edge(v, n + 1, a.pos, self.g));
         }
     }
+}
+
+/// Keeps one edge per target among `out[start..]` (the mesh may see a node along two windows).
+fn dedup_targets(out: &mut Vec<ViewEdge>, start: usize) {
+    out[start..].sort_unstable_by_key(|e| e.target);
+    let mut k = start;
+    for i in start..out.len() {
+        if k == start || out[i].target != out[k - 1].target {
+            out[k] = out[i];
+            k += 1;
+        }
+    }
+    out.truncate(k);
 }
 
 struct ObstacleFilter<'a, 'b> {

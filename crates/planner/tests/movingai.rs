@@ -60,8 +60,9 @@ fn aurora_sample() {
     check(&map, &want, 23, Visibility::Precomputed);
 }
 
+/// All 2,990 pairs (3 s in release since visibility comes from the triangulation; it was a
+/// minute before, and ignored).
 #[test]
-#[ignore = "all 2,990 aurora pairs: about a minute in release (cargo xtask test-all)"]
 fn aurora_all_2990_pairs() {
     let map = import_movingai(fixture("aurora.map"), Some(Path::new(&fixture("aurora.scen")))).expect("aurora");
     check(&map, &expected("aurora_expected.tsv"), 1, Visibility::Precomputed);

@@ -37,6 +37,24 @@ impl Ord for Item {
     }
 }
 
+/// Costs from node index `source` to every node (`f64::INFINITY` where unreachable): Dijkstra's
+/// algorithm, as the landmarks use it, for callers that choose their landmarks themselves (and
+/// run these in parallel) before [`Landmarks::new`].
+///
+/// ```
+/// use petgraph::graph::UnGraph;
+/// use petgraph::visit::EdgeRef;
+/// let g = UnGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 2.0)]);
+/// assert_eq!(viaplan_search::costs_from(&g, 0, |e| *e.weight()), vec![0.0, 1.0, 3.0]);
+/// ```
+pub fn costs_from<G, F>(graph: G, source: usize, mut cost: F) -> Vec<f64>
+where
+    G: IntoEdges + NodeIndexable,
+    F: FnMut(G::EdgeRef) -> f64,
+{
+    dijkstra(graph, source, &mut cost)
+}
+
 /// Costs from `source` to every node (`f64::INFINITY` where unreachable).
 fn dijkstra<G, F>(graph: G, source: usize, cost: &mut F) -> Vec<f64>
 where
@@ -106,6 +124,18 @@ impl Landmarks {
         Landmarks { ids, from }
     }
 
+    /// Landmarks chosen by the caller: node indices `ids` and, for each, its costs to every node
+    /// (from [`costs_from`]).
+    pub fn new(ids: Vec<usize>, from: Vec<Vec<f64>>) -> Self {
+        debug_assert_eq!(ids.len(), from.len());
+        Landmarks { ids, from }
+    }
+
+    /// The landmarks' node indices.
+    pub fn ids(&self) -> &[usize] {
+        &self.ids
+    }
+
     /// Number of landmarks.
     pub fn count(&self) -> usize {
         self.ids.len()
@@ -124,6 +154,29 @@ impl Landmarks {
             let dv = self.from[l][v];
             if t.is_finite() && dv.is_finite() {
                 best = best.max(t - dv);
+            }
+        }
+        best
+    }
+
+    /// The ALT lower bound on an undirected graph (costs the same both ways): the largest finite
+    /// `|target[l] - d(l, v)|`, or 0. Consistent, like [`Landmarks::lower_bound`].
+    ///
+    /// ```
+    /// use petgraph::graph::UnGraph;
+    /// use petgraph::visit::EdgeRef;
+    /// use viaplan_search::{Landmarks, costs_from};
+    /// let g = UnGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0)]);
+    /// let lm = Landmarks::new(vec![3], vec![costs_from(&g, 3, |e| *e.weight())]);
+    /// // From node 0 to node 2: the landmark at 3 is 3 from node 0 and 1 from node 2.
+    /// assert_eq!(lm.lower_bound_undirected(0, &[lm.from(0, 2)]), 2.0);
+    /// ```
+    pub fn lower_bound_undirected(&self, v: usize, target: &[f64]) -> f64 {
+        let mut best = 0.0f64;
+        for (l, t) in target.iter().enumerate() {
+            let dv = self.from[l][v];
+            if t.is_finite() && dv.is_finite() {
+                best = best.max((t - dv).abs());
             }
         }
         best

@@ -6,4 +6,4 @@ mod landmarks;
 
 pub use astar::{SearchOutcome, astar, astar_filtered};
 pub use filter::{EdgeFilter, NoFilter};
-pub use landmarks::Landmarks;
+pub use landmarks::{Landmarks, costs_from};
