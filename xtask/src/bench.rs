@@ -64,6 +64,7 @@ fn row(who: &str, env: &str, vertices: String, v: &Value, note: String) -> Row {
 
 pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
     let quick = args.iter().any(|a| a == "--quick");
+    let full = args.iter().any(|a| a == "--full");
     let no_peers = args.iter().any(|a| a == "--no-peers");
     let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
     run(cargo.current_dir(root).args(["build", "--quiet", "--release", "-p", "viaplan-bench", "-p", "viaplan-cli"]))?;
@@ -85,14 +86,6 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             .arg(root.join(format!("fixtures/osm/{osm}.osm.pbf")))
             .arg("--out")
             .arg(tmp.join(format!("{osm}.json"))))?;
-    }
-    let mut envs: Vec<(String, PathBuf, &str)> = vec![
-        ("v1000".into(), root.join("fixtures/bench/v1000.json"), "precomputed"),
-        ("v10000".into(), root.join("fixtures/bench/v10000.json"), "precomputed"),
-    ];
-    if !quick {
-        envs.push(("v50000".into(), root.join("fixtures/bench/v50000.json"), "precomputed"));
-        envs.push(("aurora".into(), aurora.clone(), "precomputed"));
     }
     let mut rows = Vec::new();
     // The roads planner on real OpenStreetMap data: 100 seeded queries between road points.
@@ -147,79 +140,42 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
         );
         rows.push(row("viaplan car", "v1000", "1000".into(), &v, note));
     }
-    for (name, path, vis) in &envs {
-        let mut cmd = Command::new(bin.join("viaplan-bench"));
-        cmd.arg(path).args([
-            "--visibility",
-            vis,
-            "--repeat",
-            if name == "v50000" || name == "aurora" { "1" } else { "5" },
-        ]);
-        if let Some(v) = viaplan_bench(cmd)? {
-            let note = format!(
-                "{} nodes, {} edges, {} queries",
-                num(&v, "nodes").unwrap_or(0.0),
-                num(&v, "edges").map_or("on demand".into(), |e| format!("{e:.0}")),
-                num(&v, "queries").unwrap_or(0.0)
-            );
-            rows.push(row("viaplan", name, num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")), &v, note));
-        }
-    }
     let peers_home = std::env::var("PEERS_HOME")
         .map(PathBuf::from)
         .unwrap_or_else(|_| PathBuf::from(std::env::var("HOME").unwrap_or_default()).join(".cache/peers"));
     let py = peers_home.join("venv/bin/python");
     let harness = root.join("../shared/peers/run_peer.py");
-    if !no_peers && py.exists() && harness.exists() {
-        for (name, path, _) in envs.iter().filter(|e| e.0 != "aurora") {
-            for peer in ["extremitypathfinder", "polyanya"] {
-                if peer == "extremitypathfinder" && name != "v1000" {
-                    rows.push(Row {
-                        who: peer.into(),
-                        env: name.clone(),
-                        vertices: "-".into(),
-                        prep: "-".into(),
-                        median: "-".into(),
-                        p95: "-".into(),
-                        rss: "-".into(),
-                        note: "not run: > 300 s to preprocess at 10,000 vertices (peers/README.md)".into(),
-                    });
-                    continue;
-                }
-                let out_file = tmp.join(format!("{name}.{peer}.json"));
-                let mut cmd = Command::new(&py);
-                cmd.arg(&harness).arg(peer).arg(path).arg("-o").arg(&out_file).args([
-                    "--no-paths",
-                    "--repeat",
-                    "3",
-                    "--time-limit",
-                    "600",
-                ]);
-                cmd.env("PEERS_HOME", &peers_home);
-                eprintln!("$ {cmd:?}");
-                if !cmd.status().map(|s| s.success()).unwrap_or(false) {
-                    continue;
-                }
-                let v: Value = serde_json::from_str(&std::fs::read_to_string(&out_file)?)?;
-                rows.push(Row {
-                    who: peer.into(),
-                    env: name.clone(),
-                    vertices: num(&v, "n_vertices").map_or("-".into(), |x| format!("{x:.0}")),
-                    prep: secs(num(&v, "preprocess_s")),
-                    median: secs(v.get("query_s").and_then(|q| num(q, "median"))),
-                    p95: secs(v.get("query_s").and_then(|q| num(q, "p95"))),
-                    rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
-                    note: if v.get("timed_out").and_then(Value::as_bool) == Some(true) {
-                        "timed out".into()
-                    } else {
-                        String::new()
-                    },
-                });
-            }
-        }
-    } else if !no_peers {
+    let peers = !no_peers && py.exists() && harness.exists();
+    if !no_peers && !peers {
         eprintln!("peers not installed ({} missing): run ../shared/peers/setup.sh to compare", py.display());
     }
+    let peer = |name: &str, env: &Path, out: &Path, repeat: &str| -> Result<Option<Value>> {
+        let mut cmd = Command::new(&py);
+        cmd.arg(&harness).arg(name).arg(env).arg("-o").arg(out).args(["--no-paths", "--repeat", repeat]);
+        cmd.args(["--time-limit", "900"]).env("PEERS_HOME", &peers_home);
+        eprintln!("$ {cmd:?}");
+        if !cmd.status().map(|s| s.success()).unwrap_or(false) {
+            return Ok(None);
+        }
+        Ok(Some(serde_json::from_str(&std::fs::read_to_string(out)?)?))
+    };
+    // extremitypathfinder, through Python, on the smallest map only (> 300 s at 10,000).
+    if peers {
+        let env = root.join("fixtures/bench/v1000.json");
+        if let Some(v) = peer("extremitypathfinder", &env, &tmp.join("v1000.extremitypathfinder.json"), "3")? {
+            rows.push(Row {
+                who: "extremitypathfinder".into(),
+                env: "v1000".into(),
+                vertices: num(&v, "n_vertices").map_or("-".into(), |x| format!("{x:.0}")),
+                prep: secs(num(&v, "preprocess_s")),
+                median: secs(v.get("query_s").and_then(|q| num(q, "median"))),
+                p95: secs(v.get("query_s").and_then(|q| num(q, "p95"))),
+                rss: num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+                note: "not run above 1,000 vertices: > 300 s to preprocess at 10,000 (peers/README.md)".into(),
+            });
+        }
+    }
+    let obstacle = obstacle_table(root, &bin, &tmp, &aurora, quick, full, peers.then_some(&peer))?;
     // OMPL's Reeds-Shepp RRTConnect on the parking fixture, 20 seeded runs per query.
     let has_ompl = py.exists()
         && Command::new(&py).args(["-c", "import ompl, shapely"]).output().is_ok_and(|o| o.status.success());
@@ -275,6 +231,7 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             r.who, r.env, r.vertices, r.prep, r.median, r.p95, r.rss, r.note
         );
     }
+    let table = format!("{obstacle}\n{table}");
     println!("{table}");
     std::fs::write(tmp.join("bench.md"), &table)?;
     eprintln!("table written to {}", tmp.join("bench.md").display());
@@ -296,4 +253,148 @@ fn car_map(from: &Path, to: &Path) -> Result<()> {
     }
     std::fs::write(to, serde_json::to_string(&m)?)?;
     Ok(())
+}
+
+/// A generated benchmark map: its name and the Moving AI files written for it.
+pub(crate) struct GeneratedMap {
+    pub(crate) name: String,
+    pub(crate) map: PathBuf,
+    pub(crate) scen: PathBuf,
+}
+
+/// Writes the seeded benchmark grids into `dir`: random 512 x 512 grids at 10%, 20% and 40%
+/// blocked, a 200 x 200-room maze (601 x 601 cells), and with `full` a 1448 x 1448 random grid
+/// at 20% (about a million obstacle vertices). Each with 40 queries.
+pub(crate) fn write_maps(dir: &Path, full: bool) -> Result<Vec<GeneratedMap>> {
+    use crate::maps::Grid;
+    std::fs::create_dir_all(dir)?;
+    let mut specs: Vec<(String, Grid)> = vec![
+        ("random512-10".into(), Grid::random(512, 512, 0.10, 10)),
+        ("random512-20".into(), Grid::random(512, 512, 0.20, 20)),
+        ("random512-40".into(), Grid::random(512, 512, 0.40, 40)),
+        ("maze601".into(), Grid::maze(200, 7)),
+    ];
+    if full {
+        specs.push(("random1448-20".into(), Grid::random(1448, 1448, 0.20, 1448)));
+    }
+    let mut out = Vec::new();
+    for (name, grid) in specs {
+        let map = dir.join(format!("{name}.map"));
+        let scen = dir.join(format!("{name}.map.scen"));
+        std::fs::write(&map, grid.to_movingai())?;
+        std::fs::write(&scen, grid.scenarios(&format!("{name}.map"), 40, 1))?;
+        eprintln!("wrote {} and {}", map.display(), scen.display());
+        out.push(GeneratedMap { name, map, scen });
+    }
+    Ok(out)
+}
+
+/// The obstacle planner against polyanya, map by map: both on the same file (polyanya's copy
+/// has obstacles with holes cut into triangles) and the same 40 queries spread over the map's
+/// list, in one run. The ratios are viaplan's time over polyanya's.
+fn obstacle_table(
+    root: &Path,
+    bin: &Path,
+    tmp: &Path,
+    aurora: &Path,
+    quick: bool,
+    full: bool,
+    peer: Option<&dyn Fn(&str, &Path, &Path, &str) -> Result<Option<Value>>>,
+) -> Result<String> {
+    let mut maps: Vec<(String, PathBuf)> = vec![
+        ("v1000".into(), root.join("fixtures/bench/v1000.json")),
+        ("v10000".into(), root.join("fixtures/bench/v10000.json")),
+    ];
+    if !quick {
+        maps.push(("v50000".into(), root.join("fixtures/bench/v50000.json")));
+        let arena = tmp.join("arena.json");
+        run(Command::new(bin.join("viaplan"))
+            .args(["import", "movingai"])
+            .arg(root.join("fixtures/movingai/arena.map"))
+            .arg("--scen")
+            .arg(root.join("fixtures/movingai/arena.scen"))
+            .arg("--out")
+            .arg(&arena))?;
+        maps.push(("arena".into(), arena));
+        maps.push(("aurora".into(), aurora.to_path_buf()));
+        for g in write_maps(tmp, full)? {
+            let out = tmp.join(format!("{}.json", g.name));
+            run(Command::new(bin.join("viaplan"))
+                .args(["import", "movingai"])
+                .arg(&g.map)
+                .arg("--scen")
+                .arg(&g.scen)
+                .arg("--out")
+                .arg(&out))?;
+            maps.push((g.name, out));
+        }
+        // Monaco's buildings as obstacles (no roads), 40 seeded queries in open ground.
+        let monaco = tmp.join("monaco-buildings.json");
+        run(Command::new(bin.join("viaplan-bench"))
+            .arg(tmp.join("monaco.json"))
+            .args(["--drop-roads", "--random-queries", "40", "--write-map"])
+            .arg(&monaco))?;
+        maps.push(("monaco buildings".into(), monaco));
+        if full {
+            // Move the million-vertex map to the end.
+            if let Some(i) = maps.iter().position(|m| m.0 == "random1448-20") {
+                let m = maps.remove(i);
+                maps.push(m);
+            }
+        }
+    }
+    let mut table = String::from(
+        "| map | vertices | viaplan prepare | polyanya prepare | prepare ratio | viaplan median | viaplan p95 | polyanya median | polyanya p95 | query ratio | viaplan RSS | polyanya RSS | notes |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (name, path) in &maps {
+        let big = name.starts_with("random") || name.starts_with("maze") || name.starts_with("monaco");
+        let mut cmd = Command::new(bin.join("viaplan-bench"));
+        cmd.arg(path).args(["--spread", "40", "--repeat", if big { "1" } else { "3" }, "--query-repeat", "3"]);
+        let Some(v) = viaplan_bench(cmd)? else { continue };
+        let p = match peer {
+            Some(peer) => {
+                let env = tmp.join(format!("{}.peers.json", name.replace(' ', "-")));
+                run(Command::new(bin.join("viaplan-bench"))
+                    .arg(path)
+                    .args(["--spread", "40", "--peer-env"])
+                    .arg(&env))?;
+                peer(
+                    "polyanya",
+                    &env,
+                    &tmp.join(format!("{}.polyanya.json", name.replace(' ', "-"))),
+                    if big { "1" } else { "3" },
+                )?
+            }
+            None => None,
+        };
+        let pp = p.as_ref().and_then(|p| num(p, "preprocess_s"));
+        let pm = p.as_ref().and_then(|p| p.get("query_s")).and_then(|q| num(q, "median"));
+        let p95 = p.as_ref().and_then(|p| p.get("query_s")).and_then(|q| num(q, "p95"));
+        let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) if b > 0.0 => format!("{:.2}x", a / b),
+            _ => "-".into(),
+        };
+        let mb = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.0} MB"));
+        table += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} nodes, {} edges, {} of {} ok, {} expanded (median) |\n",
+            name,
+            num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
+            secs(num(&v, "preprocess_s")),
+            secs(pp),
+            ratio(num(&v, "preprocess_s"), pp),
+            secs(num(&v, "query_median_s")),
+            secs(num(&v, "query_p95_s")),
+            secs(pm),
+            secs(p95),
+            ratio(num(&v, "query_median_s"), pm),
+            mb(num(&v, "peak_rss_mb")),
+            mb(p.as_ref().and_then(|p| num(p, "peak_rss_mb"))),
+            num(&v, "nodes").unwrap_or(0.0),
+            num(&v, "edges").map_or("on demand".into(), |e| format!("{e:.0}")),
+            num(&v, "ok").unwrap_or(0.0),
+            num(&v, "queries").unwrap_or(0.0),
+            num(&v, "expanded_median").unwrap_or(0.0),
+        );
+    }
+    Ok(table)
 }

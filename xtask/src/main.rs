@@ -6,9 +6,11 @@
 //! - `cargo xtask ci`: format check, clippy with `-D warnings`, docs with `-D warnings`, tests:
 //!   exactly what `.ci/run` runs.
 //! - `cargo xtask test-all`: the tests including the long ignored ones (all 2,990 aurora pairs).
-//! - `cargo xtask bench [--quick] [--no-peers]`: the benchmark table (see `bench.rs`).
+//! - `cargo xtask bench [--quick] [--full] [--no-peers]`: the benchmark table (see `bench.rs`).
+//! - `cargo xtask maps [--full]`: only write the generated benchmark maps (`target/bench`).
 
 mod bench;
+mod maps;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -102,6 +104,7 @@ fn dispatch() -> Result<()> {
         Some("ci") => ci(),
         Some("test-all") => run(cargo().args(["test", "--workspace", "--release", "--", "--include-ignored"])),
         Some("bench") => bench::bench(&root(), &args[1..]),
+        Some("maps") => bench::write_maps(&root().join("target/bench"), args.iter().any(|a| a == "--full")).map(|_| ()),
         _ => {
             eprintln!("usage: cargo xtask plan [MAP] [OPTIONS] | ci | test-all | bench [--quick] [--no-peers]");
             std::process::exit(2)

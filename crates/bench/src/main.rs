@@ -6,6 +6,10 @@
 //! exits: obstacles with holes (which that format cannot hold) are cut into triangles that share
 //! edges, which leaves the free space unchanged (zero-width gaps are closed).
 //!
+//! `--drop-roads` forgets the map's roads; `--random-queries N` replaces its queries by N seeded
+//! pairs of points in free space (grown by the vehicle); `--write-map OUT.json` writes the map
+//! so changed and exits.
+//!
 //! `--road-queries N` replaces the map's queries by N start/goal pairs drawn (with a fixed
 //! seed) from the road points, each moved 3 units off its road.
 //!
@@ -85,6 +89,16 @@ fn main() -> Result<()> {
                 Query::new([a.x + 3.0, a.y], [b.x + 3.0, b.y])
             })
             .collect();
+    }
+    if args.iter().any(|a| a == "--drop-roads") {
+        map.roads.clear();
+    }
+    if let Some(n) = opt("--random-queries") {
+        map.queries = random_free_queries(&map, n.parse().context("--random-queries")?)?;
+    }
+    if let Some(out) = opt("--write-map") {
+        map.write(out)?;
+        return Ok(());
     }
     if let Some(out) = opt("--peer-env") {
         return write_peer_env(&map, out);
@@ -175,4 +189,34 @@ fn write_peer_env(map: &Map, out: &str) -> Result<()> {
     });
     std::fs::write(out, env.to_string()).with_context(|| format!("writing {out}"))?;
     Ok(())
+}
+
+/// `n` seeded queries between points drawn uniformly in the map's box that lie in free space
+/// (obstacles grown by the vehicle's scaling width) and not within 1 unit of an obstacle edge.
+fn random_free_queries(map: &Map, n: usize) -> Result<Vec<Query>> {
+    let rs = map.vehicle.map_or(0.0, |v| v.scaling_width);
+    let polys: Vec<_> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
+    let cs = viaplan_geom::ConfigSpace::new(&polys, map.boundary.as_ref(), rs)?;
+    let Some(bbox) = cs.free.bbox() else { bail!("--random-queries needs a map with obstacles") };
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut unit = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut points = Vec::new();
+    let mut tries = 0usize;
+    while points.len() < 2 * n && tries < 1000 * (n + 1) {
+        tries += 1;
+        let p = geo::Coord { x: bbox.min().x + unit() * bbox.width(), y: bbox.min().y + unit() * bbox.height() };
+        let clear = cs.free.edges_by_distance(p).next().is_none_or(|(_, d2)| d2 > 1.0);
+        if clear && cs.free.point_free(p) {
+            points.push(p);
+        }
+    }
+    if points.len() < 2 * n {
+        bail!("found only {} free points for {n} queries", points.len());
+    }
+    Ok(points.chunks(2).map(|c| Query::new([c[0].x, c[0].y], [c[1].x, c[1].y])).collect())
 }

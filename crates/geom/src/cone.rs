@@ -116,14 +116,49 @@ impl Cone {
     /// `t` (`t != apex`), or `None` when that direction is blocked. An open cone has the one
     /// sector `usize::MAX`.
     pub fn free_sector(&self, t: Coord<f64>) -> Option<usize> {
+        self.free_sector_by(|r| angle_cmp(self.apex, r, t))
+    }
+
+    /// The index of the closed free sector that contains the direction from the apex *away*
+    /// from `t` (the way a straight line from `t` goes on past the apex), or `None` when it is
+    /// blocked. Exact: no point beyond the apex is computed.
+    pub fn free_sector_away(&self, t: Coord<f64>) -> Option<usize> {
+        let apex = self.apex;
+        // Half of the circle of `apex - t`, and the order of a ray against that direction.
+        let h = if t.y < apex.y || (t.y == apex.y && t.x < apex.x) { 0 } else { 1 };
+        self.free_sector_by(|r| {
+            let hr = half(apex, r);
+            if hr != h {
+                return hr.cmp(&h);
+            }
+            match orient(apex, r, t) {
+                1 => Ordering::Greater,
+                -1 => Ordering::Less,
+                _ => Ordering::Equal,
+            }
+        })
+    }
+
+    /// A straight line from `t` through the apex goes on past it within the free sector it came
+    /// in by (what a path through the apex needs; the segment test checks this at every vertex
+    /// a segment passes).
+    pub fn passes_straight(&self, t: Coord<f64>) -> bool {
+        match (self.free_sector(t), self.free_sector_away(t)) {
+            (Some(a), Some(b)) => a == b,
+            _ => false,
+        }
+    }
+
+    /// The free sector holding the direction whose order against each ray `cmp` gives.
+    fn free_sector_by(&self, cmp: impl Fn(Coord<f64>) -> Ordering) -> Option<usize> {
         match &self.kind {
             ConeKind::Open => Some(usize::MAX),
             ConeKind::Blocked => None,
             ConeKind::Sectors { rays, free } => {
                 let n = rays.len();
                 // Index of the first ray strictly after t, counter-clockwise.
-                let pos = rays.partition_point(|r| angle_cmp(self.apex, *r, t) != Ordering::Greater);
-                let on_ray = pos > 0 && angle_cmp(self.apex, rays[pos - 1], t) == Ordering::Equal;
+                let pos = rays.partition_point(|r| cmp(*r) != Ordering::Greater);
+                let on_ray = pos > 0 && cmp(rays[pos - 1]) == Ordering::Equal;
                 // The sector containing t (or starting at the ray t lies on).
                 let s = (pos + n - 1) % n;
                 if on_ray {

@@ -55,3 +55,26 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+    /// The sector a line from `t` goes on into past a vertex is the sector of the reflected
+    /// point `2 apex - t` (exact on a lattice), and `passes_straight` is `passes` to that point.
+    #[test]
+    fn the_way_on_past_a_vertex_is_the_reflected_direction(
+        obstacles in shapes(),
+        (tx, ty) in (-5i32..40, -5i32..40),
+    ) {
+        let fs = FreeSpace::new(&obstacles, None);
+        let t = Coord { x: f64::from(tx), y: f64::from(ty) };
+        for (i, &apex) in fs.vertices().iter().enumerate() {
+            if apex == t {
+                continue;
+            }
+            let cone = fs.vertex_cone(i);
+            let beyond = Coord { x: 2.0 * apex.x - t.x, y: 2.0 * apex.y - t.y };
+            prop_assert_eq!(cone.free_sector_away(t), cone.free_sector(beyond));
+            prop_assert_eq!(cone.passes_straight(t), cone.passes(t, beyond));
+        }
+    }
+}

@@ -74,7 +74,7 @@ impl VisibilityGraph {
             .map_init(Vec::new, |found, i| {
                 let a = &nodes[i];
                 found.clear();
-                mesh.visible_from_vertex(a.vertex, Some((a.last, a.first)), |w, certain| {
+                mesh.visible_from_vertex(fs, a.vertex, Some((a.last, a.first)), |w, certain| {
                     let j = node_of[w as usize];
                     if j != u32::MAX && j as usize != i {
                         found.push((j, !certain));

@@ -3,10 +3,18 @@
 //! a wall, keeping the window of directions through which the point can still see, and report
 //! every vertex that falls inside a window. Every decision is an exact orientation test on input
 //! coordinates, so the walk never loses a vertex to rounding.
+//!
+//! A vertex seen exactly along the edge of a window lies behind the vertex that bounds the
+//! window (the segment to it passes through that vertex), and the ray through both is walked on
+//! beyond it, since the segment may slide along obstacle sides on either hand. Such a segment is
+//! clear when every vertex it passes lets a straight line through within one free sector
+//! (`Cone::passes_straight`), which is checked as the walk goes: a vertex that does not ends the
+//! ray, and the others come out with a proof of visibility and need no segment test.
 
 use crate::mesh::{FaceKind, FreeMesh, Located, NONE};
 use geo::Coord;
-use viaplan_geom::orient;
+use std::collections::HashMap;
+use viaplan_geom::{FreeSpace, orient};
 
 /// A face entered across its edge `(a, b)`, `a` on the right and `b` on the left as seen from
 /// the viewpoint, with the window of directions from ray `r` (right) to ray `l` (left).
@@ -20,7 +28,11 @@ struct Step {
     /// [`Tangent::side`] of the rays `r` and `l` (0 without a tangent filter).
     side_r: i8,
     side_l: i8,
-    certain: bool,
+    /// Every face walked so far is free (no face of overlapping obstacles).
+    free: bool,
+    /// The segments from the viewpoint to `r` and to `l` are certainly clear.
+    clear_r: bool,
+    clear_l: bool,
 }
 
 /// The directions a path node needs: the tangent filter keeps only edges along a line that
@@ -50,13 +62,15 @@ impl Tangent {
 
 struct Expansion<'m, F> {
     mesh: &'m FreeMesh,
+    fs: &'m FreeSpace,
     p: Coord<f64>,
     tangent: Option<Tangent>,
     stack: Vec<Step>,
-    /// Vertices on the edge of a window: the ray from the viewpoint through them is walked on
-    /// beyond them (a segment may pass exactly through a vertex, sliding along obstacle sides).
-    rays: Vec<u32>,
-    walked: std::collections::HashSet<u32>,
+    /// Vertices on the edge of a window, with whether the segment to them is certainly clear:
+    /// the ray from the viewpoint through them is walked on beyond them.
+    rays: Vec<(u32, bool)>,
+    /// Rays walked, and whether the walk knew its start was clear.
+    walked: HashMap<u32, bool>,
     emit: F,
 }
 
@@ -68,20 +82,38 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         }
     }
 
-    /// Reports `v`, seen exactly along the edge of a window, and queues the walk beyond it.
+    /// A straight line from the viewpoint through vertex `v` goes on past it in free space.
     #[inline]
-    fn report_on_ray(&mut self, v: u32) {
-        self.report(v, false);
-        self.rays.push(v);
+    fn passes(&self, v: u32) -> bool {
+        v < self.mesh.n_free && self.fs.vertex_cone(v as usize).passes_straight(self.p)
+    }
+
+    /// Reports `v`, seen exactly along the edge of a window (or as a corner of a first face),
+    /// and queues the walk on beyond it.
+    #[inline]
+    fn report_on_ray(&mut self, v: u32, certain: bool) {
+        self.report(v, certain);
+        self.rays.push((v, certain));
     }
 
     /// Walks the ray from the viewpoint through vertex `o` on beyond `o`, reporting every vertex
-    /// exactly on it, until it crosses a wall or enters a blocked face.
-    fn walk_ray(&mut self, mut o: u32) {
+    /// exactly on it, until it crosses a wall or enters a blocked face. `clear`: the segment to
+    /// `o` is certainly clear.
+    fn walk_ray(&mut self, mut o: u32, clear: bool) {
         let m = self.mesh;
         let p = self.p;
+        // Clear up to the vertex being left and every face on the way free.
+        let mut clear = clear;
         'vertex: loop {
-            if !self.walked.insert(o) {
+            match self.walked.get(&o) {
+                Some(&known) if known || !clear => return,
+                _ => {
+                    self.walked.insert(o, clear);
+                }
+            }
+            if !self.passes(o) {
+                // A straight line cannot go on past `o` (it would enter an obstacle or squeeze
+                // between two that touch there): nothing beyond is seen along this ray.
                 return;
             }
             let po = m.pos[o as usize];
@@ -95,18 +127,22 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                 if sa > 0 || sb > 0 {
                     continue;
                 }
-                if sa == 0 {
-                    self.report(a, false);
-                    o = a;
+                if sa == 0 || sb == 0 {
+                    // Along the edge to `a` (or `b`): no vertex lies between, and it is clear
+                    // when a free face borders it (else an edge left out may cross it).
+                    let (next, k) = if sa == 0 { (a, (j + 2) % 3) } else { (b, (j + 1) % 3) };
+                    let other = m.nbr[f as usize][k];
+                    let free_side = m.kind[f as usize] == FaceKind::Free
+                        || (other != NONE && m.kind[other as usize] == FaceKind::Free);
+                    clear = clear && free_side;
+                    self.report(next, clear);
+                    o = next;
                     continue 'vertex;
                 }
-                if sb == 0 {
-                    self.report(b, false);
-                    o = b;
-                    continue 'vertex;
-                }
-                if m.kind[f as usize] == FaceKind::Blocked {
-                    return;
+                match m.kind[f as usize] {
+                    FaceKind::Blocked => return,
+                    FaceKind::Mixed => clear = false,
+                    FaceKind::Free => {}
                 }
                 // Strictly inside the face: cross its far edge and walk on through faces.
                 let (mut face, mut k, mut x, mut y) = (f, j, a, b);
@@ -115,8 +151,13 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                         return;
                     }
                     let g = m.nbr[face as usize][k];
-                    if g == NONE || m.kind[g as usize] == FaceKind::Blocked {
+                    if g == NONE {
                         return;
+                    }
+                    match m.kind[g as usize] {
+                        FaceKind::Blocked => return,
+                        FaceKind::Mixed => clear = false,
+                        FaceKind::Free => {}
                     }
                     let tg = m.tri[g as usize];
                     let (mut ix, mut iy, mut iw) = (0, 0, 0);
@@ -132,7 +173,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     let w = tg[iw];
                     let sw = orient(p, po, m.pos[w as usize]);
                     if sw == 0 {
-                        self.report(w, false);
+                        self.report(w, clear);
                         o = w;
                         continue 'vertex;
                     }
@@ -153,26 +194,10 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         self.tangent.map_or(0, |t| t.side(self.p, self.mesh.pos[v as usize]))
     }
 
-    /// As [`Self::cross_sided`], with the tangent sides of the window's rays still to find.
+    /// Walks from `face` across its edge opposite vertex index `k` into the face beyond, with
+    /// the window of `step` (its `face` is set here).
     #[inline]
-    fn cross(&mut self, face: u32, k: usize, a: u32, b: u32, (r, l): (u32, u32), certain: bool) {
-        let (sr, sl) = (self.side(r), self.side(l));
-        self.cross_sided(face, k, (a, b), (r, l), (sr, sl), certain);
-    }
-
-    /// Walks from `face` across its edge opposite vertex index `k` (endpoints `a` right and `b`
-    /// left as seen from the viewpoint) with the window from ray `r` to ray `l`, whose tangent
-    /// sides are `side_r` and `side_l`.
-    #[inline]
-    fn cross_sided(
-        &mut self,
-        face: u32,
-        k: usize,
-        (a, b): (u32, u32),
-        (r, l): (u32, u32),
-        (side_r, side_l): (i8, i8),
-        certain: bool,
-    ) {
+    fn cross(&mut self, face: u32, k: usize, mut step: Step) {
         let m = self.mesh;
         if m.walls[face as usize] & (1 << k) != 0 {
             return;
@@ -185,11 +210,21 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         if kind == FaceKind::Blocked {
             return;
         }
-        if side_r != 0 && side_r == side_l {
+        if step.side_r != 0 && step.side_r == step.side_l {
             // The whole window lies strictly inside the blocked wedge or its mirror image.
             return;
         }
-        self.stack.push(Step { face: next, a, b, r, l, side_r, side_l, certain: certain && kind == FaceKind::Free });
+        step.face = next;
+        step.free = step.free && kind == FaceKind::Free;
+        self.stack.push(step);
+    }
+
+    /// A first window, from ray `r` to ray `l`, across edge `(r, l)` of `face` (opposite its
+    /// vertex index `k`); `free`: the face is free.
+    fn first_window(&mut self, face: u32, k: usize, (r, l): (u32, u32), free: bool) {
+        let (side_r, side_l) = (self.side(r), self.side(l));
+        let step = Step { face, a: r, b: l, r, l, side_r, side_l, free, clear_r: free, clear_l: free };
+        self.cross(face, k, step);
     }
 
     fn run(&mut self) {
@@ -197,8 +232,8 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         loop {
             let Some(s) = self.stack.pop() else {
                 match self.rays.pop() {
-                    Some(v) => {
-                        self.walk_ray(v);
+                    Some((v, clear)) => {
+                        self.walk_ray(v, clear);
                         continue;
                     }
                     None => return,
@@ -220,24 +255,38 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
             let sr = orient(self.p, m.pos[s.r as usize], po);
             let sl = orient(self.p, m.pos[s.l as usize], po);
             if sr >= 0 && sl <= 0 {
-                if sr > 0 && sl < 0 {
-                    self.report(o, s.certain);
+                // In the window. Strictly inside, the segment to `o` runs inside the walked
+                // faces; on a bounding ray, it passes through the vertex that bounds it.
+                let clear = if sr > 0 && sl < 0 {
+                    self.report(o, s.free);
+                    s.free
                 } else {
-                    self.report_on_ray(o);
-                }
+                    let (bound, clear) = if sr == 0 { (s.r, s.clear_r) } else { (s.l, s.clear_l) };
+                    if self.passes(bound) {
+                        let clear = s.free && clear;
+                        self.report_on_ray(o, clear);
+                        clear
+                    } else {
+                        // Hidden behind the vertex that bounds the window: a straight line
+                        // cannot go on past it.
+                        false
+                    }
+                };
                 let side_o = self.side(o);
                 if sr > 0 {
                     // Right part: across (a, o), the edge opposite b.
-                    self.cross_sided(s.face, ib, (s.a, o), (s.r, o), (s.side_r, side_o), s.certain);
+                    let step = Step { b: o, l: o, side_l: side_o, clear_l: clear, ..s };
+                    self.cross(s.face, ib, step);
                 }
                 if sl < 0 {
                     // Left part: across (o, b), the edge opposite a.
-                    self.cross_sided(s.face, ia, (o, s.b), (o, s.l), (side_o, s.side_l), s.certain);
+                    let step = Step { a: o, r: o, side_r: side_o, clear_r: clear, ..s };
+                    self.cross(s.face, ia, step);
                 }
             } else if sr < 0 {
-                self.cross_sided(s.face, ia, (o, s.b), (s.r, s.l), (s.side_r, s.side_l), s.certain);
+                self.cross(s.face, ia, Step { a: o, ..s });
             } else {
-                self.cross_sided(s.face, ib, (s.a, o), (s.r, s.l), (s.side_r, s.side_l), s.certain);
+                self.cross(s.face, ib, Step { b: o, ..s });
             }
         }
     }
@@ -253,11 +302,11 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
             let t = m.tri[f as usize];
             let j = t.iter().position(|&x| x == v).unwrap_or(0);
             let (a, b) = (t[(j + 1) % 3], t[(j + 2) % 3]);
-            let certain = kind == FaceKind::Free;
-            self.report(a, certain);
-            self.report(b, certain);
-            self.rays.extend([a, b]);
-            self.cross(f, j, a, b, (a, b), certain);
+            // The segments to `a` and `b` are edges of a free face.
+            let free = kind == FaceKind::Free;
+            self.report_on_ray(a, free);
+            self.report_on_ray(b, free);
+            self.first_window(f, j, (a, b), free);
         }
     }
 
@@ -269,58 +318,66 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         if kind == FaceKind::Blocked {
             return;
         }
-        let certain = kind == FaceKind::Free;
+        let free = kind == FaceKind::Free;
         let t = m.tri[f as usize];
         for k in 0..3 {
             let (x, y) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            self.report(t[k], certain);
-            self.rays.push(t[k]);
+            self.report_on_ray(t[k], free);
             if orient(m.pos[x as usize], m.pos[y as usize], self.p) > 0 {
-                self.cross(f, k, x, y, (x, y), certain);
+                self.first_window(f, k, (x, y), free);
             }
         }
     }
 }
 
 impl FreeMesh {
-    /// Every free-space vertex visible from free-space vertex `v`, each with whether the
-    /// segment to it is certainly clear (it runs through the inside of free faces): `false`
-    /// means it may be clear and needs the exact segment test. Vertices may be reported more
-    /// than once. With `tangent = Some((last, first))` (a path node's blocked wedge, as in
+    /// Every vertex of `fs` (the free space this mesh triangulates) visible from its vertex
+    /// `v`, each with whether the segment to it is certainly clear (it runs through free faces
+    /// and passes every vertex on it straight): `false` means it may be clear and needs the
+    /// exact segment test. Vertices may be reported more than once. With
+    /// `tangent = Some((last, first))` (a path node's blocked wedge, as in
     /// `viaplan_graph::PathNode`), windows that only hold directions no tangent could take are
     /// not walked.
     ///
     /// The result is a superset of the vertices `v` sees in the closed free space, minus the
     /// segments that leave `v` into a blocked face.
-    pub fn visible_from_vertex(&self, v: u32, tangent: Option<(Coord<f64>, Coord<f64>)>, emit: impl FnMut(u32, bool)) {
+    pub fn visible_from_vertex(
+        &self,
+        fs: &FreeSpace,
+        v: u32,
+        tangent: Option<(Coord<f64>, Coord<f64>)>,
+        emit: impl FnMut(u32, bool),
+    ) {
         if v >= self.n_free {
             return;
         }
         let mut e = Expansion {
             mesh: self,
+            fs,
             p: self.pos[v as usize],
             tangent: tangent.map(|(last, first)| Tangent { last, first }),
             stack: Vec::new(),
             rays: Vec::new(),
-            walked: Default::default(),
+            walked: HashMap::new(),
             emit,
         };
         e.start_at_vertex(v);
         e.run();
     }
 
-    /// Every free-space vertex visible from the point `p`, as in
+    /// Every vertex of `fs` visible from the point `p`, as in
     /// [`FreeMesh::visible_from_vertex`]. Returns `false` (and reports nothing) when `p` lies
     /// outside the mesh's frame, where the caller needs another way.
-    pub fn visible_from_point(&self, p: Coord<f64>, emit: impl FnMut(u32, bool)) -> bool {
+    pub fn visible_from_point(&self, fs: &FreeSpace, p: Coord<f64>, emit: impl FnMut(u32, bool)) -> bool {
         let Some(at) = self.locate(p) else { return false };
         let mut e = Expansion {
             mesh: self,
+            fs,
             p,
             tangent: None,
             stack: Vec::new(),
             rays: Vec::new(),
-            walked: Default::default(),
+            walked: HashMap::new(),
             emit,
         };
         match at {

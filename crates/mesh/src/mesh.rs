@@ -4,7 +4,7 @@
 
 use crate::MeshError;
 use geo::Coord;
-use spade::handles::{FixedVertexHandle, VertexHandle};
+use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, PositionInTriangulation, Triangulation};
 use viaplan_geom::{FreeSpace, orient};
 
@@ -57,7 +57,7 @@ pub(crate) enum FaceKind {
 /// // reported as not certainly clear need the exact segment test.
 /// let p = coord! { x: -1., y: 3. };
 /// let mut seen = vec![];
-/// assert!(mesh.visible_from_point(p, |v, certain| {
+/// assert!(mesh.visible_from_point(&fs, p, |v, certain| {
 ///     let q = fs.vertices()[v as usize];
 ///     if certain || fs.segment_clear(p, q) {
 ///         seen.push(q);
@@ -208,11 +208,32 @@ impl FreeMesh {
     /// exact point test at a point strictly inside one of its faces.
     fn classify(&mut self, fs: &FreeSpace, conflicts: &[[usize; 2]]) {
         let nf = self.tri.len();
+        // Faces a left-out edge crosses (or runs along): mixed, and barriers to the fill.
+        let mut crossed = vec![false; nf];
+        for &[a, b] in conflicts {
+            let (ha, hb) = (FixedVertexHandle::from_index(a), FixedVertexHandle::from_index(b));
+            for x in spade::LineIntersectionIterator::new_from_handles(&self.cdt, ha, hb) {
+                let mut mark = |e: spade::handles::DirectedEdgeHandle<'_, MeshVertex, (), _, ()>| {
+                    for f in [e.face(), e.rev().face()] {
+                        if let Some(f) = f.as_inner() {
+                            crossed[f.fix().index() - 1] = true;
+                        }
+                    }
+                };
+                match x {
+                    spade::Intersection::EdgeIntersection(e) | spade::Intersection::EdgeOverlap(e) => mark(e),
+                    // Passing through a vertex only touches the faces around it.
+                    spade::Intersection::VertexIntersection(_) => {}
+                }
+            }
+        }
+        // The other faces, joined across edges that are not constraints, form regions that no
+        // obstacle boundary enters: each is all free or all blocked.
         let mut comp = vec![NONE; nf];
         let mut n_comp = 0u32;
         let mut stack = Vec::new();
         for f0 in 0..nf {
-            if comp[f0] != NONE {
+            if comp[f0] != NONE || crossed[f0] {
                 continue;
             }
             comp[f0] = n_comp;
@@ -220,7 +241,11 @@ impl FreeMesh {
             while let Some(f) = stack.pop() {
                 for k in 0..3 {
                     let g = self.nbr[f as usize][k];
-                    if g != NONE && self.walls[f as usize] & (1 << k) == 0 && comp[g as usize] == NONE {
+                    if g != NONE
+                        && self.walls[f as usize] & (1 << k) == 0
+                        && comp[g as usize] == NONE
+                        && !crossed[g as usize]
+                    {
                         comp[g as usize] = n_comp;
                         stack.push(g);
                     }
@@ -228,44 +253,20 @@ impl FreeMesh {
             }
             n_comp += 1;
         }
-        let mut mixed = vec![false; n_comp as usize];
-        for &[a, b] in conflicts {
-            let (ha, hb) = (FixedVertexHandle::from_index(a), FixedVertexHandle::from_index(b));
-            for x in spade::LineIntersectionIterator::new_from_handles(&self.cdt, ha, hb) {
-                let mut mark = |e: spade::handles::DirectedEdgeHandle<'_, MeshVertex, (), _, ()>| {
-                    for f in [e.face(), e.rev().face()] {
-                        if let Some(f) = f.as_inner() {
-                            mixed[comp[f.fix().index() - 1] as usize] = true;
-                        }
-                    }
-                };
-                match x {
-                    spade::Intersection::EdgeIntersection(e) | spade::Intersection::EdgeOverlap(e) => mark(e),
-                    spade::Intersection::VertexIntersection(v) => {
-                        let v: VertexHandle<'_, MeshVertex, (), _, ()> = v;
-                        for e in v.out_edges() {
-                            mark(e);
-                        }
-                    }
-                }
-            }
-        }
-        // One decided face per component.
-        let mut state: Vec<Option<FaceKind>> =
-            mixed.iter().map(|&m| if m { Some(FaceKind::Mixed) } else { None }).collect();
+        // One decided face per region.
+        let mut state: Vec<Option<FaceKind>> = vec![None; n_comp as usize];
         for (t, &c) in self.tri.iter().zip(&comp) {
-            let c = c as usize;
-            if state[c].is_some() {
+            if c == NONE || state[c as usize].is_some() {
                 continue;
             }
             let [a, b, d] = t.map(|v| self.pos[v as usize]);
             let m = Coord { x: (a.x + b.x + d.x) / 3.0, y: (a.y + b.y + d.y) / 3.0 };
             if orient(a, b, m) > 0 && orient(b, d, m) > 0 && orient(d, a, m) > 0 {
-                state[c] = Some(if fs.point_free(m) { FaceKind::Free } else { FaceKind::Blocked });
+                state[c as usize] = Some(if fs.point_free(m) { FaceKind::Free } else { FaceKind::Blocked });
             }
         }
         for (kind, c) in self.kind.iter_mut().zip(&comp) {
-            *kind = state[*c as usize].unwrap_or(FaceKind::Mixed);
+            *kind = if *c == NONE { FaceKind::Mixed } else { state[*c as usize].unwrap_or(FaceKind::Mixed) };
         }
     }
 

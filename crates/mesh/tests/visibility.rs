@@ -37,9 +37,9 @@ fn free_space(obstacles: &[Polygon<f64>], bounded: bool) -> FreeSpace {
 fn check(fs: &FreeSpace, mesh: &FreeMesh, p: Coord<f64>, v: Option<u32>) -> Result<(), TestCaseError> {
     let mut seen: Vec<(u32, bool)> = Vec::new();
     match v {
-        Some(v) => mesh.visible_from_vertex(v, None, |w, c| seen.push((w, c))),
+        Some(v) => mesh.visible_from_vertex(fs, v, None, |w, c| seen.push((w, c))),
         None => {
-            if !mesh.visible_from_point(p, |w, c| seen.push((w, c))) {
+            if !mesh.visible_from_point(fs, p, |w, c| seen.push((w, c))) {
                 // Outside the frame (seven times the map's box): the caller's fallback.
                 let b = fs.bbox().expect("a map");
                 prop_assert!(p.x < b.min().x || p.y < b.min().y || p.x > b.max().x || p.y > b.max().y);
@@ -139,5 +139,26 @@ fn crossing_edges_and_a_start_on_the_crossing() {
     }
     for p in [Coord { x: 2.5, y: 0.5 }, Coord { x: 1.0, y: 3.0 }] {
         check(&fs, &mesh, p, None).expect("point");
+    }
+}
+
+/// A triangle overlapping a rectangle: the ray from (3, 13) slides along the triangle's
+/// hypotenuse, which runs through the rectangle (its crossing edge left out of the mesh). Found
+/// by the graph's property test.
+#[test]
+fn sliding_along_an_edge_through_an_overlap_is_not_certain() {
+    let poly = |p: &[(f64, f64)]| Polygon::new(LineString::from(p.to_vec()), vec![]);
+    let obstacles = [
+        poly(&[(0.0, 11.0), (3.0, 11.0), (3.0, 13.0), (0.0, 13.0)]),
+        poly(&[(4.0, 7.0), (5.0, 7.0), (4.0, 10.0)]),
+        poly(&[(1.0, 8.0), (5.0, 8.0), (5.0, 9.0), (1.0, 9.0)]),
+    ];
+    let fs = free_space(&obstacles, true);
+    let mesh = FreeMesh::new(&fs).expect("mesh");
+    assert!(mesh.skipped_edges() > 0);
+    for v in 0..fs.vertices().len() {
+        if fs.vertex_cone(v).is_free() {
+            check(&fs, &mesh, fs.vertices()[v], Some(v as u32)).expect("vertex");
+        }
     }
 }

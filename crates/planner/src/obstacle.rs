@@ -50,7 +50,7 @@ impl Default for ObstacleOptions {
     fn default() -> Self {
         ObstacleOptions {
             visibility: Visibility::Auto,
-            precompute_limit: 50_000,
+            precompute_limit: 2_000_000,
             scaling_width: None,
             critical_angle: None,
             leave_obstacles: false,
@@ -110,15 +110,10 @@ impl ObstaclePlanner {
             (_, false) => (None, None),
             (Some(mesh), true) => {
                 let (graph, tangents) = VisibilityGraph::build_on_mesh_with_tangents(&cspace.free, &nodes, mesh);
-                // Distances are a metric only where no path node is also a point where obstacles
-                // touch (a path may end there but not pass through from one side to the other).
-                let metric = nodes.iter().all(|n| cspace.free.vertex_cone(n.vertex as usize).free_sector_count() == 1);
-                let lm = metric.then(|| {
-                    let see = |p: Coord<f64>, out: &mut Vec<u32>| {
-                        visible_nodes(&cspace.free, Some(mesh), &node_of, &node_pos, &node_tree, p, out)
-                    };
-                    GraphLandmarks::new(&graph, &tangents, &nodes, see)
-                });
+                let see = |p: Coord<f64>, out: &mut Vec<u32>| {
+                    visible_nodes(&cspace.free, Some(mesh), &node_of, &node_pos, &node_tree, p, out)
+                };
+                let lm = Some(GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, see));
                 (Some(graph), lm)
             }
             (None, true) => (Some(VisibilityGraph::build(&cspace.free, &nodes, &node_tree)), None),
@@ -309,10 +304,11 @@ const LANDMARKS: usize = 8;
 /// shortest-path distances in free space (the last leg may also arrive off a tangent). True
 /// distances are a metric, so `|d(L, goal) - d(L, v)|` is a consistent lower bound both ways;
 /// distances in the reduced graph alone are not (its edges are tangent at both ends, so it can
-/// be longer between two nodes than free space is; the overlay property test found that). Only
-/// built when no path node is a point where obstacles touch, and only used for goals that are
-/// not such points either: a path may end at one from either side but not pass through it, so
-/// the triangle inequality fails there (the symmetry property test found that).
+/// be longer between two nodes than free space is; the overlay property test found that). A
+/// path may end at a point where obstacles touch coming from any side, but not pass through it
+/// from one side to another, so the triangle inequality fails there (the symmetry property test
+/// found that): at path nodes that are such points only arrivals in the wide sector count (the
+/// sector the search leaves them by), and goals that are such points get no landmark bound.
 #[derive(Debug, Clone)]
 struct GraphLandmarks {
     bend_costs: Landmarks,
@@ -325,6 +321,7 @@ impl GraphLandmarks {
     /// parallel. `tangents[u]` lists the nodes `u` sees along a line tangent at `u`; `see`
     /// lists every node a point sees (checked exactly).
     fn new(
+        fs: &FreeSpace,
         graph: &VisibilityGraph,
         tangents: &[Vec<u32>],
         nodes: &[PathNode],
@@ -361,6 +358,12 @@ impl GraphLandmarks {
                 ids.push(b);
             }
         }
+        // At a node where obstacles also touch, a path that goes on around the corner must have
+        // arrived in its wide sector: only such arrivals count for it.
+        let arrives = |v: usize, from: Coord<f64>| {
+            let cone = fs.vertex_cone(nodes[v].vertex as usize);
+            cone.free_sector_count() == 1 || cone.free_sector(from) == cone.reflex_sector().map(|r| r.0)
+        };
         let costs: Vec<(Vec<f64>, Vec<f64>)> = ids
             .par_iter()
             .map(|&l| {
@@ -377,14 +380,18 @@ impl GraphLandmarks {
                 let bend = costs_from(view, l, |e: ViewEdge| e.weight);
                 let mut exact = bend.clone();
                 for &v in &seen {
-                    let d = dist(at, nodes[v as usize].pos);
-                    exact[v as usize] = exact[v as usize].min(d);
+                    if arrives(v as usize, at) {
+                        let d = dist(at, nodes[v as usize].pos);
+                        exact[v as usize] = exact[v as usize].min(d);
+                    }
                 }
                 for (u, list) in tangents.iter().enumerate() {
                     if bend[u].is_finite() {
                         for &v in list {
-                            let d = bend[u] + dist(nodes[u].pos, nodes[v as usize].pos);
-                            exact[v as usize] = exact[v as usize].min(d);
+                            if arrives(v as usize, nodes[u].pos) {
+                                let d = bend[u] + dist(nodes[u].pos, nodes[v as usize].pos);
+                                exact[v as usize] = exact[v as usize].min(d);
+                            }
                         }
                     }
                 }
@@ -432,7 +439,7 @@ fn visible_nodes(
 ) {
     let mut found: Vec<u32> = Vec::new();
     let on_mesh = mesh.is_some_and(|mesh| {
-        mesh.visible_from_point(p, |w, certain| {
+        mesh.visible_from_point(fs, p, |w, certain| {
             let j = node_of[w as usize];
             if j != u32::MAX {
                 found.push(j << 1 | u32::from(!certain));
@@ -537,7 +544,7 @@ impl EdgeSource for ObstacleQuery<'_> {
             out.push(edge(v, n + 1, from, self.g));
             let start = out.len();
             let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
-                mesh.visible_from_point(from, |w, _| {
+                mesh.visible_from_point(fs, from, |w, _| {
                     let j = self.p.node_of[w as usize];
                     if j != u32::MAX && nodes[j as usize].tangent(from) {
                         out.push(edge(v, j, from, nodes[j as usize].pos));
@@ -569,7 +576,7 @@ impl EdgeSource for ObstacleQuery<'_> {
             None if self.p.mesh.is_some() => {
                 let mesh = self.p.mesh.as_ref().expect("checked");
                 let start = out.len();
-                mesh.visible_from_vertex(a.vertex, Some((a.last, a.first)), |w, _| {
+                mesh.visible_from_vertex(fs, a.vertex, Some((a.last, a.first)), |w, _| {
                     let j = self.p.node_of[w as usize];
                     if j != u32::MAX && j != v {
                         let b = &nodes[j as usize];
