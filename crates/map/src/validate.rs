@@ -100,10 +100,11 @@ pub(crate) fn check_simple(rings: &[Vec<Coord<f64>>], names: &[String], problems
                 ok = false;
                 if reported < 5 {
                     let (ea, fa) = (e.idx.min(f.idx), e.idx.max(f.idx));
+                    let m = meeting_point(e.a, e.b, f.a, f.b);
                     let what = if e.ring == f.ring {
-                        format!("is self-intersecting: edge {ea} and edge {fa} meet near ({}, {})", f.a.x, f.a.y)
+                        format!("is self-intersecting: edge {ea} and edge {fa} meet near ({}, {})", m.x, m.y)
                     } else {
-                        format!("{} and {} intersect near ({}, {})", names[e.ring], names[f.ring], f.a.x, f.a.y)
+                        format!("{} and {} intersect near ({}, {})", names[e.ring], names[f.ring], m.x, m.y)
                     };
                     let at = if e.ring == f.ring { names[e.ring].clone() } else { String::new() };
                     problems.push(Problem::new(at, what));
@@ -116,6 +117,20 @@ pub(crate) fn check_simple(rings: &[Vec<Coord<f64>>], names: &[String], problems
         problems.push(Problem::new(names[0].clone(), format!("{} more intersections not listed", reported - 5)));
     }
     ok
+}
+
+/// Where segments `a b` and `c d` (known to meet) meet: their crossing point, or for segments
+/// that overlap or touch, the first point of one on the other. Rounded to 6 significant
+/// digits for the message, since it is computed in floating point.
+fn meeting_point(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>, d: Coord<f64>) -> Coord<f64> {
+    use geo::line_intersection::{LineIntersection, line_intersection};
+    let round = |v: f64| if v == 0.0 { 0.0 } else { format!("{v:.6e}").parse().unwrap_or(v) };
+    let p = match line_intersection(geo::Line::new(a, b), geo::Line::new(c, d)) {
+        Some(LineIntersection::SinglePoint { intersection, .. }) => intersection,
+        Some(LineIntersection::Collinear { intersection }) => intersection.start,
+        None => c,
+    };
+    Coord { x: round(p.x), y: round(p.y) }
 }
 
 /// Builds a validated polygon from cleaned rings (exterior first), oriented CCW with CW holes.
