@@ -289,6 +289,9 @@ pub(crate) fn write_maps(dir: &Path, full: bool) -> Result<Vec<GeneratedMap>> {
     Ok(out)
 }
 
+/// Runs one peer on an environment file with a repeat count, its result JSON if it ran.
+type PeerRun<'a> = dyn Fn(&str, &Path, &Path, &str) -> Result<Option<Value>> + 'a;
+
 /// The obstacle planner against polyanya, map by map: both on the same file (polyanya's copy
 /// has obstacles with holes cut into triangles) and the same 40 queries spread over the map's
 /// list, in one run. The ratios are viaplan's time over polyanya's.
@@ -299,7 +302,7 @@ fn obstacle_table(
     aurora: &Path,
     quick: bool,
     full: bool,
-    peer: Option<&dyn Fn(&str, &Path, &Path, &str) -> Result<Option<Value>>>,
+    peer: Option<&PeerRun<'_>>,
 ) -> Result<String> {
     let mut maps: Vec<(String, PathBuf)> = vec![
         ("v1000".into(), root.join("fixtures/bench/v1000.json")),

@@ -64,6 +64,31 @@ pub(crate) struct PlanArgs {
     /// Plan only the first N queries.
     #[arg(long)]
     limit: Option<usize>,
+    /// The most memory the precomputed visibility graph may take (`512MiB`, `2GiB`, bytes
+    /// without a unit; default three quarters of the memory available). Beyond it, `auto`
+    /// finds visibility on demand and `precomputed` stops with the figure it needed.
+    #[arg(long, value_parser = parse_bytes, value_name = "SIZE")]
+    memory_limit: Option<usize>,
+}
+
+/// `512MiB`, `2GiB`, `64KiB`, `1.5GB` or plain bytes.
+pub(crate) fn parse_bytes(s: &str) -> Result<usize, String> {
+    let t = s.trim();
+    let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let n: f64 = num.trim().parse().map_err(|_| format!("\"{s}\" is not a size such as 512MiB or 2GiB"))?;
+    let scale = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1.0,
+        "k" | "kb" | "kib" => 1024.0,
+        "m" | "mb" | "mib" => 1024.0 * 1024.0,
+        "g" | "gb" | "gib" => 1024.0 * 1024.0 * 1024.0,
+        "t" | "tb" | "tib" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        other => return Err(format!("unknown unit \"{other}\" in \"{s}\" (use KiB, MiB, GiB)")),
+    };
+    if !(n.is_finite() && n >= 0.0) {
+        return Err(format!("\"{s}\" is not a size"));
+    }
+    Ok((n * scale) as usize)
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -90,6 +115,7 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     options.obstacle.scaling_width = args.scaling_width;
     options.obstacle.critical_angle = args.critical_angle;
     options.obstacle.leave_obstacles = args.leave_obstacles;
+    options.obstacle.memory_limit = args.memory_limit;
     options.roads.off_road_factor = args.off_road_factor;
     options.roads.scaling_width = args.scaling_width;
     options.roads.max_off_road_leg = args.max_off_road_leg;
@@ -111,6 +137,19 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     // Progress on a terminal only (indicatif draws nothing when stderr is not a terminal).
     let bar = indicatif::ProgressBar::new_spinner().with_message(format!("preparing the {name} planner"));
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    // Long preparations report how far they are: the spinner becomes a bar.
+    let shown = bar.clone();
+    options.obstacle.progress = viaplan_planner::Progress::new(move |stage, done, total| {
+        if shown.length() != Some(total) {
+            shown.set_style(
+                indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({eta} left)")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            shown.set_length(total);
+            shown.set_message(format!("preparing: {stage}"));
+        }
+        shown.set_position(done);
+    });
     let planner = match planner_by_name(&name, &map, &options) {
         Ok(p) => p,
         Err(e) => {

@@ -226,3 +226,28 @@ fn car_plans_carry_segments_poses_and_cusps_and_are_drawn() {
     let picture = std::fs::read_to_string(&svg).expect("svg");
     assert!(picture.contains(" A") && picture.contains("stroke-dasharray=\"5 3\"") && picture.contains("rotate(45"));
 }
+
+#[test]
+fn a_graph_over_the_memory_limit_is_refused_with_the_figure_or_found_on_demand() {
+    let map = root().join("fixtures/bench/v1000.json");
+    let out = viaplan()
+        .arg("plan")
+        .arg(&map)
+        .args(["--visibility", "precomputed", "--memory-limit", "1KiB"])
+        .output()
+        .expect("run");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("v1000.json") && err.contains("811 path nodes would need about") && err.contains("KiB"),
+        "{err}"
+    );
+    // Auto visibility falls back to on-demand visibility and still plans every query.
+    let out = viaplan().arg("plan").arg(&map).args(["--memory-limit", "1KiB"]).output().expect("run");
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert!(v["edges"].is_null());
+    assert!(v["results"].as_array().expect("results").iter().all(|r| r["status"] == "ok"));
+    let bad = viaplan().arg("plan").arg(&map).args(["--memory-limit", "lots"]).output().expect("run");
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("not a size"));
+}

@@ -1,12 +1,14 @@
 #![doc = include_str!("../README.md")]
 
+mod error;
 mod node;
 mod road;
 mod sweep;
 mod tangent;
 mod visibility;
 
+pub use error::GraphError;
 pub use node::{PathNode, path_nodes};
 pub use road::{RoadLine, RoadNetwork};
 pub use sweep::{NodeTree, Shadows, visible_candidates};
-pub use visibility::{VisibilityGraph, bitangent_visible, dist, node_of_vertex};
+pub use visibility::{BuildLimits, VisibilityGraph, bitangent_visible, dist, node_of_vertex};

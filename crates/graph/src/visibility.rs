@@ -1,7 +1,9 @@
+use crate::GraphError;
 use crate::{NodeTree, PathNode, visible_candidates};
 use geo::Coord;
 use petgraph::graph::{NodeIndex, UnGraph};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use viaplan_geom::FreeSpace;
 use viaplan_mesh::FreeMesh;
 
@@ -60,18 +62,35 @@ impl VisibilityGraph {
     /// Per node, proportional to the faces in its view (within its tangent wedges), not to the
     /// map's size.
     pub fn build_on_mesh(fs: &FreeSpace, nodes: &[PathNode], mesh: &FreeMesh) -> Self {
-        Self::build_on_mesh_with_tangents(fs, nodes, mesh).0
+        match Self::build_on_mesh_with_tangents(fs, nodes, mesh, &BuildLimits::default()) {
+            Ok((graph, _)) => graph,
+            Err(_) => unreachable!("no memory budget was set"),
+        }
     }
 
     /// [`VisibilityGraph::build_on_mesh`], also returning for every node `u` the nodes it sees
     /// along a line tangent at `u` (tangent or not at the other end), sorted: the edges a
     /// shortest path from anywhere may take into a node where it ends rather than bends, which
     /// the landmark heuristic needs for true distances.
-    pub fn build_on_mesh_with_tangents(fs: &FreeSpace, nodes: &[PathNode], mesh: &FreeMesh) -> (Self, Vec<Vec<u32>>) {
+    ///
+    /// # Errors
+    /// [`GraphError::TooBig`] as soon as the lists found so far, projected over all nodes, need
+    /// more than `limits.max_bytes`.
+    pub fn build_on_mesh_with_tangents(
+        fs: &FreeSpace,
+        nodes: &[PathNode],
+        mesh: &FreeMesh,
+        limits: &BuildLimits<'_>,
+    ) -> Result<(Self, Vec<Vec<u32>>), GraphError> {
         let node_of = node_of_vertex(fs, nodes);
-        let tangents: Vec<Vec<u32>> = (0..nodes.len())
+        let (done, entries, over) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
+        let n = nodes.len();
+        let tangents: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
             .map_init(Vec::new, |found, i| {
+                if over.load(Ordering::Relaxed) {
+                    return Vec::new();
+                }
                 let a = &nodes[i];
                 found.clear();
                 mesh.visible_from_vertex(fs, a.vertex, Some((a.last, a.first)), |w, certain| {
@@ -83,16 +102,38 @@ impl VisibilityGraph {
                 // Each node once; certain if any walk found it clear.
                 found.sort_unstable();
                 found.dedup_by_key(|c| c.0);
-                found
+                let list: Vec<u32> = found
                     .iter()
                     .filter(|&&(j, test)| {
                         let b = &nodes[j as usize];
                         a.tangent(b.pos) && (!test || fs.segment_clear(a.pos, b.pos))
                     })
                     .map(|c| c.0)
-                    .collect()
+                    .collect();
+                let (k, e) =
+                    (done.fetch_add(1, Ordering::Relaxed) + 1, entries.fetch_add(list.len(), Ordering::Relaxed));
+                if let Some(max) = limits.max_bytes
+                    && k >= 64.min(n)
+                    && projected_bytes(e + list.len(), k, n) > max
+                {
+                    over.store(true, Ordering::Relaxed);
+                }
+                if let Some(progress) = limits.progress
+                    && (k % 1024 == 0 || k == n)
+                {
+                    progress(k, n);
+                }
+                list
             })
             .collect();
+        if over.load(Ordering::Relaxed) {
+            let k = done.load(Ordering::Relaxed).max(1);
+            return Err(GraphError::TooBig {
+                needed_bytes: projected_bytes(entries.load(Ordering::Relaxed), k, n),
+                max_bytes: limits.max_bytes.unwrap_or(0),
+                nodes: n,
+            });
+        }
         let upper: Vec<Vec<u32>> = tangents
             .par_iter()
             .enumerate()
@@ -100,7 +141,7 @@ impl VisibilityGraph {
                 l.iter().copied().filter(|&j| j as usize > i && nodes[j as usize].tangent(nodes[i].pos)).collect()
             })
             .collect();
-        (Self::from_pairs(nodes, &upper), tangents)
+        Ok((Self::from_pairs(nodes, &upper), tangents))
     }
 
     /// Builds the graph by testing every pair of nodes (no culling): the oracle the culled
@@ -182,6 +223,29 @@ impl VisibilityGraph {
         }
         g
     }
+}
+
+/// Limits and reports for a long graph build.
+#[derive(Default)]
+pub struct BuildLimits<'a> {
+    /// Give up (with [`GraphError::TooBig`]) when the graph would need more bytes than this.
+    pub max_bytes: Option<usize>,
+    /// Called now and then with the nodes done and the nodes in all, from any thread.
+    pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+}
+
+impl std::fmt::Debug for BuildLimits<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BuildLimits").field("max_bytes", &self.max_bytes).finish_non_exhaustive()
+    }
+}
+
+/// Bytes the graph will hold when `entries` list entries were found for `done` of `n` nodes:
+/// each entry is kept as a tangent list entry (4 bytes) and, at most, two directed edges of the
+/// graph (target and length, 12 bytes each), plus per node the list and offset headers.
+fn projected_bytes(entries: usize, done: usize, n: usize) -> usize {
+    let per_node = (entries as f64 / done.max(1) as f64) * 28.0 + 40.0;
+    (per_node * n as f64) as usize
 }
 
 /// For every free-space vertex, the index of its path node (`u32::MAX` for vertices that are

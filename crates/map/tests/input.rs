@@ -40,7 +40,8 @@ fn self_intersecting_rings_are_rejected_with_the_place() {
     let e = err(r#"{"obstacles": [[[0, 0], [4, 0], [4, 4]], [[0, 0], [2, 2], [2, 0], [0, 2]]]}"#);
     assert!(e.contains("obstacle 1: is self-intersecting: edge 0 and edge 2"), "{e}");
     // The bow-tie's edges cross at (2, 2), not at a vertex.
-    let e = Map::from_json_str(r#"{"obstacles": [[[0, 0], [4, 4], [4, 0], [0, 4]]]}"#).expect_err("bow-tie").to_string();
+    let e =
+        Map::from_json_str(r#"{"obstacles": [[[0, 0], [4, 4], [4, 0], [0, 4]]]}"#).expect_err("bow-tie").to_string();
     assert!(e.contains("obstacle 0: is self-intersecting: edge 0 and edge 2 meet near (2, 2)"), "{e}");
     // A ring that touches itself at a vertex is not simple either.
     let e = err(r#"{"obstacles": [[[0, 0], [2, 0], [1, 1], [2, 2], [0, 2], [1, 1]]]}"#);

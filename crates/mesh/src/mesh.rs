@@ -286,6 +286,35 @@ impl FreeMesh {
         self.kind.iter().filter(|&&k| k == FaceKind::Mixed).count()
     }
 
+    /// Whether `p` is free, from the face it lies strictly inside: `None` when it lies on an
+    /// edge or a vertex, in a face of overlapping obstacles, or outside the frame (then ask
+    /// `FreeSpace::point_free`).
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_mesh::FreeMesh;
+    /// let fs = FreeSpace::new(&[polygon![(x: 0., y: 0.), (x: 2., y: 0.), (x: 2., y: 2.), (x: 0., y: 2.)]], None);
+    /// let mesh = FreeMesh::new(&fs).unwrap();
+    /// assert_eq!(mesh.free_at(coord! { x: 0.5, y: 0.7 }), Some(false));
+    /// assert_eq!(mesh.free_at(coord! { x: 3.1, y: 0.7 }), Some(true));
+    /// ```
+    pub fn free_at(&self, p: Coord<f64>) -> Option<bool> {
+        match self.locate(p)? {
+            Located::Face(f) => match self.kind[f as usize] {
+                FaceKind::Free => Some(true),
+                FaceKind::Blocked => Some(false),
+                FaceKind::Mixed => None,
+            },
+            _ => None,
+        }
+    }
+
+    /// `p` lies in the frame (in a face, on an edge or at a vertex of the triangulation).
+    pub fn covers(&self, p: Coord<f64>) -> bool {
+        self.locate(p).is_some()
+    }
+
     /// The faces around mesh vertex `v`.
     pub(crate) fn fan(&self, v: u32) -> &[u32] {
         &self.fan[self.fan_off[v as usize] as usize..self.fan_off[v as usize + 1] as usize]

@@ -162,3 +162,26 @@ fn sliding_along_an_edge_through_an_overlap_is_not_certain() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+    /// The faces cover exactly the free space: a point strictly inside a face marked free is
+    /// free, one inside a face marked blocked is not (faces of overlapping obstacles say
+    /// neither), and every point of the map lies in some face.
+    #[test]
+    fn faces_cover_exactly_the_free_space(
+        obstacles in scene(),
+        bounded in any::<bool>(),
+        points in prop::collection::vec((-4i32..88, -4i32..88), 1..40),
+    ) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        for (x, y) in points {
+            let p = Coord { x: f64::from(x) * 0.25 + 0.01, y: f64::from(y) * 0.25 + 0.003 };
+            match mesh.free_at(p) {
+                Some(free) => prop_assert_eq!(free, fs.point_free(p), "{:?}", p),
+                None => prop_assert!(mesh.mixed_faces() > 0 || !mesh.covers(p), "{:?} in no decided face", p),
+            }
+        }
+    }
+}

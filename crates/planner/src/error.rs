@@ -5,6 +5,9 @@ pub enum PlanError {
     /// The configuration space could not be built.
     #[error(transparent)]
     Geometry(#[from] viaplan_geom::GeomError),
+    /// The visibility graph would not fit in memory (the error says how much it needed).
+    #[error(transparent)]
+    Graph(#[from] viaplan_graph::GraphError),
     /// No planner has that name.
     #[error("unknown planner \"{name}\"; available: {available}")]
     UnknownPlanner {

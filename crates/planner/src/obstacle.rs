@@ -2,13 +2,16 @@
 //! grown obstacles' convex corners and the dilated boundary's concave corners.
 
 use crate::overlay::Overlay;
+use crate::progress::{Progress, default_memory_limit};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use rayon::prelude::*;
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace, FreeSpace};
-use viaplan_graph::{NodeTree, PathNode, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates};
+use viaplan_graph::{
+    BuildLimits, NodeTree, PathNode, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates,
+};
 use viaplan_map::{Map, Query};
 use viaplan_mesh::FreeMesh;
 use viaplan_search::{EdgeFilter, Landmarks, astar_filtered, costs_from};
@@ -44,6 +47,12 @@ pub struct ObstacleOptions {
     /// shortest way out, to the nearest free point, and plans on from there. Paths never enter
     /// an obstacle; a goal that is not free stays `goal_not_free`. Off by default.
     pub leave_obstacles: bool,
+    /// The memory the precomputed visibility graph may take, in bytes (`None`: three quarters
+    /// of the memory available, see [`default_memory_limit`]). Beyond it, [`Visibility::Auto`]
+    /// finds visibility on demand and [`Visibility::Precomputed`] fails with the figure needed.
+    pub memory_limit: Option<usize>,
+    /// Progress of long preparations.
+    pub progress: Progress,
 }
 
 impl Default for ObstacleOptions {
@@ -54,6 +63,8 @@ impl Default for ObstacleOptions {
             scaling_width: None,
             critical_angle: None,
             leave_obstacles: false,
+            memory_limit: None,
+            progress: Progress::default(),
         }
     }
 }
@@ -91,11 +102,15 @@ impl ObstaclePlanner {
         let rs = options.scaling_width.unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
         let obstacles: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
         let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
-        Ok(Self::from_config_space(cspace, options, t0))
+        Self::from_config_space(cspace, options, t0)
     }
 
     /// Prepares a planner over an existing configuration space.
-    pub fn from_config_space(cspace: ConfigSpace, options: &ObstacleOptions, t0: Instant) -> Self {
+    ///
+    /// # Errors
+    /// [`PlanError::Graph`] when a precomputed visibility graph was asked for
+    /// ([`Visibility::Precomputed`]) and would not fit in the memory limit.
+    pub fn from_config_space(cspace: ConfigSpace, options: &ObstacleOptions, t0: Instant) -> Result<Self, PlanError> {
         let nodes = path_nodes(&cspace.free);
         let precompute = match options.visibility {
             Visibility::Precomputed => true,
@@ -106,19 +121,29 @@ impl ObstaclePlanner {
         let mesh = FreeMesh::new(&cspace.free).ok();
         let node_of = node_of_vertex(&cspace.free, &nodes);
         let node_pos: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
+        let progress = |done: usize, total: usize| options.progress.report("visibility", done as u64, total as u64);
+        let limits =
+            BuildLimits { max_bytes: options.memory_limit.or_else(default_memory_limit), progress: Some(&progress) };
         let (graph, landmarks) = match (&mesh, precompute) {
             (_, false) => (None, None),
             (Some(mesh), true) => {
-                let (graph, tangents) = VisibilityGraph::build_on_mesh_with_tangents(&cspace.free, &nodes, mesh);
-                let see = |p: Coord<f64>, out: &mut Vec<u32>| {
-                    visible_nodes(&cspace.free, Some(mesh), &node_of, &node_pos, &node_tree, p, out)
-                };
-                let lm = Some(GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, see));
-                (Some(graph), lm)
+                match VisibilityGraph::build_on_mesh_with_tangents(&cspace.free, &nodes, mesh, &limits) {
+                    Ok((graph, tangents)) => {
+                        options.progress.report("landmarks", 0, LANDMARKS as u64);
+                        let see = |p: Coord<f64>, out: &mut Vec<u32>| {
+                            visible_nodes(&cspace.free, Some(mesh), &node_of, &node_pos, &node_tree, p, out)
+                        };
+                        let lm = Some(GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, see));
+                        (Some(graph), lm)
+                    }
+                    // Too big to keep: on demand, unless the graph was asked for.
+                    Err(e) if options.visibility == Visibility::Precomputed => return Err(e.into()),
+                    Err(_) => (None, None),
+                }
             }
             (None, true) => (Some(VisibilityGraph::build(&cspace.free, &nodes, &node_tree)), None),
         };
-        ObstaclePlanner {
+        Ok(ObstaclePlanner {
             cspace,
             nodes,
             node_pos,
@@ -130,7 +155,7 @@ impl ObstaclePlanner {
             prepare_seconds: t0.elapsed().as_secs_f64(),
             critical_cos: options.critical_angle.map(|deg| deg.clamp(0.0, 180.0).to_radians().cos()),
             leave_obstacles: options.leave_obstacles,
-        }
+        })
     }
 
     /// The prepared configuration space.
@@ -745,7 +770,7 @@ mod overlay_tests {
                 grown.extend(rings.iter().map(|r| poly(r)));
                 let free = FreeSpace::new(&grown, cs.boundary.as_deref());
                 let local = ConfigSpace { scaling_width: 0.0, grown_from: vec![], grown, boundary: cs.boundary.clone(), free };
-                let want = ObstaclePlanner::from_config_space(local, &options, Instant::now()).plan(&query);
+                let want = ObstaclePlanner::from_config_space(local, &options, Instant::now()).expect("prepare").plan(&query);
                 prop_assert_eq!(got.status, want.status, "{:?} vs {:?}", got.via_points, want.via_points);
                 if let (Some(a), Some(b)) = (got.length, want.length) {
                     prop_assert!((a - b).abs() < 1e-9 * (1.0 + b), "length {} vs {}: {:?} vs {:?}", a, b, got.via_points, want.via_points);
