@@ -384,10 +384,18 @@ impl GraphLandmarks {
             }
         }
         // At a node where obstacles also touch, a path that goes on around the corner must have
-        // arrived in its wide sector: only such arrivals count for it.
-        let arrives = |v: usize, from: Coord<f64>| {
-            let cone = fs.vertex_cone(nodes[v].vertex as usize);
-            cone.free_sector_count() == 1 || cone.free_sector(from) == cone.reflex_sector().map(|r| r.0)
+        // arrived in its wide sector: only such arrivals count for it (`wide` is `None` for the
+        // plain corners, where every arrival counts).
+        let wide: Vec<Option<usize>> = nodes
+            .iter()
+            .map(|n| {
+                let cone = fs.vertex_cone(n.vertex as usize);
+                if cone.free_sector_count() == 1 { None } else { cone.reflex_sector().map(|r| r.0) }
+            })
+            .collect();
+        let arrives = |v: usize, from: Coord<f64>| match wide[v] {
+            None => true,
+            Some(k) => fs.vertex_cone(nodes[v].vertex as usize).free_sector(from) == Some(k),
         };
         let costs: Vec<(Vec<f64>, Vec<f64>)> = ids
             .par_iter()
@@ -410,20 +418,32 @@ impl GraphLandmarks {
                         exact[v as usize] = exact[v as usize].min(d);
                     }
                 }
-                for (u, list) in tangents.iter().enumerate() {
-                    if bend[u].is_finite() {
-                        for &v in list {
-                            if arrives(v as usize, nodes[u].pos) {
-                                let d = bend[u] + dist(nodes[u].pos, nodes[v as usize].pos);
-                                exact[v as usize] = exact[v as usize].min(d);
-                            }
-                        }
-                    }
-                }
                 (bend, exact)
             })
             .collect();
-        let (bend, exact): (Vec<Vec<f64>>, Vec<Vec<f64>>) = costs.into_iter().unzip();
+        let (bend, mut exact): (Vec<Vec<f64>>, Vec<Vec<f64>>) = costs.into_iter().unzip();
+        // Last legs off a tangent at the node reached: one pass over the tangent lists for all
+        // landmarks at once (each leg's length found once), landmarks split between threads.
+        let half = exact.len().div_ceil(2).max(1);
+        exact.par_chunks_mut(half).enumerate().for_each(|(c, chunk)| {
+            let ls = c * half..c * half + chunk.len();
+            for (u, list) in tangents.iter().enumerate() {
+                let pu = nodes[u].pos;
+                for &v in list {
+                    let v = v as usize;
+                    if !arrives(v, pu) {
+                        continue;
+                    }
+                    let d = dist(pu, nodes[v].pos);
+                    for (x, l) in chunk.iter_mut().zip(ls.clone()) {
+                        let c = bend[l][u] + d;
+                        if c < x[v] {
+                            x[v] = c;
+                        }
+                    }
+                }
+            }
+        });
         GraphLandmarks { bend_costs: Landmarks::new(ids.clone(), bend), true_costs: Landmarks::new(ids, exact) }
     }
 }
