@@ -57,10 +57,12 @@ enum VehicleCmd {
 
 #[derive(Subcommand)]
 enum Import {
-    /// An OpenStreetMap extract (`.osm.pbf`): car roads (with one-way flags) and buildings,
-    /// projected to metres about the extract's centre.
+    /// An OpenStreetMap extract (`.osm.pbf` or `.osm` XML): the road network of a profile
+    /// (junctions at shared nodes, one-way rules, turn restrictions, bridges and tunnels),
+    /// buildings, water, the sea and barriers as obstacles, in metres about the extract's
+    /// centre with the projection recorded.
     Osm {
-        /// The `.osm.pbf` file.
+        /// The `.osm.pbf` or `.osm` file.
         file: PathBuf,
         /// Where to write the map.
         #[arg(long, short)]
@@ -71,6 +73,18 @@ enum Import {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Native)]
         format: Format,
+        /// The road network: car roads, or what a walker uses (both ways).
+        #[arg(long, value_enum, default_value_t = ProfileArg::Car)]
+        profile: ProfileArg,
+        /// Leave water areas out (they are obstacles by default).
+        #[arg(long)]
+        no_water: bool,
+        /// Leave the sea behind the coastline out.
+        #[arg(long)]
+        no_coastline: bool,
+        /// Leave walls, fences and railway lines out.
+        #[arg(long)]
+        no_barriers: bool,
     },
     /// A Moving AI benchmark grid (`.map`), with its scenarios (`.scen`) as queries.
     Movingai {
@@ -86,6 +100,15 @@ enum Import {
         #[arg(long, value_enum, default_value_t = Format::Native)]
         format: Format,
     },
+}
+
+/// An import profile.
+#[derive(Clone, Copy, ValueEnum)]
+enum ProfileArg {
+    /// Car roads.
+    Car,
+    /// Footways, paths, pedestrian streets, steps and residential streets, both ways.
+    Foot,
 }
 
 /// A map file format.
@@ -146,22 +169,40 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Plan(args) => plan::run(&args),
-        Command::Import { what: Import::Osm { file, out, bbox, format } } => {
+        Command::Import {
+            what: Import::Osm { file, out, bbox, format, profile, no_water, no_coastline, no_barriers },
+        } => {
             let bar = indicatif::ProgressBar::new_spinner().with_message(format!("reading {}", file.display()));
             bar.enable_steady_tick(std::time::Duration::from_millis(120));
-            let options = viaplan_map::OsmOptions { bbox: bbox.map(|b| [b[0], b[1], b[2], b[3]]) };
+            let options = viaplan_map::OsmOptions {
+                bbox: bbox.map(|b| [b[0], b[1], b[2], b[3]]),
+                profile: match profile {
+                    ProfileArg::Car => viaplan_map::Profile::Car,
+                    ProfileArg::Foot => viaplan_map::Profile::Foot,
+                },
+                water: !no_water,
+                coastline: !no_coastline,
+                barriers: !no_barriers,
+            };
             let result = viaplan_map::import_osm(&file, &options);
             bar.finish_and_clear();
             let (m, report) = result?;
             write_map(&m, &out, format)?;
             eprintln!(
-                "wrote {}: {} roads ({} one-way), {} buildings; dropped {} invalid buildings, {} incomplete roads. {}",
+                "wrote {}: {} roads ({} one-way, {} bridges, {} tunnels), {} turn restrictions, {} buildings, {} water areas, {} sea polygons, {} barriers; dropped {} invalid buildings, {} incomplete roads, {} restrictions. {}",
                 out.display(),
                 report.roads,
                 report.oneway,
+                report.bridges,
+                report.tunnels,
+                report.restrictions,
                 report.buildings,
+                report.water,
+                report.sea,
+                report.barriers,
                 report.dropped_buildings,
                 report.dropped_roads,
+                report.dropped_restrictions,
                 viaplan_map::OSM_ATTRIBUTION
             );
             Ok(())

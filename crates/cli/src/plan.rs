@@ -64,6 +64,10 @@ pub(crate) struct PlanArgs {
     /// Plan only the first N queries.
     #[arg(long)]
     limit: Option<usize>,
+    /// The map's queries are longitude and latitude (the map must record its projection, as
+    /// imported OpenStreetMap maps do).
+    #[arg(long)]
+    lonlat: bool,
     /// The most memory the precomputed visibility graph may take (`512MiB`, `2GiB`, bytes
     /// without a unit; default three quarters of the memory available). Beyond it, `auto`
     /// finds visibility on demand and `precomputed` stops with the figure it needed.
@@ -105,6 +109,18 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     let mut map = Map::from_path(&args.map)?;
     if let Some(n) = args.limit {
         map.queries.truncate(n);
+    }
+    if args.lonlat {
+        let Some(p) = map.projection else {
+            anyhow::bail!(
+                "{}: --lonlat needs a map that records its projection (see docs/map-format.md)",
+                args.map.display()
+            );
+        };
+        for q in &mut map.queries {
+            q.start = p.to_map([q.start.x, q.start.y]);
+            q.goal = p.to_map([q.goal.x, q.goal.y]);
+        }
     }
     let mut options = PlannerOptions::default();
     options.obstacle.visibility = match args.visibility {
@@ -193,6 +209,14 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
         "preprocess_seconds": preprocess,
         "results": results,
     });
+    let mut doc = doc;
+    // On a map that lies somewhere on Earth, every result also gives its via-points in
+    // longitude and latitude.
+    if let (Some(p), Some(list)) = (map.projection, doc["results"].as_array_mut()) {
+        for (r, res) in list.iter_mut().zip(&results) {
+            r["via_points_lonlat"] = json!(res.via_points.iter().map(|&c| p.to_lonlat(c)).collect::<Vec<_>>());
+        }
+    }
     let text = serde_json::to_string_pretty(&doc)?;
     match &args.out {
         Some(p) => std::fs::write(p, text + "\n").with_context(|| format!("writing {}", p.display()))?,
@@ -208,10 +232,10 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
             .iter()
             .map(|r| {
                 if r.poses.is_empty() {
-                    return path_feature(&r.via_points, r.length, r.status.as_str());
+                    return path_feature(map.projection.as_ref(), &r.via_points, r.length, r.status.as_str());
                 }
                 let pts: Vec<geo::Coord<f64>> = r.poses.iter().map(|p| geo::Coord { x: p.0, y: p.1 }).collect();
-                let mut f = path_feature(&pts, r.length, r.status.as_str());
+                let mut f = path_feature(map.projection.as_ref(), &pts, r.length, r.status.as_str());
                 f["properties"]["sampled_every"] = serde_json::json!(args.pose_step);
                 f["properties"]["cusps"] = serde_json::json!(r.cusps.len());
                 f

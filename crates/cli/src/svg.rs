@@ -156,9 +156,14 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
         }
     }
     for o in &map.obstacles {
+        let (fill, stroke) = match o.kind {
+            viaplan_map::ObstacleKind::Water => ("#a9cdf0", "#6f9fcf"),
+            viaplan_map::ObstacleKind::Barrier => ("#8a7a6a", "#5a4a3a"),
+            _ => ("#555", "#333"),
+        };
         let _ = writeln!(
             s,
-            r##"<path d="{}" fill="#555" stroke="#333" stroke-width="0.5" fill-rule="evenodd"/>"##,
+            r##"<path d="{}" fill="{fill}" stroke="{stroke}" stroke-width="0.5" fill-rule="evenodd"/>"##,
             f.path_d(&o.polygon)
         );
     }
@@ -184,19 +189,45 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
         }
     }
     if !map.roads.is_empty() {
-        let mut d = String::new();
-        let mut d1 = String::new();
+        // Bridges get a dark casing, tunnels are dashed; one-way roads are tan.
+        let (mut d, mut d1, mut bridges, mut tunnels) = (String::new(), String::new(), String::new(), String::new());
         for r in &map.roads {
-            let target = if r.oneway { &mut d1 } else { &mut d };
+            let mut line = String::new();
             for (i, p) in r.points.iter().enumerate() {
                 let (x, y) = f.px(*p);
-                let _ = write!(target, "{}{x:.1} {y:.1}", if i == 0 { "M" } else { "L" });
+                let _ = write!(line, "{}{x:.1} {y:.1}", if i == 0 { "M" } else { "L" });
+            }
+            if r.bridge {
+                bridges += &line;
+            }
+            if r.tunnel {
+                tunnels += &line;
+            } else if r.oneway {
+                d1 += &line;
+            } else {
+                d += &line;
             }
         }
+        let _ =
+            writeln!(s, r##"<path d="{bridges}" fill="none" stroke="#333" stroke-width="4" stroke-linecap="butt"/>"##);
         let _ =
             writeln!(s, r##"<path d="{d}" fill="none" stroke="#b8b8b8" stroke-width="2" stroke-linecap="round"/>"##);
         let _ =
             writeln!(s, r##"<path d="{d1}" fill="none" stroke="#c9b27c" stroke-width="2" stroke-linecap="round"/>"##);
+        let _ = writeln!(
+            s,
+            r##"<path d="{tunnels}" fill="none" stroke="#9a9a9a" stroke-width="2" stroke-dasharray="4 3"/>"##
+        );
+    }
+    // Road segments in tunnels and on bridges, by their ends, to mark the routes that use them.
+    let mut structure: std::collections::HashMap<[u64; 4], (bool, bool)> = std::collections::HashMap::new();
+    for r in map.roads.iter().filter(|r| r.bridge || r.tunnel) {
+        for w in r.points.windows(2) {
+            let key =
+                |a: geo::Coord<f64>, b: geo::Coord<f64>| [a.x.to_bits(), a.y.to_bits(), b.x.to_bits(), b.y.to_bits()];
+            structure.insert(key(w[0], w[1]), (r.bridge, r.tunnel));
+            structure.insert(key(w[1], w[0]), (r.bridge, r.tunnel));
+        }
     }
     let colors = ["#1f5fbf", "#d9480f", "#2b8a3e", "#862e9c", "#e67700", "#0b7285"];
     for (i, (r, q)) in results.iter().zip(&map.queries).enumerate() {
@@ -211,6 +242,28 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
                     r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="3"{dash} stroke-linejoin="round"/>"#,
                     pts
                 );
+                // The pieces of the route on bridges (dark edges) and in tunnels (white dashes).
+                if leg.kind == viaplan_planner::LegKind::Road {
+                    for w in leg.via_points.windows(2) {
+                        let key = [w[0].x.to_bits(), w[0].y.to_bits(), w[1].x.to_bits(), w[1].y.to_bits()];
+                        let Some(&(bridge, tunnel)) = structure.get(&key) else { continue };
+                        let (a, b) = (f.px(w[0]), f.px(w[1]));
+                        if bridge {
+                            let _ = writeln!(
+                                s,
+                                r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#222" stroke-width="6" stroke-opacity="0.5"/>"##,
+                                a.0, a.1, b.0, b.1
+                            );
+                        }
+                        if tunnel {
+                            let _ = writeln!(
+                                s,
+                                r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#fff" stroke-width="1.5" stroke-dasharray="5 4"/>"##,
+                                a.0, a.1, b.0, b.1
+                            );
+                        }
+                    }
+                }
             }
         } else if r.via_points.len() >= 2 {
             let pts = points_attr(&f, &r.via_points);
@@ -327,7 +380,7 @@ pub(crate) fn render(map: &Map, scene: &Scene<'_>, results: &[PlanResult], show_
     let legend = if map.roads.is_empty() {
         "dark: obstacles; pink: grown obstacles (configuration space); lines: planned paths; green dot: start; red square: goal"
     } else {
-        "dark: buildings/obstacles; grey: roads (tan: one-way); solid: on-road legs; dashed: off-road legs; green dot: start; red square: goal"
+        "dark: buildings/obstacles; blue: water; grey: roads (tan: one-way; dark edge: bridge; dashed: tunnel); solid: on-road legs (white dashes: in a tunnel); dashed: off-road legs; green dot: start; red square: goal"
     };
     let _ = writeln!(s, r##"<text x="10" y="{:.0}" font-size="11" fill="#444">{legend}</text>"##, h - 22.0);
     if let Some(a) = &map.attribution {

@@ -9,6 +9,6 @@ mod visibility;
 
 pub use error::GraphError;
 pub use node::{PathNode, path_nodes};
-pub use road::{RoadLine, RoadNetwork};
+pub use road::{JunctionRule, RoadLine, RoadNetwork, TurnRule};
 pub use sweep::{NodeTree, Shadows, visible_candidates};
 pub use visibility::{BuildLimits, VisibilityGraph, bitangent_visible, dist, node_of_vertex};

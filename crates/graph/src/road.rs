@@ -39,6 +39,30 @@ pub struct RoadNetwork {
     lengths: Vec<f64>,
     chains: Vec<Vec<u32>>,
     oneway: Vec<bool>,
+    /// (arrival road, junction) -> copy of the junction, for turn restrictions.
+    copy_of: HashMap<(usize, u32), u32>,
+    /// Per node, the node it copies (itself if none).
+    original: Vec<u32>,
+    /// Per copy (node index minus `original_count`), per road: may leave along it.
+    allowed: Vec<Vec<bool>>,
+    /// Nodes that are not copies come first.
+    original_count: usize,
+    /// Per junction with copies, the copies (sorted).
+    copies_at: HashMap<u32, Vec<u32>>,
+}
+
+/// A turn restriction as the network builder takes it: arriving along road `from` at its
+/// vertex `via`, a route may not leave along road `to` (`only`: may leave along `to` alone).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurnRule {
+    /// The road arrived on.
+    pub from: usize,
+    /// The junction, a vertex of both roads.
+    pub via: Coord<f64>,
+    /// The road left by.
+    pub to: usize,
+    /// Only this turn is allowed (else: this turn is forbidden).
+    pub only: bool,
 }
 
 struct Seg {
@@ -64,13 +88,68 @@ fn param(a: Coord<f64>, b: Coord<f64>, x: Coord<f64>) -> f64 {
     ((x.x - a.x) * dx + (x.y - a.y) * dy) / (dx * dx + dy * dy)
 }
 
+/// Where roads meet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JunctionRule {
+    /// Wherever centre-lines cross or touch (the paper's rule).
+    #[default]
+    Crossings,
+    /// Only at vertices the roads share (OpenStreetMap's rule: a bridge over a road is no
+    /// junction).
+    SharedVertices,
+}
+
 impl RoadNetwork {
-    /// Builds the network. Roads with fewer than two distinct points are skipped (the map reader
-    /// rejects them before).
+    /// Builds the network with junctions wherever roads cross or touch. Roads with fewer than
+    /// two distinct points are skipped (the map reader rejects them before).
     ///
     /// # Complexity
     /// O(s log s + k) for s road segments and k intersecting pairs (R-tree).
     pub fn build(roads: &[RoadLine]) -> Self {
+        Self::build_with(roads, JunctionRule::Crossings)
+    }
+
+    /// Builds the network with junctions as `rule` says.
+    ///
+    /// ```
+    /// use viaplan_graph::{JunctionRule, RoadLine, RoadNetwork};
+    /// use geo::coord;
+    /// let c = |x: f64, y: f64| coord! {x: x, y: y};
+    /// // A bridge (no shared vertex) over a road: no junction under the shared-vertex rule.
+    /// let roads = [
+    ///     RoadLine { points: vec![c(0., 0.), c(10., 0.)], oneway: false },
+    ///     RoadLine { points: vec![c(5., -5.), c(5., 5.)], oneway: false },
+    /// ];
+    /// assert_eq!(RoadNetwork::build_with(&roads, JunctionRule::Crossings).node_count(), 5);
+    /// assert_eq!(RoadNetwork::build_with(&roads, JunctionRule::SharedVertices).node_count(), 4);
+    /// ```
+    pub fn build_with(roads: &[RoadLine], rule: JunctionRule) -> Self {
+        Self::build_restricted(roads, rule, &[])
+    }
+
+    /// Builds the network with junctions as `rule` says and turn restrictions obeyed: at the
+    /// junction of a restriction, each road it restricts arrivals from gets a copy of the node
+    /// (same position) that the road arrives at and that leaves only by the roads allowed, so
+    /// any search over the network obeys them. A restriction whose `via` is not a vertex of
+    /// both roads is ignored.
+    ///
+    /// ```
+    /// use viaplan_graph::{JunctionRule, RoadLine, RoadNetwork, TurnRule};
+    /// use geo::coord;
+    /// let c = |x: f64, y: f64| coord! {x: x, y: y};
+    /// let roads = [
+    ///     RoadLine { points: vec![c(0., 0.), c(5., 0.)], oneway: false },  // from the west
+    ///     RoadLine { points: vec![c(5., 0.), c(5., 5.)], oneway: false },  // north
+    ///     RoadLine { points: vec![c(5., 0.), c(10., 0.)], oneway: false }, // east
+    /// ];
+    /// // No left turn from the west road onto the north road.
+    /// let no_left = TurnRule { from: 0, via: c(5., 0.), to: 1, only: false };
+    /// let net = RoadNetwork::build_restricted(&roads, JunctionRule::SharedVertices, &[no_left]);
+    /// let arrive = net.arrival(0, 1); // node 1 is (5, 0), where road 0 arrives
+    /// let ways: Vec<_> = net.out_edges(arrive as usize).map(|(t, _)| net.nodes()[t as usize]).collect();
+    /// assert!(ways.contains(&c(10., 0.)) && !ways.contains(&c(5., 5.)));
+    /// ```
+    pub fn build_restricted(roads: &[RoadLine], rule: JunctionRule, restrictions: &[TurnRule]) -> Self {
         let mut segs = Vec::new();
         let mut ends: Vec<(Coord<f64>, Coord<f64>)> = Vec::new();
         for (r, road) in roads.iter().enumerate() {
@@ -90,7 +169,7 @@ impl RoadNetwork {
         // Split points of every segment as (parameter, point).
         let mut splits: Vec<Vec<(f64, Coord<f64>)>> = ends.iter().map(|&(a, b)| vec![(0.0, a), (1.0, b)]).collect();
         let tree = RTree::bulk_load(segs);
-        for s in tree.iter() {
+        for s in tree.iter().filter(|_| rule == JunctionRule::Crossings) {
             let (a, b) = ends[s.id];
             for t in tree.locate_in_envelope_intersecting(&s.env) {
                 if t.id <= s.id {
@@ -146,17 +225,64 @@ impl RoadNetwork {
                 }
             }
         }
-        let mut arcs: Vec<(u32, u32)> = Vec::new();
+        // Arcs with the road they run along.
+        let mut road_arcs: Vec<(u32, u32, usize)> = Vec::new();
         for (r, chain) in chains.iter().enumerate() {
             for w in chain.windows(2) {
-                arcs.push((w[0], w[1]));
+                road_arcs.push((w[0], w[1], r));
                 if !roads[r].oneway {
-                    arcs.push((w[1], w[0]));
+                    road_arcs.push((w[1], w[0], r));
+                }
+            }
+        }
+        // Turn restrictions: a copy of the junction per restricted arrival road.
+        let original_count = nodes.len();
+        let mut copy_of: HashMap<(usize, u32), u32> = HashMap::new();
+        let mut allowed: Vec<Vec<bool>> = Vec::new(); // per copy, per road
+        for t in restrictions {
+            let Some(&v) = ids.get(&((t.via.x + 0.0).to_bits(), (t.via.y + 0.0).to_bits())) else { continue };
+            let on = |r: usize| r < chains.len() && chains[r].contains(&v);
+            if !on(t.from) || !on(t.to) {
+                continue;
+            }
+            let c = *copy_of.entry((t.from, v)).or_insert_with(|| {
+                nodes.push(nodes[v as usize]);
+                allowed.push(vec![true; roads.len()]);
+                (nodes.len() - 1) as u32
+            });
+            let a = &mut allowed[c as usize - original_count];
+            if t.only {
+                for (r, x) in a.iter_mut().enumerate() {
+                    *x = *x && r == t.to;
+                }
+            } else {
+                a[t.to] = false;
+            }
+        }
+        let mut copies_at: HashMap<u32, Vec<u32>> = HashMap::new();
+        for (&(_, v), &c) in &copy_of {
+            copies_at.entry(v).or_default().push(c);
+        }
+        for list in copies_at.values_mut() {
+            list.sort_unstable();
+        }
+        let arrival = |r: usize, v: u32| copy_of.get(&(r, v)).copied().unwrap_or(v);
+        let mut arcs: Vec<(u32, u32)> = Vec::new();
+        for &(a, b, r) in &road_arcs {
+            let target = arrival(r, b);
+            arcs.push((a, target));
+            for &c in copies_at.get(&a).map_or(&[][..], Vec::as_slice) {
+                if allowed[c as usize - original_count][r] {
+                    arcs.push((c, target));
                 }
             }
         }
         arcs.sort_unstable();
         arcs.dedup();
+        let mut original: Vec<u32> = (0..nodes.len() as u32).collect();
+        for (&(_, v), &c) in &copy_of {
+            original[c as usize] = v;
+        }
         let n = nodes.len();
         let mut offsets = vec![0u32; n + 1];
         for &(u, _) in &arcs {
@@ -167,7 +293,44 @@ impl RoadNetwork {
         }
         let targets: Vec<u32> = arcs.iter().map(|a| a.1).collect();
         let lengths = arcs.iter().map(|&(u, v)| dist(nodes[u as usize], nodes[v as usize])).collect();
-        RoadNetwork { nodes, offsets, targets, lengths, chains, oneway: roads.iter().map(|r| r.oneway).collect() }
+        RoadNetwork {
+            nodes,
+            offsets,
+            targets,
+            lengths,
+            chains,
+            oneway: roads.iter().map(|r| r.oneway).collect(),
+            copy_of,
+            original,
+            allowed,
+            original_count,
+            copies_at,
+        }
+    }
+
+    /// The copies made of node `v` for turn restrictions (none for most nodes).
+    pub fn copies(&self, v: u32) -> &[u32] {
+        self.copies_at.get(&v).map_or(&[], Vec::as_slice)
+    }
+
+    /// The node a route arriving along road `r` at node `v` reaches: a copy of `v` where turn
+    /// restrictions limit the ways on from there, else `v`.
+    pub fn arrival(&self, r: usize, v: u32) -> u32 {
+        self.copy_of.get(&(r, v)).copied().unwrap_or(v)
+    }
+
+    /// The node `v` is a copy of (itself for a node that is no copy).
+    pub fn original(&self, v: u32) -> u32 {
+        self.original[v as usize]
+    }
+
+    /// Whether a route at node `v` may leave along road `r` (false only at a copy whose turn
+    /// restrictions forbid it).
+    pub fn departure_allowed(&self, v: u32, r: usize) -> bool {
+        match (v as usize).checked_sub(self.original_count) {
+            Some(c) => self.allowed[c][r],
+            None => true,
+        }
     }
 
     /// Number of nodes.

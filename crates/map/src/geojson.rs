@@ -6,7 +6,7 @@
 //! like the native keys. Plans are written back as `path` LineStrings with their length and status.
 
 use crate::native::{coords, polygon_from_rings};
-use crate::{Map, MapError, Obstacle, Problem, Query, Road, Shape};
+use crate::{Junctions, Map, MapError, Obstacle, ObstacleKind, Problem, Projection, Query, Road, Shape};
 use geo::{Coord, LineString, Polygon};
 use serde_json::{Value, json};
 
@@ -14,7 +14,29 @@ pub(crate) fn from_geojson(doc: &Value) -> Result<Map, MapError> {
     let mut problems = Vec::new();
     let mut map =
         Map { attribution: doc.get("attribution").and_then(Value::as_str).map(str::to_owned), ..Map::default() };
-    let features = doc.get("features").and_then(Value::as_array).cloned().unwrap_or_default();
+    let mut features = doc.get("features").and_then(Value::as_array).cloned().unwrap_or_default();
+    // A map that records its projection is written in longitude and latitude (RFC 7946): read
+    // it back into the map's metres.
+    if let Some(p) = doc.get("projection") {
+        let native = json!({"projection": p});
+        match Map::from_json_str(&native.to_string()) {
+            Ok(m) => map.projection = m.projection,
+            Err(e) => problems.extend(e.problems().iter().cloned()),
+        }
+    }
+    if let Some(p) = map.projection {
+        for f in &mut features {
+            if let Some(c) = f.pointer_mut("/geometry/coordinates") {
+                map_positions(c, &|x, y| {
+                    let m = p.to_map([x, y]);
+                    [m.x, m.y]
+                });
+            }
+        }
+    }
+    if doc.get("junctions").and_then(Value::as_str) == Some("shared_vertices") {
+        map.junctions = Junctions::SharedVertices;
+    }
     for (i, f) in features.iter().enumerate() {
         let at = format!("feature {i}");
         let role = f.pointer("/properties/role").and_then(Value::as_str).unwrap_or("obstacle");
@@ -29,21 +51,22 @@ pub(crate) fn from_geojson(doc: &Value) -> Result<Map, MapError> {
             ("obstacle", "Polygon") => {
                 let rings = c.as_array().cloned().unwrap_or_default();
                 if let Some(p) = polygon_from_rings(&rings, &format!("{at} (obstacle)"), &mut problems) {
-                    map.obstacles.push(Obstacle { polygon: p, shape: Shape::Polygon });
+                    map.obstacles.push(Obstacle { polygon: p, shape: Shape::Polygon, kind: kind_of(f) });
                 }
             }
             ("obstacle", "MultiPolygon") => {
                 for (k, poly) in c.as_array().cloned().unwrap_or_default().iter().enumerate() {
                     let rings = poly.as_array().cloned().unwrap_or_default();
                     if let Some(p) = polygon_from_rings(&rings, &format!("{at} (obstacle), part {k}"), &mut problems) {
-                        map.obstacles.push(Obstacle { polygon: p, shape: Shape::Polygon });
+                        map.obstacles.push(Obstacle { polygon: p, shape: Shape::Polygon, kind: kind_of(f) });
                     }
                 }
             }
             ("road", "LineString") | ("road", "MultiLineString") => {
                 let lines =
                     if kind == "LineString" { vec![c.clone()] } else { c.as_array().cloned().unwrap_or_default() };
-                let oneway = f.pointer("/properties/oneway").and_then(Value::as_bool).unwrap_or(false);
+                let flag = |k: &str| f.pointer(&format!("/properties/{k}")).and_then(Value::as_bool).unwrap_or(false);
+                let (oneway, bridge, tunnel) = (flag("oneway"), flag("bridge"), flag("tunnel"));
                 let name = f.pointer("/properties/name").and_then(Value::as_str).map(str::to_owned);
                 for l in &lines {
                     if let Some(mut points) = coords(l, &format!("{at} (road)"), &mut problems) {
@@ -51,7 +74,7 @@ pub(crate) fn from_geojson(doc: &Value) -> Result<Map, MapError> {
                         if points.len() < 2 {
                             problems.push(Problem::new(format!("{at} (road)"), "has fewer than 2 distinct points"));
                         } else {
-                            map.roads.push(Road { points, oneway, name: name.clone() });
+                            map.roads.push(Road { points, oneway, name: name.clone(), bridge, tunnel });
                         }
                     }
                 }
@@ -69,6 +92,21 @@ pub(crate) fn from_geojson(doc: &Value) -> Result<Map, MapError> {
             _ => problems.push(Problem::new(at, format!("role \"{role}\" with geometry \"{kind}\" is not understood"))),
         }
     }
+    if let Some(list) = doc.get("restrictions").and_then(Value::as_array) {
+        for (i, r) in list.iter().enumerate() {
+            let mut r = r.clone();
+            if let (Some(p), Some(via)) = (map.projection, r.get_mut("via")) {
+                map_positions(via, &|x, y| {
+                    let m = p.to_map([x, y]);
+                    [m.x, m.y]
+                });
+            }
+            let at = format!("restriction {i}");
+            if let Some(t) = crate::native::restriction(&r, &at, map.roads.len(), &mut problems) {
+                map.restrictions.push(t);
+            }
+        }
+    }
     if let Some(v) = doc.get("vehicle") {
         // Reuse the native reader for the vehicle block.
         let native = json!({"vehicle": v});
@@ -80,13 +118,44 @@ pub(crate) fn from_geojson(doc: &Value) -> Result<Map, MapError> {
     if problems.is_empty() { Ok(map) } else { Err(MapError::Invalid { path: None, problems }) }
 }
 
-fn ring_coords(ls: &LineString<f64>) -> Value {
-    Value::Array(ls.0.iter().map(|c| json!([c.x, c.y])).collect())
+/// The obstacle kind in a feature's `properties.kind`.
+fn kind_of(f: &Value) -> ObstacleKind {
+    match f.pointer("/properties/kind").and_then(Value::as_str) {
+        Some("building") => ObstacleKind::Building,
+        Some("water") => ObstacleKind::Water,
+        Some("barrier") => ObstacleKind::Barrier,
+        _ => ObstacleKind::Generic,
+    }
 }
 
-fn polygon_coords(p: &Polygon<f64>) -> Value {
-    let mut rings = vec![ring_coords(p.exterior())];
-    rings.extend(p.interiors().iter().map(ring_coords));
+/// Applies `f` to every position of a GeoJSON `coordinates` value (any nesting).
+fn map_positions(c: &mut Value, f: &dyn Fn(f64, f64) -> [f64; 2]) {
+    let Some(list) = c.as_array_mut() else { return };
+    if let (Some(x), Some(y)) = (list.first().and_then(Value::as_f64), list.get(1).and_then(Value::as_f64)) {
+        let p = f(x, y);
+        *c = json!(p);
+        return;
+    }
+    for v in list {
+        map_positions(v, f);
+    }
+}
+
+/// A position as GeoJSON writes it: `[lon, lat]` for a map with a projection, else `[x, y]`.
+fn position(p: Option<&Projection>, c: Coord<f64>) -> Value {
+    match p {
+        Some(p) => json!(p.to_lonlat(c)),
+        None => json!([c.x, c.y]),
+    }
+}
+
+fn ring_coords(p: Option<&Projection>, ls: &LineString<f64>) -> Value {
+    Value::Array(ls.0.iter().map(|&c| position(p, c)).collect())
+}
+
+fn polygon_coords(pr: Option<&Projection>, p: &Polygon<f64>) -> Value {
+    let mut rings = vec![ring_coords(pr, p.exterior())];
+    rings.extend(p.interiors().iter().map(|r| ring_coords(pr, r)));
     Value::Array(rings)
 }
 
@@ -99,12 +168,17 @@ fn feature(role: &str, geometry: Value, mut props: Value) -> Value {
 ///
 /// ```
 /// use geo::coord;
-/// let f = viaplan_map::path_feature(&[coord! {x: 0., y: 0.}, coord! {x: 3., y: 4.}], Some(5.0), "ok");
+/// // A map without a projection writes its own coordinates; with one, longitude and latitude.
+/// let f = viaplan_map::path_feature(None, &[coord! {x: 0., y: 0.}, coord! {x: 3., y: 4.}], Some(5.0), "ok");
 /// assert_eq!(f["properties"]["length"], 5.0);
 /// ```
-pub fn path_feature(via_points: &[Coord<f64>], length: Option<f64>, status: &str) -> Value {
-    let line =
-        json!({"type": "LineString", "coordinates": via_points.iter().map(|c| json!([c.x, c.y])).collect::<Vec<_>>()});
+pub fn path_feature(
+    projection: Option<&Projection>,
+    via_points: &[Coord<f64>],
+    length: Option<f64>,
+    status: &str,
+) -> Value {
+    let line = json!({"type": "LineString", "coordinates": via_points.iter().map(|&c| position(projection, c)).collect::<Vec<_>>()});
     feature("path", line, json!({"length": length, "status": status}))
 }
 
@@ -113,28 +187,58 @@ impl Map {
     /// by the given extra features (for example [`path_feature`]s).
     pub fn to_geojson(&self, extra: Vec<Value>) -> Value {
         let mut features = Vec::new();
+        let pr = self.projection.as_ref();
         if let Some(b) = &self.boundary {
-            features.push(feature("boundary", json!({"type": "Polygon", "coordinates": polygon_coords(b)}), json!({})));
+            features.push(feature(
+                "boundary",
+                json!({"type": "Polygon", "coordinates": polygon_coords(pr, b)}),
+                json!({}),
+            ));
         }
         for (i, o) in self.obstacles.iter().enumerate() {
+            let mut props = json!({"index": i});
+            if let Some(k) = o.kind.name() {
+                props["kind"] = json!(k);
+            }
             features.push(feature(
                 "obstacle",
-                json!({"type": "Polygon", "coordinates": polygon_coords(&o.polygon)}),
-                json!({"index": i}),
+                json!({"type": "Polygon", "coordinates": polygon_coords(pr, &o.polygon)}),
+                props,
             ));
         }
         for r in &self.roads {
-            let line = json!({"type": "LineString", "coordinates": r.points.iter().map(|c| json!([c.x, c.y])).collect::<Vec<_>>()});
-            features.push(feature("road", line, json!({"oneway": r.oneway, "name": r.name})));
+            let line = json!({"type": "LineString", "coordinates": r.points.iter().map(|&c| position(pr, c)).collect::<Vec<_>>()});
+            let mut props = json!({"oneway": r.oneway, "name": r.name});
+            if r.bridge {
+                props["bridge"] = json!(true);
+            }
+            if r.tunnel {
+                props["tunnel"] = json!(true);
+            }
+            features.push(feature("road", line, props));
         }
         for q in &self.queries {
-            let line = json!({"type": "LineString", "coordinates": [[q.start.x, q.start.y], [q.goal.x, q.goal.y]]});
+            let line = json!({"type": "LineString", "coordinates": [position(pr, q.start), position(pr, q.goal)]});
             features.push(feature("query", line, json!({})));
         }
         features.extend(extra);
         let mut doc = json!({"type": "FeatureCollection", "features": features});
         if let Some(a) = &self.attribution {
             doc["attribution"] = json!(a);
+        }
+        if let Some(p) = pr {
+            doc["projection"] = json!({"kind": "equirectangular", "origin": p.origin, "radius": p.radius});
+        }
+        if self.junctions == Junctions::SharedVertices {
+            doc["junctions"] = json!("shared_vertices");
+        }
+        if !self.restrictions.is_empty() {
+            let list: Vec<Value> = self
+                .restrictions
+                .iter()
+                .map(|r| json!({"from": r.from, "via": position(pr, r.via), "to": r.to, "kind": if r.only { "only" } else { "no" }}))
+                .collect();
+            doc["restrictions"] = Value::Array(list);
         }
         doc
     }

@@ -20,6 +20,77 @@ pub struct Map {
     pub attribution: Option<String>,
     /// Draw with y growing downward (grid maps); planning does not depend on it.
     pub y_down: bool,
+    /// Where roads meet (see [`Junctions`]).
+    pub junctions: Junctions,
+    /// How the map's coordinates lie on Earth, for maps imported from geographic data.
+    pub projection: Option<Projection>,
+    /// Turns the roads planner must not take (OpenStreetMap's turn restrictions).
+    pub restrictions: Vec<TurnRestriction>,
+}
+
+/// Where roads meet and a route may turn from one onto another.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Junctions {
+    /// Wherever centre-lines cross or touch (the paper's rule, for hand-drawn maps).
+    #[default]
+    Crossings,
+    /// Only at vertices roads share (OpenStreetMap: ways connect at shared nodes; a bridge over
+    /// a road or a tunnel under it is no junction).
+    SharedVertices,
+}
+
+/// An equirectangular projection about `origin`: `x = (lon - lon0) R cos(lat0)`,
+/// `y = (lat - lat0) R` in radians, metres east and north of the origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Projection {
+    /// `[lon, lat]` of the map's (0, 0), in degrees.
+    pub origin: [f64; 2],
+    /// The Earth's radius used, metres (6,371,008.8, the mean radius, by default).
+    pub radius: f64,
+}
+
+impl Projection {
+    /// The mean Earth radius (IUGG), metres.
+    pub const MEAN_RADIUS: f64 = 6_371_008.8;
+
+    /// Metres east and north of the origin.
+    ///
+    /// ```
+    /// use viaplan_map::Projection;
+    /// let p = Projection { origin: [7.42, 43.73], radius: Projection::MEAN_RADIUS };
+    /// let c = p.to_map([7.43, 43.74]);
+    /// let back = p.to_lonlat(c);
+    /// assert!((back[0] - 7.43).abs() < 1e-12 && (back[1] - 43.74).abs() < 1e-12);
+    /// assert!((c.y - 1111.95).abs() < 0.01); // a hundredth of a degree of latitude
+    /// ```
+    pub fn to_map(&self, lonlat: [f64; 2]) -> Coord<f64> {
+        let (kx, ky) = self.scale();
+        Coord { x: (lonlat[0] - self.origin[0]) * kx, y: (lonlat[1] - self.origin[1]) * ky }
+    }
+
+    /// Longitude and latitude (degrees, WGS84 as the data was) of a map point.
+    pub fn to_lonlat(&self, c: Coord<f64>) -> [f64; 2] {
+        let (kx, ky) = self.scale();
+        [self.origin[0] + c.x / kx, self.origin[1] + c.y / ky]
+    }
+
+    fn scale(&self) -> (f64, f64) {
+        let ky = self.radius * std::f64::consts::PI / 180.0;
+        (ky * self.origin[1].to_radians().cos(), ky)
+    }
+}
+
+/// A turn restriction at a junction: from road `from` at the vertex `via` onto road `to`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurnRestriction {
+    /// The road arrived on (index into [`Map::roads`]).
+    pub from: usize,
+    /// Where the turn is: a vertex both roads have.
+    pub via: Coord<f64>,
+    /// The road left by (index into [`Map::roads`]).
+    pub to: usize,
+    /// `no_*` forbids this turn; `only_*` forbids every other turn off `from` at `via`.
+    pub only: bool,
 }
 
 /// One obstacle: a polygon (holes allowed) and the shape it was given as.
@@ -29,6 +100,41 @@ pub struct Obstacle {
     pub polygon: Polygon<f64>,
     /// How the file described it.
     pub shape: Shape,
+    /// What it is (for pictures and import reports; planning treats all alike).
+    pub kind: ObstacleKind,
+}
+
+impl Obstacle {
+    /// A plain polygon obstacle.
+    pub fn polygon(polygon: Polygon<f64>) -> Self {
+        Obstacle { polygon, shape: Shape::Polygon, kind: ObstacleKind::Generic }
+    }
+}
+
+/// What an obstacle is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ObstacleKind {
+    /// Any obstacle.
+    #[default]
+    Generic,
+    /// A building footprint.
+    Building,
+    /// Water: a lake, a river's area, the sea.
+    Water,
+    /// A wall, fence or railway line, as a thin strip.
+    Barrier,
+}
+
+impl ObstacleKind {
+    /// The name in map files (`"building"`, `"water"`, `"barrier"`; `None` for generic).
+    pub fn name(self) -> Option<&'static str> {
+        match self {
+            ObstacleKind::Generic => None,
+            ObstacleKind::Building => Some("building"),
+            ObstacleKind::Water => Some("water"),
+            ObstacleKind::Barrier => Some("barrier"),
+        }
+    }
 }
 
 /// How an obstacle was described in the file.
@@ -48,7 +154,7 @@ pub enum Shape {
 }
 
 /// A road centre-line.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Road {
     /// At least two points.
     pub points: Vec<Coord<f64>>,
@@ -56,6 +162,10 @@ pub struct Road {
     pub oneway: bool,
     /// A name for pictures and legs, if the source had one.
     pub name: Option<String>,
+    /// The road runs on a bridge.
+    pub bridge: bool,
+    /// The road runs in a tunnel.
+    pub tunnel: bool,
 }
 
 /// The kind of vehicle.

@@ -5,7 +5,7 @@
 //! outside the map is blocked, so the map rectangle is the boundary; a scenario's point
 //! (sx, sy) is the lattice point at the top-left corner of cell (sx, sy).
 
-use crate::{Map, MapError, Obstacle, Problem, Query, Shape};
+use crate::{Map, MapError, Obstacle, Problem, Query};
 use geo::{Coord, LineString, Polygon};
 use std::collections::HashMap;
 use std::path::Path;
@@ -253,11 +253,7 @@ impl Grid {
         let boundary = Polygon::new(LineString::from(vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]), vec![]);
         Map {
             boundary: Some(boundary),
-            obstacles: self
-                .obstacle_polygons()
-                .into_iter()
-                .map(|polygon| Obstacle { polygon, shape: Shape::Polygon })
-                .collect(),
+            obstacles: self.obstacle_polygons().into_iter().map(Obstacle::polygon).collect(),
             y_down: true,
             ..Map::default()
         }

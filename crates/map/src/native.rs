@@ -1,7 +1,10 @@
 //! The native JSON map format (see `docs/map-format.md`).
 
 use crate::validate::{build_polygon, clean_ring};
-use crate::{Direction, Map, MapError, Obstacle, Problem, Query, Road, Shape, Vehicle, VehicleKind};
+use crate::{
+    Direction, Junctions, Map, MapError, Obstacle, ObstacleKind, Problem, Projection, Query, Road, Shape,
+    TurnRestriction, Vehicle, VehicleKind,
+};
 use geo::{Coord, Polygon};
 use serde_json::{Map as JsonObject, Value, json};
 use std::path::Path;
@@ -67,6 +70,20 @@ impl Map {
         if self.y_down {
             doc.insert("y_down".into(), json!(true));
         }
+        if self.junctions == Junctions::SharedVertices {
+            doc.insert("junctions".into(), json!("shared_vertices"));
+        }
+        if let Some(p) = &self.projection {
+            doc.insert("projection".into(), json!({"kind": "equirectangular", "origin": p.origin, "radius": p.radius}));
+        }
+        if !self.restrictions.is_empty() {
+            let list: Vec<Value> = self
+                .restrictions
+                .iter()
+                .map(|r| json!({"from": r.from, "via": [r.via.x, r.via.y], "to": r.to, "kind": if r.only { "only" } else { "no" }}))
+                .collect();
+            doc.insert("restrictions".into(), Value::Array(list));
+        }
         doc.insert("boundary".into(), self.boundary.as_ref().map_or(Value::Null, |b| ring(b.exterior())));
         let obstacles: Vec<Value> = self
             .obstacles
@@ -75,11 +92,17 @@ impl Map {
                 Shape::Circle { center, radius, sides } => {
                     json!({"circle": {"center": [center.x, center.y], "radius": radius, "sides": sides}})
                 }
-                Shape::Polygon if o.polygon.interiors().is_empty() => ring(o.polygon.exterior()),
+                Shape::Polygon if o.polygon.interiors().is_empty() && o.kind == ObstacleKind::Generic => {
+                    ring(o.polygon.exterior())
+                }
                 Shape::Polygon => {
                     let mut rings = vec![ring(o.polygon.exterior())];
                     rings.extend(o.polygon.interiors().iter().map(ring));
-                    json!({ "polygon": rings })
+                    let mut v = json!({ "polygon": rings });
+                    if let Some(k) = o.kind.name() {
+                        v["kind"] = json!(k);
+                    }
+                    v
                 }
             })
             .collect();
@@ -96,6 +119,12 @@ impl Map {
                     }
                     if let Some(n) = &r.name {
                         o.insert("name".into(), json!(n));
+                    }
+                    if r.bridge {
+                        o.insert("bridge".into(), json!(true));
+                    }
+                    if r.tunnel {
+                        o.insert("tunnel".into(), json!(true));
                     }
                     Value::Object(o)
                 })
@@ -220,6 +249,20 @@ pub(crate) fn polygon_from_rings(rings: &[Value], at: &str, problems: &mut Vec<P
     build_polygon(cleaned, at, problems)
 }
 
+/// The `"kind"` of an obstacle object (absent: generic).
+fn obstacle_kind(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<ObstacleKind> {
+    match v.get("kind").and_then(Value::as_str) {
+        None => Some(ObstacleKind::Generic),
+        Some("building") => Some(ObstacleKind::Building),
+        Some("water") => Some(ObstacleKind::Water),
+        Some("barrier") => Some(ObstacleKind::Barrier),
+        Some(other) => {
+            problems.push(Problem::new(at, format!("kind \"{other}\" is not one of building, water, barrier")));
+            None
+        }
+    }
+}
+
 fn obstacle(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Obstacle> {
     if let Some(c) = v.get("circle") {
         let center = coord(c.get("center").unwrap_or(&Value::Null), &format!("{at}, center"), problems);
@@ -236,18 +279,22 @@ fn obstacle(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Obstacle
         };
         let (center, radius, sides) = (center?, radius?, sides?);
         let polygon = viaplan_geom::circle_polygon(center, radius, sides);
-        return Some(Obstacle { polygon, shape: Shape::Circle { center, radius, sides } });
+        return Some(Obstacle { polygon, shape: Shape::Circle { center, radius, sides }, kind: ObstacleKind::Generic });
     }
     if let Some(rings) = v.get("polygon") {
         let Some(rings) = rings.as_array() else {
             problems.push(Problem::new(at, "\"polygon\" must be a list of rings"));
             return None;
         };
-        return polygon_from_rings(rings, at, problems).map(|polygon| Obstacle { polygon, shape: Shape::Polygon });
+        let kind = obstacle_kind(v, at, problems)?;
+        return polygon_from_rings(rings, at, problems).map(|polygon| Obstacle {
+            polygon,
+            shape: Shape::Polygon,
+            kind,
+        });
     }
     if v.is_array() {
-        return polygon_from_rings(std::slice::from_ref(v), at, problems)
-            .map(|polygon| Obstacle { polygon, shape: Shape::Polygon });
+        return polygon_from_rings(std::slice::from_ref(v), at, problems).map(Obstacle::polygon);
     }
     problems.push(Problem::new(
         at,
@@ -257,6 +304,8 @@ fn obstacle(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Obstacle
 }
 
 fn road(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Road> {
+    let flag = |k: &str| v.get(k).and_then(Value::as_bool).unwrap_or(false);
+    let (bridge, tunnel) = (flag("bridge"), flag("tunnel"));
     let (pts_v, oneway, name) = match v {
         Value::Array(_) => (v, false, None),
         Value::Object(o) => (
@@ -275,7 +324,7 @@ fn road(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Road> {
         problems.push(Problem::new(at, format!("has {} distinct points, needs at least 2", points.len())));
         return None;
     }
-    Some(Road { points, oneway, name })
+    Some(Road { points, oneway, name, bridge, tunnel })
 }
 
 fn vehicle(v: &Value, problems: &mut Vec<Problem>) -> Option<Vehicle> {
@@ -323,9 +372,23 @@ fn vehicle(v: &Value, problems: &mut Vec<Problem>) -> Option<Vehicle> {
     Some(Vehicle { kind, width, length, min_turning_radius, scaling_width, rear_overhang })
 }
 
-fn query(v: &Value, at: &str, problems: &mut Vec<Problem>) -> Option<Query> {
-    let start = coord(v.get("start").unwrap_or(&Value::Null), &format!("{at}, start"), problems);
-    let goal = coord(v.get("goal").unwrap_or(&Value::Null), &format!("{at}, goal"), problems);
+fn query(v: &Value, at: &str, projection: Option<&Projection>, problems: &mut Vec<Problem>) -> Option<Query> {
+    let mut start = coord(v.get("start").unwrap_or(&Value::Null), &format!("{at}, start"), problems);
+    let mut goal = coord(v.get("goal").unwrap_or(&Value::Null), &format!("{at}, goal"), problems);
+    // `"lonlat": true`: start and goal are longitude and latitude, projected with the map's
+    // projection.
+    if v.get("lonlat").and_then(Value::as_bool) == Some(true) {
+        match projection {
+            Some(p) => {
+                start = start.map(|c| p.to_map([c.x, c.y]));
+                goal = goal.map(|c| p.to_map([c.x, c.y]));
+            }
+            None => {
+                problems.push(Problem::new(at, "is in longitude and latitude, but the map has no projection"));
+                return None;
+            }
+        }
+    }
     let heading = |k: &str, problems: &mut Vec<Problem>| -> Result<Option<f64>, ()> {
         match v.get(k).filter(|x| !x.is_null()) {
             None => Ok(None),
@@ -382,15 +445,38 @@ fn from_value(doc: &Value) -> Result<Map, MapError> {
         .enumerate()
         .filter_map(|(i, v)| road(v, &format!("road {i}"), &mut problems))
         .collect();
+    let projection = match obj.get("projection") {
+        None | Some(Value::Null) => None,
+        Some(v) => projection(v, &mut problems),
+    };
     let queries: Vec<Query> = list("queries", &mut problems)
         .iter()
         .enumerate()
-        .filter_map(|(i, v)| query(v, &format!("query {i}"), &mut problems))
+        .filter_map(|(i, v)| query(v, &format!("query {i}"), projection.as_ref(), &mut problems))
         .collect();
     let vehicle = match obj.get("vehicle") {
         None | Some(Value::Null) => None,
         Some(v) => vehicle(v, &mut problems),
     };
+    let junctions = match obj.get("junctions") {
+        None | Some(Value::Null) => Junctions::Crossings,
+        Some(v) => match v.as_str() {
+            Some("crossings") => Junctions::Crossings,
+            Some("shared_vertices") => Junctions::SharedVertices,
+            _ => {
+                problems.push(Problem::new(
+                    "junctions",
+                    format!("must be \"crossings\" or \"shared_vertices\", found {}", short(v)),
+                ));
+                Junctions::Crossings
+            }
+        },
+    };
+    let restrictions: Vec<TurnRestriction> = list("restrictions", &mut problems)
+        .iter()
+        .enumerate()
+        .filter_map(|(i, v)| restriction(v, &format!("restriction {i}"), roads.len(), &mut problems))
+        .collect();
     if !problems.is_empty() {
         return Err(MapError::Invalid { path: None, problems });
     }
@@ -402,5 +488,49 @@ fn from_value(doc: &Value) -> Result<Map, MapError> {
         queries,
         attribution: obj.get("attribution").and_then(Value::as_str).map(str::to_owned),
         y_down: obj.get("y_down").and_then(Value::as_bool).unwrap_or(false),
+        junctions,
+        projection,
+        restrictions,
     })
+}
+
+fn projection(v: &Value, problems: &mut Vec<Problem>) -> Option<Projection> {
+    let at = "projection";
+    if v.get("kind").and_then(Value::as_str) != Some("equirectangular") {
+        problems.push(Problem::new(at, "kind must be \"equirectangular\" (the only projection supported)"));
+        return None;
+    }
+    let origin = coord(v.get("origin").unwrap_or(&Value::Null), &format!("{at}, origin"), problems)?;
+    let radius = match v.get("radius") {
+        None => Projection::MEAN_RADIUS,
+        Some(r) => number(r, at, "radius", true, problems)?,
+    };
+    if !(-180.0..=180.0).contains(&origin.x) || !(-90.0..=90.0).contains(&origin.y) {
+        problems.push(Problem::new(at, format!("origin ({}, {}) is not a longitude and latitude", origin.x, origin.y)));
+        return None;
+    }
+    Some(Projection { origin: [origin.x, origin.y], radius })
+}
+
+pub(crate) fn restriction(v: &Value, at: &str, roads: usize, problems: &mut Vec<Problem>) -> Option<TurnRestriction> {
+    let index = |k: &str, problems: &mut Vec<Problem>| match v.get(k).and_then(Value::as_u64) {
+        Some(i) if (i as usize) < roads => Some(i as usize),
+        _ => {
+            problems
+                .push(Problem::new(at, format!("{k} must be the index of a road (0 to {})", roads.saturating_sub(1))));
+            None
+        }
+    };
+    let from = index("from", problems);
+    let to = index("to", problems);
+    let via = coord(v.get("via").unwrap_or(&Value::Null), &format!("{at}, via"), problems);
+    let only = match v.get("kind").and_then(Value::as_str) {
+        Some("no") => Some(false),
+        Some("only") => Some(true),
+        _ => {
+            problems.push(Problem::new(at, "kind must be \"no\" or \"only\""));
+            None
+        }
+    };
+    Some(TurnRestriction { from: from?, via: via?, to: to?, only: only? })
 }

@@ -26,8 +26,12 @@ fn monaco_roads_buildings_and_attribution() {
 #[test]
 fn bbox_keeps_only_what_is_inside() {
     let all = import_osm(fixture("andorra.osm.pbf"), &OsmOptions::default()).expect("andorra").1;
-    let part =
-        import_osm(fixture("andorra.osm.pbf"), &OsmOptions { bbox: Some([1.50, 42.50, 1.55, 42.55]) }).expect("part").1;
+    let part = import_osm(
+        fixture("andorra.osm.pbf"),
+        &OsmOptions { bbox: Some([1.50, 42.50, 1.55, 42.55]), ..Default::default() },
+    )
+    .expect("part")
+    .1;
     assert!(part.roads > 0 && part.roads < all.roads, "{part:?} of {all:?}");
 }
 
@@ -41,16 +45,28 @@ fn truncated_and_foreign_files_are_clear_errors() {
     let e = import_osm(&cut, &OsmOptions::default()).expect_err("truncated").to_string();
     assert!(e.contains("cut.osm.pbf") && e.contains("not a valid OSM PBF file"), "{e}");
     let text = dir.join("text.osm.pbf");
-    std::fs::write(&text, "<osm version=\"0.6\"></osm>").expect("write");
-    let e = import_osm(&text, &OsmOptions::default()).expect_err("xml").to_string();
-    assert!(e.contains("text.osm.pbf") && e.contains("OSM PBF"), "{e}");
+    std::fs::write(&text, "{\"obstacles\": []}").expect("write");
+    let e = import_osm(&text, &OsmOptions::default()).expect_err("json").to_string();
+    assert!(e.contains("text.osm.pbf") && e.contains("neither OSM XML") && e.contains("OSM PBF"), "{e}");
+    // XML, told apart by content whatever the name: broken XML names the byte.
+    let broken = dir.join("broken.osm");
+    std::fs::write(&broken, "<osm version=\"0.6\">\n  <node id=\"1\" lat=\"43.7\" lon=\"7.4\"/>\n  <way id=\"2\"><nd ref=\"1\"/></node>\n</osm>").expect("write");
+    let e = import_osm(&broken, &OsmOptions::default()).expect_err("broken").to_string();
+    assert!(e.contains("broken.osm") && e.contains("byte"), "{e}");
+    let not_osm = dir.join("page.osm");
+    std::fs::write(&not_osm, "<html><body/></html>").expect("write");
+    let e = import_osm(&not_osm, &OsmOptions::default()).expect_err("html").to_string();
+    assert!(e.contains("no <osm> element"), "{e}");
     assert!(matches!(import_osm(dir.join("missing.pbf"), &OsmOptions::default()), Err(MapError::Io { .. })));
 }
 
 #[test]
 fn an_extract_without_roads_is_an_error() {
-    let e = import_osm(fixture("andorra.osm.pbf"), &OsmOptions { bbox: Some([0.0, 0.0, 0.001, 0.001]) })
-        .expect_err("empty")
-        .to_string();
+    let e = import_osm(
+        fixture("andorra.osm.pbf"),
+        &OsmOptions { bbox: Some([0.0, 0.0, 0.001, 0.001]), ..Default::default() },
+    )
+    .expect_err("empty")
+    .to_string();
     assert!(e.contains("no car roads"), "{e}");
 }

@@ -8,7 +8,7 @@ use crate::{LegKind, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Pl
 use geo::Coord;
 use std::time::Instant;
 use viaplan_geom::Cone;
-use viaplan_graph::{NodeTree, RoadLine, RoadNetwork, Shadows, dist, visible_candidates};
+use viaplan_graph::{NodeTree, RoadNetwork, Shadows, dist, visible_candidates};
 use viaplan_map::{Map, Query};
 use viaplan_search::EdgeFilter;
 
@@ -38,9 +38,7 @@ impl MergedPlanner {
         let mut options = obstacle.clone();
         options.scaling_width = options.scaling_width.or(roads.scaling_width);
         let obstacle = ObstaclePlanner::new(map, &options)?;
-        let lines: Vec<RoadLine> =
-            map.roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
-        let net = RoadNetwork::build(&lines);
+        let net = crate::search::road_network(map);
         let road_tree = NodeTree::from_points(net.nodes());
         let road_cones = net.nodes().iter().map(|&p| obstacle.cspace.free.cone_at(p)).collect();
         Ok(MergedPlanner {
@@ -147,7 +145,7 @@ impl EdgeSource for MergedQuery<'_> {
         let net = &self.p.net;
         if v < r {
             out.extend(net.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
-            self.joins.onto_goal(v, out);
+            self.joins.onto_goal(net, v, out);
             if self.road_sees_goal[v as usize] {
                 out.push(ViewEdge { source: v, target: g, weight: f * dist(self.pos(v), self.g) });
             }

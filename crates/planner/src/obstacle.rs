@@ -761,10 +761,7 @@ mod overlay_tests {
                 boundary: Some(poly(&rect(0.0, 0.0, 20.0, 20.0))),
                 obstacles: obs
                     .iter()
-                    .map(|&(x, y, w, h)| Obstacle {
-                        polygon: poly(&rect(x as f64, y as f64, w as f64, h as f64)),
-                        shape: viaplan_map::Shape::Polygon,
-                    })
+                    .map(|&(x, y, w, h)| Obstacle::polygon(poly(&rect(x as f64, y as f64, w as f64, h as f64))))
                     .collect(),
                 ..Map::default()
             };

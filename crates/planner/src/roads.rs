@@ -8,7 +8,7 @@ use geo::{Coord, Polygon};
 use std::collections::HashMap;
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
-use viaplan_graph::{RoadLine, RoadNetwork, dist};
+use viaplan_graph::{RoadNetwork, dist};
 use viaplan_map::{Map, Query};
 use viaplan_search::{EdgeFilter, Landmarks};
 
@@ -89,9 +89,7 @@ impl RoadsPlanner {
         let rs = options.scaling_width.unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
         let obstacles: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
         let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
-        let lines: Vec<RoadLine> =
-            map.roads.iter().map(|r| RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
-        let net = RoadNetwork::build(&lines);
+        let net = crate::search::road_network(map);
         let landmarks = Landmarks::farthest(QueryView { source: &RoadsOnly(&net) }, LANDMARKS, |e: ViewEdge| e.weight);
         Ok(RoadsPlanner {
             cspace,
@@ -166,6 +164,11 @@ impl Joins {
         }
     }
 
+    /// The road of goal connector `v`.
+    pub(crate) fn goal_road(&self, v: u32) -> usize {
+        (v - self.first - self.roads) as usize
+    }
+
     /// Whether `v` is a goal connector.
     pub(crate) fn is_goal_connector(&self, v: u32) -> bool {
         v >= self.first + self.roads && v < self.first + 2 * self.roads
@@ -185,10 +188,16 @@ impl Joins {
         self.to_goal.iter().flat_map(|(&a, list)| list.iter().map(move |&(c, w)| (a, c, w)))
     }
 
-    /// Road edges out of road node `v` onto goal connectors.
-    pub(crate) fn onto_goal(&self, v: u32, out: &mut Vec<ViewEdge>) {
-        if let Some(list) = self.to_goal.get(&v) {
-            out.extend(list.iter().map(|&(t, w)| ViewEdge { source: v, target: t, weight: w }));
+    /// Road edges out of road node `v` onto goal connectors (from a copy made for turn
+    /// restrictions: those of its original along the roads it may leave by).
+    pub(crate) fn onto_goal(&self, net: &RoadNetwork, v: u32, out: &mut Vec<ViewEdge>) {
+        if let Some(list) = self.to_goal.get(&net.original(v)) {
+            let allowed = |t: u32| net.departure_allowed(v, (t - self.first - self.roads) as usize);
+            out.extend(list.iter().filter(|&&(t, _)| allowed(t)).map(|&(t, w)| ViewEdge {
+                source: v,
+                target: t,
+                weight: w,
+            }));
         }
     }
 
@@ -209,11 +218,13 @@ impl Joins {
             let Some(j) = self.starts[road] else { return };
             let chain = net.chain(road);
             let (a, b) = (chain[j.k], chain[j.k + 1]);
-            push(b, dist(j.p, net.nodes()[b as usize]));
+            // Along the road onto its nodes (where turns are restricted, the copy for arrivals
+            // along this road).
+            push(net.arrival(road, b), dist(j.p, net.nodes()[b as usize]));
             // Back to the stretch's first node: along a two-way road, or where the join is that
             // node itself (no backward move on a one-way road).
             if !net.is_oneway(road) || j.p == net.nodes()[a as usize] {
-                push(a, dist(j.p, net.nodes()[a as usize]));
+                push(net.arrival(road, a), dist(j.p, net.nodes()[a as usize]));
             }
             if let Some(gj) = self.goals[road] {
                 // Along the stretch to the goal's join: forward, or on a two-way road. Two joins
@@ -272,7 +283,7 @@ impl EdgeSource for RoadsQuery<'_> {
         let net = &self.p.net;
         if v < n {
             out.extend(net.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
-            self.joins.onto_goal(v, out);
+            self.joins.onto_goal(net, v, out);
         } else if v == n {
             self.joins.start_edges(v, self.s, self.p.factor, out);
         } else if v > n + 1 {
@@ -329,8 +340,15 @@ impl Planner for RoadsPlanner {
         let lm = &self.landmarks;
         let target: Vec<f64> = (0..lm.count())
             .map(|l| {
+                // From a node or any copy of it (turn restrictions) that may leave that way.
                 q.joins
                     .goal_entries()
+                    .flat_map(|(a, c, w)| {
+                        let road = q.joins.goal_road(c);
+                        std::iter::once(a)
+                            .chain(net.copies(a).iter().copied().filter(move |&x| net.departure_allowed(x, road)))
+                            .map(move |x| (x, c, w))
+                    })
                     .map(|(a, c, w)| lm.from(l, a as usize) + w + f * dist(q.pos(c), g))
                     .fold(f64::INFINITY, f64::min)
             })

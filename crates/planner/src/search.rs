@@ -57,3 +57,20 @@ impl<P: Fn(u32) -> Coord<f64>, K: Fn(u32, u32) -> LegKind, H: Fn(u32) -> f64> Se
         PlanResult::found(via, cost, legs, out.expanded, seconds)
     }
 }
+
+/// The road network of `map`: junctions as the map says (OpenStreetMap imports: shared
+/// vertices), turn restrictions obeyed.
+pub(crate) fn road_network(map: &viaplan_map::Map) -> viaplan_graph::RoadNetwork {
+    let rule = match map.junctions {
+        viaplan_map::Junctions::Crossings => viaplan_graph::JunctionRule::Crossings,
+        viaplan_map::Junctions::SharedVertices => viaplan_graph::JunctionRule::SharedVertices,
+    };
+    let lines: Vec<viaplan_graph::RoadLine> =
+        map.roads.iter().map(|r| viaplan_graph::RoadLine { points: r.points.clone(), oneway: r.oneway }).collect();
+    let rules: Vec<viaplan_graph::TurnRule> = map
+        .restrictions
+        .iter()
+        .map(|t| viaplan_graph::TurnRule { from: t.from, via: t.via, to: t.to, only: t.only })
+        .collect();
+    viaplan_graph::RoadNetwork::build_restricted(&lines, rule, &rules)
+}

@@ -2,7 +2,7 @@
 
 use geo::{Coord, LineString, Polygon};
 use proptest::prelude::*;
-use viaplan_map::{Map, Obstacle, Query, Road, Shape};
+use viaplan_map::{Map, Obstacle, Query, Road};
 use viaplan_planner::{LegKind, MergedPlanner, ObstaclePlanner, Planner, RoadsOptions, RoadsPlanner, Status};
 
 fn opts(factor: f64) -> RoadsOptions {
@@ -59,7 +59,7 @@ fn scene() -> impl Strategy<Value = (Map, Query, f64)> {
                 let (x, y, w, h) = (x as f64, y as f64, w as f64, h as f64);
                 let ring =
                     vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }];
-                Obstacle { polygon: Polygon::new(LineString::from(ring), vec![]), shape: Shape::Polygon }
+                Obstacle::polygon(Polygon::new(LineString::from(ring), vec![]))
             })
             .collect();
         let roads = roads
@@ -68,7 +68,7 @@ fn scene() -> impl Strategy<Value = (Map, Query, f64)> {
                 let mut points: Vec<Coord<f64>> =
                     pts.into_iter().map(|(x, y)| Coord { x: x as f64 + 0.5, y: y as f64 + 0.5 }).collect();
                 points.dedup();
-                (points.len() >= 2).then_some(Road { points, oneway, name: None })
+                (points.len() >= 2).then_some(Road { points, oneway, ..Road::default() })
             })
             .collect();
         let map = Map { obstacles, roads, ..Map::default() };

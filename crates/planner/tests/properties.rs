@@ -4,7 +4,7 @@ use geo::{Contains, Coord, LineString, Polygon};
 use petgraph::graph::{NodeIndex, UnGraph};
 use proptest::prelude::*;
 use viaplan_geom::{FreeSpace, orient};
-use viaplan_map::{Map, Obstacle, Query, Shape};
+use viaplan_map::{Map, Obstacle, Query};
 use viaplan_planner::{ObstacleOptions, ObstaclePlanner, Planner, Status, Visibility};
 
 fn rect(x: f64, y: f64, w: f64, h: f64) -> Vec<Coord<f64>> {
@@ -26,7 +26,7 @@ fn scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
                     1 => vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x, y: y + h }],
                     _ => vec![Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }],
                 };
-                Obstacle { polygon: Polygon::new(LineString::from(ring), vec![]), shape: Shape::Polygon }
+                Obstacle::polygon(Polygon::new(LineString::from(ring), vec![]))
             })
             .collect();
         let map = Map {

@@ -164,7 +164,7 @@ fn roads() -> impl Strategy<Value = Vec<Road>> {
             .filter_map(|(pts, oneway)| {
                 let mut points: Vec<Coord<f64>> = pts.into_iter().map(|(x, y)| c(x as f64, y as f64)).collect();
                 points.dedup();
-                (points.len() >= 2 && !retraces(&points)).then_some(Road { points, oneway, name: None })
+                (points.len() >= 2 && !retraces(&points)).then_some(Road { points, oneway, ..Road::default() })
             })
             .collect()
     })
