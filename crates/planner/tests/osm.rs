@@ -15,6 +15,9 @@ fn key(c: Coord<f64>) -> (u64, u64) {
     ((c.x + 0.0).to_bits(), (c.y + 0.0).to_bits())
 }
 
+/// A directed road piece: tail vertex, head vertex, road, length.
+type Arc = ((u64, u64), (u64, u64), usize, f64);
+
 /// The shortest road-only route from vertex `s` to vertex `g` on the network of shared
 /// vertices, obeying the map's turn restrictions: Dijkstra (petgraph) over arcs, an arc's
 /// successors being the arcs that leave its head by a road the restrictions allow.
@@ -23,7 +26,7 @@ fn oracle(map: &Map, s: Coord<f64>, g: Coord<f64>) -> Option<f64> {
         return Some(0.0);
     }
     // Arcs: (tail, head, road, length).
-    let mut arcs: Vec<((u64, u64), (u64, u64), usize, f64)> = Vec::new();
+    let mut arcs: Vec<Arc> = Vec::new();
     for (r, road) in map.roads.iter().enumerate() {
         for w in road.points.windows(2) {
             let len = (w[1].x - w[0].x).hypot(w[1].y - w[0].y);
