@@ -36,8 +36,10 @@ fn cargo() -> Command {
 }
 
 /// Two queries across Monaco (metres about the extract's centre), in open ground at both ends.
+/// The second used to start at (1420, -260), which is in the harbour: since the import reads the
+/// sea, it starts on the shore north of it instead.
 const MONACO_QUERIES: &str = r#"[{"start": [-1890.0, -1120.0], "goal": [310.0, -1340.0]},
-                                 {"start": [1420.0, -260.0], "goal": [-320.0, -1460.0]}]"#;
+                                 {"start": [700.0, -300.0], "goal": [-320.0, -1460.0]}]"#;
 
 /// Imports `fixtures/osm/monaco.osm.pbf` with two queries into `target/monaco.json`.
 fn monaco_map() -> Result<PathBuf> {
