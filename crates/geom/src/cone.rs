@@ -61,7 +61,9 @@ pub(crate) fn angle_cmp(apex: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> Order
 }
 
 impl Cone {
-    pub(crate) fn open(apex: Coord<f64>) -> Self {
+    /// The cone of a point known to lie in the interior of free space (every direction free),
+    /// for callers that know it without the exact test (`FreeSpace::cone_at` finds it).
+    pub fn open(apex: Coord<f64>) -> Self {
         Cone { apex, kind: ConeKind::Open }
     }
 

@@ -5,6 +5,8 @@ use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene};
 use geo::{Coord, Polygon};
+use rstar::RTree;
+use rstar::primitives::{GeomWithData, Line};
 use std::collections::HashMap;
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
@@ -54,6 +56,10 @@ impl Default for RoadsOptions {
 pub struct RoadsPlanner {
     cspace: ConfigSpace,
     net: RoadNetwork,
+    /// The triangulation of the free space, to tell join points in open ground quickly.
+    mesh: Option<viaplan_mesh::FreeMesh>,
+    /// Every road stretch with its road, to find the roads nearest a point first.
+    stretches: RTree<GeomWithData<Line<[f64; 2]>, u32>>,
     landmarks: Landmarks,
     factor: f64,
     prepare_seconds: f64,
@@ -91,9 +97,23 @@ impl RoadsPlanner {
         let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
         let net = crate::search::road_network(map);
         let landmarks = Landmarks::farthest(QueryView { source: &RoadsOnly(&net) }, LANDMARKS, |e: ViewEdge| e.weight);
+        let stretches = RTree::bulk_load(
+            (0..net.road_count())
+                .flat_map(|r| {
+                    let (chain, nodes) = (net.chain(r), net.nodes());
+                    chain.windows(2).map(move |w| {
+                        let (a, b) = (nodes[w[0] as usize], nodes[w[1] as usize]);
+                        GeomWithData::new(Line::new([a.x, a.y], [b.x, b.y]), r as u32)
+                    })
+                })
+                .collect(),
+        );
+        let mesh = viaplan_mesh::FreeMesh::new(&cspace.free).ok();
         Ok(RoadsPlanner {
             cspace,
             net,
+            mesh,
+            stretches,
             landmarks,
             factor: options.off_road_factor,
             prepare_seconds: t0.elapsed().as_secs_f64(),
@@ -128,10 +148,28 @@ pub(crate) struct Joins {
 impl Joins {
     /// The closest point of every road to `s` and to `g`; connectors are numbered from `first`.
     pub(crate) fn new(net: &RoadNetwork, s: Coord<f64>, g: Coord<f64>, first: u32) -> Self {
-        let join = |p: Coord<f64>| -> Vec<Option<Join>> {
-            (0..net.road_count()).map(|r| net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p })).collect()
+        Self::some(net, s, g, first, None)
+    }
+
+    /// As [`Joins::new`], joining only the roads listed (`(for the start, for the goal)`,
+    /// sorted) when `only` is given.
+    pub(crate) fn some(
+        net: &RoadNetwork,
+        s: Coord<f64>,
+        g: Coord<f64>,
+        first: u32,
+        only: Option<(&[usize], &[usize])>,
+    ) -> Self {
+        let join = |p: Coord<f64>, list: Option<&[usize]>| -> Vec<Option<Join>> {
+            let mut out: Vec<Option<Join>> = vec![None; net.road_count()];
+            let mut one = |r: usize| out[r] = net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p });
+            match list {
+                Some(list) => list.iter().for_each(|&r| one(r)),
+                None => (0..net.road_count()).for_each(&mut one),
+            }
+            out
         };
-        let (starts, goals) = (join(s), join(g));
+        let (starts, goals) = (join(s, only.map(|o| o.0)), join(g, only.map(|o| o.1)));
         let roads = net.road_count() as u32;
         let mut to_goal: HashMap<u32, Vec<(u32, f64)>> = HashMap::new();
         for (r, j) in goals.iter().enumerate() {
@@ -305,32 +343,97 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, RoadsQuery<'b>>> for RoadsFilter<'a, 'b> {
         let q = self.q;
         let fs = &q.p.cspace.free;
         let (a, b) = (q.pos(e.source), q.pos(e.target));
+        // A join point strictly inside a free face of the triangulation is free in every
+        // direction; else its exact cone decides.
+        let cone = |x: Coord<f64>| match q.p.mesh.as_ref().and_then(|m| m.free_at(x)) {
+            Some(true) => Cone::open(x),
+            _ => fs.cone_at(x),
+        };
         if e.source == q.n() {
-            let cb = fs.cone_at(b);
+            let cb = cone(b);
             cb.is_free() && fs.segment_free(a, &q.cs, b, &cb)
         } else {
-            let ca = fs.cone_at(a);
+            let ca = cone(a);
             ca.is_free() && fs.segment_free(a, &ca, b, &q.cg)
         }
     }
 }
 
-impl Planner for RoadsPlanner {
-    fn name(&self) -> &'static str {
-        "roads"
+/// How many of the nearest roads the first search joins.
+const NEAR_ROADS: usize = 8;
+
+/// The sorted union of two sorted lists.
+fn union(a: &[usize], b: &[usize]) -> Vec<usize> {
+    let mut u: Vec<usize> = a.iter().chain(b).copied().collect();
+    u.sort_unstable();
+    u.dedup();
+    u
+}
+
+impl RoadsPlanner {
+    /// The `k` roads nearest to `p` (by their closest point), sorted by index.
+    fn roads_near(&self, p: Coord<f64>, k: usize) -> Vec<usize> {
+        let mut seen: Vec<usize> = Vec::new();
+        for item in self.stretches.nearest_neighbor_iter(&[p.x, p.y]) {
+            if seen.len() >= k {
+                break;
+            }
+            let r = item.data as usize;
+            if !seen.contains(&r) {
+                seen.push(r);
+            }
+        }
+        seen.sort_unstable();
+        seen
     }
 
-    fn plan(&self, query: &Query) -> PlanResult {
-        let t0 = Instant::now();
-        let (s, g) = (query.start, query.goal);
-        let fs = &self.cspace.free;
-        let (cs, cg) = match free_ends(fs, s, g) {
-            Ok(cones) => cones,
-            Err(status) => return PlanResult::failed(status, 0, t0.elapsed().as_secs_f64()),
-        };
+    /// The roads whose join to `p` could be on a route from `p` to `q` (or back) cheaper than
+    /// `best`: a route through the join `j` of road `r` costs at least `factor |p j|` off road
+    /// plus the cheapest cost per unit (`min(factor, 1)`) times `|j q|`. Found nearest first; the
+    /// search stops at `best / factor`. Sorted by index.
+    fn roads_that_may_help(&self, p: Coord<f64>, q: Coord<f64>, best: f64) -> Vec<usize> {
+        if !best.is_finite() {
+            return (0..self.net.road_count()).collect();
+        }
+        let (f, m) = (self.factor, self.factor.min(1.0));
+        let pad = 1.0 + 1e-9;
+        let r2 = (best / f * pad + 1e-9).powi(2);
+        let mut seen = vec![false; self.net.road_count()];
+        let mut out = Vec::new();
+        for (item, d2) in self.stretches.nearest_neighbor_iter_with_distance_2(&[p.x, p.y]) {
+            if d2 > r2 {
+                break;
+            }
+            let r = item.data as usize;
+            if std::mem::replace(&mut seen[r], true) {
+                continue;
+            }
+            // The first stretch of a road met is its nearest: the join is on it.
+            let (a, b) = (item.geom().from, item.geom().to);
+            let (_, j) = viaplan_geom::closest_on_segment(Coord { x: a[0], y: a[1] }, Coord { x: b[0], y: b[1] }, p);
+            if (f * d2.sqrt() + m * dist(j, q)) < best * pad + 1e-9 {
+                out.push(r);
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// One search with the start joined to the roads `starts` and the goal to `goals`.
+    #[allow(clippy::too_many_arguments)]
+    fn plan_joined(
+        &self,
+        s: Coord<f64>,
+        g: Coord<f64>,
+        cs: Cone,
+        cg: Cone,
+        starts: &[usize],
+        goals: &[usize],
+        t0: Instant,
+    ) -> PlanResult {
         let net = &self.net;
         let n = net.node_count() as u32;
-        let joins = Joins::new(net, s, g, n + 2);
+        let joins = Joins::some(net, s, g, n + 2, Some((starts, goals)));
         let q = RoadsQuery { p: self, s, g, cs, cg, joins };
         let mut filter = RoadsFilter { q: &q };
         let kind = |a: u32, b: u32| if a == n || b == n + 1 { LegKind::OffRoad } else { LegKind::Road };
@@ -368,6 +471,39 @@ impl Planner for RoadsPlanner {
         };
         let search = Search { start: n, goal: n + 1, heuristic, pos: &pos, kind };
         search.run(&q, &mut filter, t0)
+    }
+}
+
+impl Planner for RoadsPlanner {
+    fn name(&self) -> &'static str {
+        "roads"
+    }
+
+    fn plan(&self, query: &Query) -> PlanResult {
+        let t0 = Instant::now();
+        let (s, g) = (query.start, query.goal);
+        let fs = &self.cspace.free;
+        let (cs, cg) = match free_ends(fs, s, g) {
+            Ok(cones) => cones,
+            Err(status) => return PlanResult::failed(status, 0, t0.elapsed().as_secs_f64()),
+        };
+        // Bounded joins: a route that joins road r costs at least the factor times the distance
+        // to r. Plan with the roads nearest the start and the goal first; every road whose join
+        // could undercut that cost is then known (nearest first through the R-tree), and the
+        // search is repeated with them only if there are any new ones. Exact: any other join
+        // costs at least the cost already found.
+        let (mut js, mut jg) = (self.roads_near(s, NEAR_ROADS), self.roads_near(g, NEAR_ROADS));
+        let mut result = self.plan_joined(s, g, cs.clone(), cg.clone(), &js, &jg, t0);
+        let best = result.cost.unwrap_or(f64::INFINITY);
+        let (ws, wg) = (self.roads_that_may_help(s, g, best), self.roads_that_may_help(g, s, best));
+        if ws.iter().any(|r| js.binary_search(r).is_err()) || wg.iter().any(|r| jg.binary_search(r).is_err()) {
+            js = union(&js, &ws);
+            jg = union(&jg, &wg);
+            let expanded = result.expanded;
+            result = self.plan_joined(s, g, cs, cg, &js, &jg, t0);
+            result.expanded += expanded;
+        }
+        result
     }
 
     fn scene(&self) -> Scene<'_> {
