@@ -1,9 +1,11 @@
 #![doc = include_str!("../README.md")]
 
 mod astar;
+mod ch;
 mod filter;
 mod landmarks;
 
 pub use astar::{SearchOutcome, astar, astar_filtered};
+pub use ch::ContractionHierarchy;
 pub use filter::{EdgeFilter, NoFilter};
 pub use landmarks::{Landmarks, costs_from};

@@ -1,0 +1,370 @@
+//! Contraction hierarchies (Geisberger, Sanders, Schultes, Delling 2008): nodes are contracted
+//! one by one in order of importance, adding a shortcut wherever a shortest path ran through the
+//! node; a query then searches only upward from both ends and meets in the middle. Exact:
+//! every distance equals Dijkstra's on the original graph.
+
+use petgraph::visit::{EdgeRef, IntoEdgeReferences, NodeIndexable};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+const NONE: u32 = u32::MAX;
+
+/// An edge of the hierarchy: an original edge or a shortcut over `mid` made of two edges.
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    from: u32,
+    to: u32,
+    weight: f64,
+    /// The two edges a shortcut stands for (`NONE` for an original edge).
+    first: u32,
+    second: u32,
+}
+
+#[derive(PartialEq)]
+struct Item(f64, u32);
+impl Eq for Item {}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Item {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+/// A contraction hierarchy over a directed graph with non-negative costs.
+///
+/// ```
+/// use petgraph::graph::DiGraph;
+/// use petgraph::visit::EdgeRef;
+/// use viaplan_search::ContractionHierarchy;
+/// let g = DiGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (0, 2, 3.0), (2, 3, 1.0)]);
+/// let ch = ContractionHierarchy::build(&g, |e| *e.weight());
+/// let (cost, path) = ch.query(&[(0, 0.0)], &[(3, 0.0)]).unwrap();
+/// assert_eq!(cost, 3.0);
+/// assert_eq!(path, [0, 1, 2, 3]);
+/// assert!(ch.query(&[(3, 0.0)], &[(0, 0.0)]).is_none()); // one way
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct ContractionHierarchy {
+    arcs: Vec<Arc>,
+    /// Per node, the arcs leaving it upward (to a node contracted later).
+    up_off: Vec<u32>,
+    up: Vec<u32>,
+    /// Per node, the arcs entering it from a node contracted later (for the backward search).
+    down_off: Vec<u32>,
+    down: Vec<u32>,
+    shortcuts: usize,
+}
+
+/// The graph during contraction: per node, arcs out and in among the nodes not yet contracted.
+struct Work {
+    out: Vec<Vec<u32>>,
+    inn: Vec<Vec<u32>>,
+    done: Vec<bool>,
+}
+
+/// How many nodes a witness search may settle before it gives up (and the shortcut is added,
+/// which is never wrong, only larger).
+const WITNESS_LIMIT: usize = 64;
+
+impl ContractionHierarchy {
+    /// Builds the hierarchy of `graph` with edge costs `cost` (parallel edges keep the
+    /// cheapest). Deterministic.
+    ///
+    /// # Complexity
+    /// Roughly O(n log n) contractions with bounded witness searches on road networks.
+    pub fn build<G, F>(graph: G, mut cost: F) -> Self
+    where
+        G: IntoEdgeReferences + NodeIndexable,
+        F: FnMut(G::EdgeRef) -> f64,
+    {
+        let n = graph.node_bound();
+        let mut arcs: Vec<Arc> = Vec::new();
+        for e in graph.edge_references() {
+            let (u, v) = (graph.to_index(e.source()) as u32, graph.to_index(e.target()) as u32);
+            if u != v {
+                arcs.push(Arc { from: u, to: v, weight: cost(e), first: NONE, second: NONE });
+            }
+        }
+        // Cheapest of parallel edges.
+        arcs.sort_by(|a, b| (a.from, a.to).cmp(&(b.from, b.to)).then(a.weight.total_cmp(&b.weight)));
+        arcs.dedup_by(|a, b| a.from == b.from && a.to == b.to);
+        let mut w = Work { out: vec![Vec::new(); n], inn: vec![Vec::new(); n], done: vec![false; n] };
+        for (i, a) in arcs.iter().enumerate() {
+            w.out[a.from as usize].push(i as u32);
+            w.inn[a.to as usize].push(i as u32);
+        }
+        let mut rank = vec![0u32; n];
+        let mut level = vec![0u32; n];
+        let mut heap: BinaryHeap<(std::cmp::Reverse<i64>, std::cmp::Reverse<u32>)> = BinaryHeap::new();
+        let mut scratch = Scratch::new(n);
+        for v in 0..n as u32 {
+            let p = priority(&arcs, &w, &level, v, &mut scratch);
+            heap.push((std::cmp::Reverse(p), std::cmp::Reverse(v)));
+        }
+        let mut next_rank = 0u32;
+        let mut shortcuts = 0usize;
+        while let Some((std::cmp::Reverse(p), std::cmp::Reverse(v))) = heap.pop() {
+            if w.done[v as usize] {
+                continue;
+            }
+            // Lazy update: contract only if still the least important.
+            let now = priority(&arcs, &w, &level, v, &mut scratch);
+            if now > p && heap.peek().is_some_and(|top| now > top.0.0) {
+                heap.push((std::cmp::Reverse(now), std::cmp::Reverse(v)));
+                continue;
+            }
+            for (u, x, weight, first, second) in needed_shortcuts(&arcs, &w, v, &mut scratch) {
+                let i = arcs.len() as u32;
+                arcs.push(Arc { from: u, to: x, weight, first, second });
+                w.out[u as usize].push(i);
+                w.inn[x as usize].push(i);
+                shortcuts += 1;
+            }
+            w.done[v as usize] = true;
+            rank[v as usize] = next_rank;
+            next_rank += 1;
+            for &a in w.out[v as usize].iter().chain(&w.inn[v as usize]) {
+                let (f, t) = (arcs[a as usize].from as usize, arcs[a as usize].to as usize);
+                for y in [f, t] {
+                    if !w.done[y] {
+                        level[y] = level[y].max(level[v as usize] + 1);
+                    }
+                }
+            }
+            // Drop arcs to contracted nodes from the neighbours' lists.
+            let (outs, ins) = (w.out[v as usize].clone(), w.inn[v as usize].clone());
+            for a in outs {
+                let t = arcs[a as usize].to as usize;
+                w.inn[t].retain(|&b| b != a);
+            }
+            for a in ins {
+                let f = arcs[a as usize].from as usize;
+                w.out[f].retain(|&b| b != a);
+            }
+        }
+        // Upward arcs by tail, downward arcs by head.
+        let mut up_lists: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut down_lists: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (i, a) in arcs.iter().enumerate() {
+            if rank[a.to as usize] > rank[a.from as usize] {
+                up_lists[a.from as usize].push(i as u32);
+            } else {
+                down_lists[a.to as usize].push(i as u32);
+            }
+        }
+        let csr = |lists: Vec<Vec<u32>>| {
+            let mut off = vec![0u32; n + 1];
+            for (i, l) in lists.iter().enumerate() {
+                off[i + 1] = off[i] + l.len() as u32;
+            }
+            (off, lists.into_iter().flatten().collect::<Vec<u32>>())
+        };
+        let (up_off, up) = csr(up_lists);
+        let (down_off, down) = csr(down_lists);
+        ContractionHierarchy { arcs, up_off, up, down_off, down, shortcuts }
+    }
+
+    /// Shortcuts added by the contraction.
+    pub fn shortcut_count(&self) -> usize {
+        self.shortcuts
+    }
+
+    /// Nodes.
+    pub fn node_count(&self) -> usize {
+        self.up_off.len().saturating_sub(1)
+    }
+
+    /// The cheapest path from any of `sources` (node, cost to reach it) to any of `targets`
+    /// (node, cost from it on): the total cost and the nodes along it, unpacked to original
+    /// edges. `None` when no target is reachable. Ties go to the smaller node index where the
+    /// searches meet, so the answer is the same on every run.
+    pub fn query(&self, sources: &[(u32, f64)], targets: &[(u32, f64)]) -> Option<(f64, Vec<u32>)> {
+        self.query_counted(sources, targets).0
+    }
+
+    /// [`ContractionHierarchy::query`], with the number of nodes the two searches settled.
+    pub fn query_counted(&self, sources: &[(u32, f64)], targets: &[(u32, f64)]) -> (Option<(f64, Vec<u32>)>, usize) {
+        let n = self.node_count();
+        let fwd = self.upward(sources, &self.up_off, &self.up, true, n);
+        let bwd = self.upward(targets, &self.down_off, &self.down, false, n);
+        let settled = fwd.settled.len() + bwd.settled.len();
+        let mut best: Option<(f64, u32)> = None;
+        for &v in &fwd.settled {
+            let (df, db) = (fwd.dist[v as usize], bwd.dist[v as usize]);
+            if db.is_finite() {
+                let c = df + db;
+                if best.is_none_or(|(b, bv)| c < b || (c == b && v < bv)) {
+                    best = Some((c, v));
+                }
+            }
+        }
+        let Some((cost, meet)) = best else { return (None, settled) };
+        // Forward half: arcs from a source up to the meeting node, then the backward half.
+        let mut arcs_fwd = Vec::new();
+        let mut v = meet;
+        while fwd.parent[v as usize] != NONE {
+            let a = fwd.parent[v as usize];
+            arcs_fwd.push(a);
+            v = self.arcs[a as usize].from;
+        }
+        arcs_fwd.reverse();
+        let mut path = vec![v];
+        for a in arcs_fwd {
+            self.unpack(a, &mut path);
+        }
+        let mut v = meet;
+        while bwd.parent[v as usize] != NONE {
+            let a = bwd.parent[v as usize];
+            self.unpack(a, &mut path);
+            v = self.arcs[a as usize].to;
+        }
+        (Some((cost, path)), settled)
+    }
+
+    /// Appends the nodes after the tail of arc `a`, unpacked.
+    fn unpack(&self, a: u32, path: &mut Vec<u32>) {
+        let arc = self.arcs[a as usize];
+        if arc.first == NONE {
+            path.push(arc.to);
+        } else {
+            self.unpack(arc.first, path);
+            self.unpack(arc.second, path);
+        }
+    }
+
+    /// A full upward Dijkstra from `seeds` over the arcs in `lists` (forward: by tail, to the
+    /// head; backward: by head, to the tail).
+    fn upward(&self, seeds: &[(u32, f64)], off: &[u32], lists: &[u32], forward: bool, n: usize) -> Upward {
+        let mut dist = vec![f64::INFINITY; n];
+        let mut parent = vec![NONE; n];
+        let mut settled = Vec::new();
+        let mut heap = BinaryHeap::new();
+        for &(v, c) in seeds {
+            if (v as usize) < n && c < dist[v as usize] {
+                dist[v as usize] = c;
+                heap.push(Item(c, v));
+            }
+        }
+        let mut done = vec![false; n];
+        while let Some(Item(d, v)) = heap.pop() {
+            if done[v as usize] || d > dist[v as usize] {
+                continue;
+            }
+            done[v as usize] = true;
+            settled.push(v);
+            for &a in &lists[off[v as usize] as usize..off[v as usize + 1] as usize] {
+                let arc = &self.arcs[a as usize];
+                let t = if forward { arc.to } else { arc.from };
+                let nd = d + arc.weight;
+                if nd < dist[t as usize] {
+                    dist[t as usize] = nd;
+                    parent[t as usize] = a;
+                    heap.push(Item(nd, t));
+                }
+            }
+        }
+        Upward { dist, parent, settled }
+    }
+}
+
+struct Upward {
+    dist: Vec<f64>,
+    parent: Vec<u32>,
+    settled: Vec<u32>,
+}
+
+/// Reusable witness-search state.
+struct Scratch {
+    dist: Vec<f64>,
+    touched: Vec<u32>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        Scratch { dist: vec![f64::INFINITY; n], touched: Vec::new() }
+    }
+
+    fn reset(&mut self) {
+        for &t in &self.touched {
+            self.dist[t as usize] = f64::INFINITY;
+        }
+        self.touched.clear();
+    }
+}
+
+/// The shortcuts contracting `v` needs: for each arc u -> v and v -> x, a shortcut u -> x unless
+/// a witness path avoiding `v` is no longer.
+fn needed_shortcuts(arcs: &[Arc], w: &Work, v: u32, s: &mut Scratch) -> Vec<(u32, u32, f64, u32, u32)> {
+    let mut out = Vec::new();
+    for &ia in &w.inn[v as usize] {
+        let a = arcs[ia as usize];
+        let u = a.from;
+        if w.done[u as usize] {
+            continue;
+        }
+        let targets: Vec<(u32, f64, u32)> = w.out[v as usize]
+            .iter()
+            .map(|&ib| (arcs[ib as usize].to, a.weight + arcs[ib as usize].weight, ib))
+            .filter(|&(x, _, _)| x != u && !w.done[x as usize])
+            .collect();
+        if targets.is_empty() {
+            continue;
+        }
+        let limit = targets.iter().map(|t| t.1).fold(0.0, f64::max);
+        witness(arcs, w, u, v, limit, s);
+        for (x, c, ib) in targets {
+            if s.dist[x as usize] > c {
+                out.push((u, x, c, ia, ib));
+            }
+        }
+        s.reset();
+    }
+    // The cheapest shortcut per pair.
+    out.sort_by(|p, q| (p.0, p.1).cmp(&(q.0, q.1)).then(p.2.total_cmp(&q.2)));
+    out.dedup_by(|p, q| p.0 == q.0 && p.1 == q.1);
+    out
+}
+
+/// Dijkstra from `u` avoiding `v`, up to cost `limit` and `WITNESS_LIMIT` settled nodes.
+fn witness(arcs: &[Arc], w: &Work, u: u32, v: u32, limit: f64, s: &mut Scratch) {
+    let mut heap = BinaryHeap::new();
+    s.dist[u as usize] = 0.0;
+    s.touched.push(u);
+    heap.push(Item(0.0, u));
+    let mut settled = 0usize;
+    while let Some(Item(d, x)) = heap.pop() {
+        if d > s.dist[x as usize] {
+            continue;
+        }
+        settled += 1;
+        if d > limit || settled > WITNESS_LIMIT {
+            break;
+        }
+        for &ia in &w.out[x as usize] {
+            let a = arcs[ia as usize];
+            if a.to == v || w.done[a.to as usize] {
+                continue;
+            }
+            let nd = d + a.weight;
+            if nd < s.dist[a.to as usize] {
+                if s.dist[a.to as usize].is_infinite() {
+                    s.touched.push(a.to);
+                }
+                s.dist[a.to as usize] = nd;
+                heap.push(Item(nd, a.to));
+            }
+        }
+    }
+}
+
+/// Edge difference plus level: shortcuts contracting `v` would add, minus arcs removed, plus how
+/// deep its contracted neighbours are (spreads the contraction evenly).
+fn priority(arcs: &[Arc], w: &Work, level: &[u32], v: u32, s: &mut Scratch) -> i64 {
+    let added = needed_shortcuts(arcs, w, v, s).len() as i64;
+    let removed = (w.out[v as usize].len() + w.inn[v as usize].len()) as i64;
+    2 * (added - removed) + i64::from(level[v as usize])
+}

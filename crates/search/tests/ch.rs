@@ -1,0 +1,62 @@
+//! Contraction hierarchy answers against petgraph's Dijkstra on random directed graphs, with
+//! several sources and targets at once, and the unpacked paths checked edge by edge.
+
+use petgraph::graph::{DiGraph, NodeIndex};
+use petgraph::visit::EdgeRef;
+use proptest::prelude::*;
+use viaplan_search::ContractionHierarchy;
+
+type Edges = Vec<(usize, usize, u8)>;
+
+fn graph() -> impl Strategy<Value = (usize, Edges)> {
+    (2usize..40).prop_flat_map(|n| (Just(n), prop::collection::vec((0..n, 0..n, 1u8..9), 0..n * 4)))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    #[test]
+    fn ch_costs_equal_dijkstra_and_paths_are_real(
+        (n, edges) in graph(),
+        sources in prop::collection::vec((0usize..40, 0u8..5), 1..4),
+        targets in prop::collection::vec((0usize..40, 0u8..5), 1..4),
+    ) {
+        let mut g = DiGraph::<(), f64>::new();
+        for _ in 0..n {
+            g.add_node(());
+        }
+        for &(a, b, w) in &edges {
+            g.add_edge(NodeIndex::new(a), NodeIndex::new(b), f64::from(w));
+        }
+        let ch = ContractionHierarchy::build(&g, |e| *e.weight());
+        let s: Vec<(u32, f64)> = sources.iter().filter(|x| x.0 < n).map(|&(v, c)| (v as u32, f64::from(c))).collect();
+        let t: Vec<(u32, f64)> = targets.iter().filter(|x| x.0 < n).map(|&(v, c)| (v as u32, f64::from(c))).collect();
+        prop_assume!(!s.is_empty() && !t.is_empty());
+        // Oracle: Dijkstra from each source, the best over sources and targets.
+        let mut want: Option<f64> = None;
+        for &(a, ca) in &s {
+            let d = petgraph::algo::dijkstra(&g, NodeIndex::new(a as usize), None, |e| *e.weight());
+            for &(b, cb) in &t {
+                if let Some(x) = d.get(&NodeIndex::new(b as usize)) {
+                    let c = ca + x + cb;
+                    want = Some(want.map_or(c, |w: f64| w.min(c)));
+                }
+            }
+        }
+        let got = ch.query(&s, &t);
+        prop_assert_eq!(got.as_ref().map(|g| g.0), want);
+        if let Some((cost, path)) = got {
+            // A real path: a source first, a target last, every step an edge; its cost adds up.
+            let cheapest = |list: &[(u32, f64)], v: u32| list.iter().filter(|x| x.0 == v).map(|x| x.1).reduce(f64::min);
+            let first = cheapest(&s, path[0]);
+            let last = cheapest(&t, *path.last().unwrap_or(&u32::MAX));
+            prop_assert!(first.is_some() && last.is_some(), "{:?}", path);
+            let mut total = first.unwrap_or(0.0) + last.unwrap_or(0.0);
+            for w in path.windows(2) {
+                let e = g.edges_connecting(NodeIndex::new(w[0] as usize), NodeIndex::new(w[1] as usize)).map(|e| *e.weight()).fold(f64::INFINITY, f64::min);
+                prop_assert!(e.is_finite(), "no edge {:?}", w);
+                total += e;
+            }
+            prop_assert!((total - cost).abs() < 1e-9, "{} vs {}", total, cost);
+        }
+    }
+}
