@@ -28,9 +28,8 @@ proptest! {
             g.add_edge(NodeIndex::new(a), NodeIndex::new(b), f64::from(w));
         }
         let ch = ContractionHierarchy::build(&g, |e| *e.weight());
-        let s: Vec<(u32, f64)> = sources.iter().filter(|x| x.0 < n).map(|&(v, c)| (v as u32, f64::from(c))).collect();
-        let t: Vec<(u32, f64)> = targets.iter().filter(|x| x.0 < n).map(|&(v, c)| (v as u32, f64::from(c))).collect();
-        prop_assume!(!s.is_empty() && !t.is_empty());
+        let s: Vec<(u32, f64)> = sources.iter().map(|&(v, c)| ((v % n) as u32, f64::from(c))).collect();
+        let t: Vec<(u32, f64)> = targets.iter().map(|&(v, c)| ((v % n) as u32, f64::from(c))).collect();
         // Oracle: Dijkstra from each source, the best over sources and targets.
         let mut want: Option<f64> = None;
         for &(a, ca) in &s {
