@@ -10,6 +10,8 @@
 //! pairs of points in free space (grown by the vehicle); `--write-map OUT.json` writes the map
 //! so changed and exits.
 //!
+//! `--road-vertex-queries N`: N seeded pairs exactly on road vertices instead.
+//!
 //! `--road-queries N` replaces the map's queries by N start/goal pairs drawn (with a fixed
 //! seed) from the road points, each moved 3 units off its road.
 //!
@@ -69,6 +71,28 @@ fn main() -> Result<()> {
         if !all.is_empty() {
             map.queries = (0..n.min(all.len())).map(|i| all[i * all.len() / n.min(all.len())]).collect();
         }
+    }
+    if let Some(n) = opt("--road-vertex-queries") {
+        // N seeded pairs of road vertices, exactly on them (what a contraction hierarchy of the
+        // roads alone can answer too).
+        let n: usize = n.parse().context("--road-vertex-queries")?;
+        let pts: Vec<_> = map.roads.iter().flat_map(|r| r.points.iter().copied()).collect();
+        if pts.is_empty() {
+            bail!("--road-vertex-queries needs a map with roads");
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            pts[(seed % pts.len() as u64) as usize]
+        };
+        map.queries = (0..n)
+            .map(|_| {
+                let (a, b) = (next(), next());
+                Query::new([a.x, a.y], [b.x, b.y])
+            })
+            .collect();
     }
     if let Some(n) = opt("--road-queries") {
         let n: usize = n.parse().context("--road-queries")?;

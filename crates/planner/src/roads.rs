@@ -3,7 +3,7 @@
 
 use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
-use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene};
+use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use rstar::RTree;
 use rstar::primitives::{GeomWithData, Line};
@@ -12,7 +12,7 @@ use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
 use viaplan_graph::{RoadNetwork, dist};
 use viaplan_map::{Map, Query};
-use viaplan_search::{EdgeFilter, Landmarks};
+use viaplan_search::{ContractionHierarchy, EdgeFilter, Landmarks};
 
 /// Settings of the roads planner.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,6 +27,9 @@ pub struct RoadsOptions {
     /// local on large cities, and the path is then optimal among paths whose inner off-road
     /// legs are no longer than it.
     pub max_off_road_leg: Option<f64>,
+    /// Roads planner: answer on a contraction hierarchy of the road network built at
+    /// preparation (the default), else by A* with landmarks over the network. Same costs.
+    pub contraction_hierarchy: bool,
 }
 
 impl RoadsOptions {
@@ -47,7 +50,7 @@ impl RoadsOptions {
 
 impl Default for RoadsOptions {
     fn default() -> Self {
-        RoadsOptions { off_road_factor: 2.0, scaling_width: None, max_off_road_leg: None }
+        RoadsOptions { off_road_factor: 2.0, scaling_width: None, max_off_road_leg: None, contraction_hierarchy: true }
     }
 }
 
@@ -61,6 +64,8 @@ pub struct RoadsPlanner {
     /// Every road stretch with its road, to find the roads nearest a point first.
     stretches: RTree<GeomWithData<Line<[f64; 2]>, u32>>,
     landmarks: Landmarks,
+    /// The contraction hierarchy of the network, when queries use it.
+    ch: Option<ContractionHierarchy>,
     factor: f64,
     prepare_seconds: f64,
 }
@@ -109,12 +114,16 @@ impl RoadsPlanner {
                 .collect(),
         );
         let mesh = viaplan_mesh::FreeMesh::new(&cspace.free).ok();
+        let ch = options
+            .contraction_hierarchy
+            .then(|| ContractionHierarchy::build(QueryView { source: &RoadsOnly(&net) }, |e: ViewEdge| e.weight));
         Ok(RoadsPlanner {
             cspace,
             net,
             mesh,
             stretches,
             landmarks,
+            ch,
             factor: options.off_road_factor,
             prepare_seconds: t0.elapsed().as_secs_f64(),
         })
@@ -434,6 +443,9 @@ impl RoadsPlanner {
         let net = &self.net;
         let n = net.node_count() as u32;
         let joins = Joins::some(net, s, g, n + 2, Some((starts, goals)));
+        if let Some(ch) = &self.ch {
+            return self.plan_on_hierarchy(ch, s, g, &cs, &cg, &joins, (starts, goals), t0);
+        }
         let q = RoadsQuery { p: self, s, g, cs, cg, joins };
         let mut filter = RoadsFilter { q: &q };
         let kind = |a: u32, b: u32| if a == n || b == n + 1 { LegKind::OffRoad } else { LegKind::Road };
@@ -471,6 +483,174 @@ impl RoadsPlanner {
         };
         let search = Search { start: n, goal: n + 1, heuristic, pos: &pos, kind };
         search.run(&q, &mut filter, t0)
+    }
+}
+
+impl RoadsPlanner {
+    /// The cone of a join point: open when the triangulation shows it inside a free face.
+    fn join_cone(&self, x: Coord<f64>) -> Cone {
+        match self.mesh.as_ref().and_then(|m| m.free_at(x)) {
+            Some(true) => Cone::open(x),
+            _ => self.cspace.free.cone_at(x),
+        }
+    }
+
+    /// One query on the contraction hierarchy: the start's joins seed the upward search
+    /// forward (their off-road cost plus the way along the stretch to its nodes), the goal's
+    /// joins seed it backward, and a join on the same stretch as the start's is tried
+    /// directly. The off-road legs of the best route are then checked; a blocked one is
+    /// dropped and the query repeated (so only the legs a best route would use are checked,
+    /// as the A* checks its lazy edges).
+    #[allow(clippy::too_many_arguments)]
+    fn plan_on_hierarchy(
+        &self,
+        ch: &ContractionHierarchy,
+        s: Coord<f64>,
+        g: Coord<f64>,
+        cs: &Cone,
+        cg: &Cone,
+        joins: &Joins,
+        (starts, goals): (&[usize], &[usize]),
+        t0: Instant,
+    ) -> PlanResult {
+        let (net, f, fs) = (&self.net, self.factor, &self.cspace.free);
+        let node = |v: u32| net.nodes()[v as usize];
+        let mut start_ok: Vec<Option<bool>> = vec![None; net.road_count()];
+        let mut goal_ok: Vec<Option<bool>> = vec![None; net.road_count()];
+        let mut settled = 0usize;
+        let (mut fwd, mut bwd): (Option<viaplan_search::UpwardSearch>, Option<viaplan_search::UpwardSearch>) =
+            (None, None);
+        loop {
+            // Seeds, with the connector (road) each came from.
+            let mut sources: Vec<(u32, f64, usize)> = Vec::new();
+            for &r in starts.iter().filter(|&&r| start_ok[r] != Some(false)) {
+                let Some(j) = joins.starts[r] else { continue };
+                let c = f * dist(s, j.p);
+                let chain = net.chain(r);
+                let (a, b) = (chain[j.k], chain[j.k + 1]);
+                sources.push((net.arrival(r, b), c + dist(j.p, node(b)), r));
+                if !net.is_oneway(r) || j.p == node(a) {
+                    sources.push((net.arrival(r, a), c + dist(j.p, node(a)), r));
+                }
+            }
+            let mut targets: Vec<(u32, f64, usize)> = Vec::new();
+            for &r in goals.iter().filter(|&&r| goal_ok[r] != Some(false)) {
+                let Some(j) = joins.goals[r] else { continue };
+                let c = f * dist(j.p, g);
+                let chain = net.chain(r);
+                let (a, b) = (chain[j.k], chain[j.k + 1]);
+                let mut from = |x: u32| {
+                    let w = c + dist(node(x), j.p);
+                    targets.push((x, w, r));
+                    for &y in net.copies(x) {
+                        if net.departure_allowed(y, r) {
+                            targets.push((y, w, r));
+                        }
+                    }
+                };
+                from(a);
+                if !net.is_oneway(r) || j.p == node(b) {
+                    from(b);
+                }
+            }
+            // Along one stretch from the start's join to the goal's.
+            let mut best: Option<(f64, Vec<u32>, usize, usize)> = None;
+            for &r in starts.iter().filter(|&&r| start_ok[r] != Some(false) && goal_ok[r] != Some(false)) {
+                if let (Some(j), Some(gj)) = (joins.starts[r], joins.goals[r])
+                    && gj.k == j.k
+                    && (gj.t >= j.t - 1e-12 || gj.p == j.p || !net.is_oneway(r))
+                {
+                    let c = f * dist(s, j.p) + dist(j.p, gj.p) + f * dist(gj.p, g);
+                    if best.as_ref().is_none_or(|b| c < b.0) {
+                        best = Some((c, Vec::new(), r, r));
+                    }
+                }
+            }
+            let seeds = |list: &[(u32, f64, usize)]| list.iter().map(|x| (x.0, x.1)).collect::<Vec<_>>();
+            // Only the side whose legs changed is searched again.
+            let f_search = fwd.get_or_insert_with(|| {
+                let x = ch.forward(&seeds(&sources));
+                settled += x.settled();
+                x
+            });
+            let b_search = bwd.get_or_insert_with(|| {
+                let x = ch.backward(&seeds(&targets));
+                settled += x.settled();
+                x
+            });
+            let found = ch.meet(f_search, b_search);
+            if let Some((c, path)) = found
+                && best.as_ref().is_none_or(|b| c < b.0)
+            {
+                // The connectors: the cheapest seed at each end of the path.
+                let pick = |list: &[(u32, f64, usize)], v: u32| {
+                    list.iter().filter(|x| x.0 == v).min_by(|p, q| p.1.total_cmp(&q.1).then(p.2.cmp(&q.2))).map(|x| x.2)
+                };
+                let (first, last) = (path[0], path[path.len() - 1]);
+                if let (Some(rs), Some(rg)) = (pick(&sources, first), pick(&targets, last)) {
+                    best = Some((c, path, rs, rg));
+                }
+            }
+            let Some((cost, path, rs, rg)) = best else {
+                return PlanResult::failed(Status::NoPath, settled, t0.elapsed().as_secs_f64());
+            };
+            let (js, jg) = (joins.starts[rs].map(|j| j.p), joins.goals[rg].map(|j| j.p));
+            let (Some(js), Some(jg)) = (js, jg) else {
+                return PlanResult::failed(Status::NoPath, settled, t0.elapsed().as_secs_f64());
+            };
+            if start_ok[rs].is_none() {
+                let cb = self.join_cone(js);
+                start_ok[rs] = Some(cb.is_free() && fs.segment_free(s, cs, js, &cb));
+            }
+            if goal_ok[rg].is_none() {
+                let ca = self.join_cone(jg);
+                goal_ok[rg] = Some(ca.is_free() && fs.segment_free(jg, &ca, g, cg));
+            }
+            if start_ok[rs] != Some(true) || goal_ok[rg] != Some(true) {
+                // Walled in: check the cheapest legs of that end up to the one that failed now,
+                // not one query each.
+                let check_next = |ok: &mut Vec<Option<bool>>, list: &[usize], start: bool, failed: usize| {
+                    let mut open: Vec<(f64, usize)> = list
+                        .iter()
+                        .filter(|&&r| ok[r].is_none())
+                        .filter_map(|&r| {
+                            let j = if start { joins.starts[r] } else { joins.goals[r] }?;
+                            Some((dist(if start { s } else { g }, j.p), r))
+                        })
+                        .collect();
+                    open.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    let reach = (if start { joins.starts[failed] } else { joins.goals[failed] })
+                        .map_or(0.0, |j| dist(if start { s } else { g }, j.p));
+                    let upto = open.iter().take_while(|x| x.0 <= reach).count().clamp(16, 256);
+                    for &(_, r) in open.iter().take(upto) {
+                        let j = if start { joins.starts[r] } else { joins.goals[r] }.map(|j| j.p);
+                        let Some(j) = j else { continue };
+                        let cj = self.join_cone(j);
+                        ok[r] = Some(
+                            cj.is_free()
+                                && if start { fs.segment_free(s, cs, j, &cj) } else { fs.segment_free(j, &cj, g, cg) },
+                        );
+                    }
+                };
+                if start_ok[rs] != Some(true) {
+                    check_next(&mut start_ok, starts, true, rs);
+                    fwd = None;
+                }
+                if goal_ok[rg] != Some(true) {
+                    check_next(&mut goal_ok, goals, false, rg);
+                    bwd = None;
+                }
+                continue;
+            }
+            let mut pts = vec![s, js];
+            pts.extend(path.iter().map(|&v| node(v)));
+            pts.extend([jg, g]);
+            let mut kinds = vec![LegKind::OffRoad];
+            kinds.extend(std::iter::repeat_n(LegKind::Road, pts.len() - 3));
+            kinds.push(LegKind::OffRoad);
+            let (via, legs) = legs_of(&pts, &kinds);
+            return PlanResult::found(via, cost, legs, settled, t0.elapsed().as_secs_f64());
+        }
     }
 }
 

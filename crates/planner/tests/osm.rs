@@ -279,3 +279,26 @@ fn monaco_routes_follow_the_network_of_shared_nodes_and_avoid_water() {
 fn andorra_routes_follow_the_network_of_shared_nodes_and_avoid_water() {
     real_city("andorra.osm.pbf", 80);
 }
+
+#[test]
+fn the_contraction_hierarchy_answers_as_the_landmark_a_star() {
+    let (map, _) = import_osm(fixture("monaco.osm.pbf"), &OsmOptions::default()).expect("monaco");
+    let with = |ch: bool| {
+        let options = PlannerOptions {
+            roads: RoadsOptions { contraction_hierarchy: ch, ..Default::default() },
+            ..Default::default()
+        };
+        planner_by_name("roads", &map, &options).expect("roads")
+    };
+    let (a, b) = (with(true), with(false));
+    let pts: Vec<Coord<f64>> = map.roads.iter().flat_map(|r| r.points.iter().copied()).collect();
+    for i in 0..40usize {
+        let (s, g) = (pts[(i * 7919) % pts.len()], pts[(i * 104_729 + 13) % pts.len()]);
+        let q = Query::new([s.x + 3.0, s.y], [g.x, g.y - 3.0]);
+        let (x, y) = (a.plan(&q), b.plan(&q));
+        assert_eq!(x.status, y.status, "{q:?}");
+        if let (Some(c1), Some(c2)) = (x.cost, y.cost) {
+            assert!((c1 - c2).abs() <= 1e-9 * c1.max(1.0), "{q:?}: hierarchy {c1}, A* {c2}");
+        }
+    }
+}

@@ -188,26 +188,42 @@ impl ContractionHierarchy {
 
     /// [`ContractionHierarchy::query`], with the number of nodes the two searches settled.
     pub fn query_counted(&self, sources: &[(u32, f64)], targets: &[(u32, f64)]) -> (Option<(f64, Vec<u32>)>, usize) {
-        let n = self.node_count();
-        let fwd = self.upward(sources, &self.up_off, &self.up, true, n);
-        let bwd = self.upward(targets, &self.down_off, &self.down, false, n);
-        let settled = fwd.settled.len() + bwd.settled.len();
+        let (fwd, bwd) = (self.forward(sources), self.backward(targets));
+        (self.meet(&fwd, &bwd), fwd.settled() + bwd.settled())
+    }
+
+    /// The upward search from `sources` (node, cost to reach it): one half of a query, to be
+    /// met with a [`ContractionHierarchy::backward`] search by [`ContractionHierarchy::meet`].
+    /// Searching the two halves apart lets a caller redo one side only when its seeds change.
+    pub fn forward(&self, sources: &[(u32, f64)]) -> UpwardSearch {
+        self.upward(sources, &self.up_off, &self.up, true, self.node_count())
+    }
+
+    /// The upward search backward from `targets` (node, cost from it on).
+    pub fn backward(&self, targets: &[(u32, f64)]) -> UpwardSearch {
+        self.upward(targets, &self.down_off, &self.down, false, self.node_count())
+    }
+
+    /// The cheapest path through the two searches: cost and nodes, unpacked (ties to the
+    /// smaller meeting node).
+    pub fn meet(&self, fwd: &UpwardSearch, bwd: &UpwardSearch) -> Option<(f64, Vec<u32>)> {
+        let back: std::collections::HashMap<u32, (f64, u32)> =
+            bwd.reached.iter().map(|&(v, d, a)| (v, (d, a))).collect();
+        let front: std::collections::HashMap<u32, u32> = fwd.reached.iter().map(|&(v, _, a)| (v, a)).collect();
         let mut best: Option<(f64, u32)> = None;
-        for &v in &fwd.settled {
-            let (df, db) = (fwd.dist[v as usize], bwd.dist[v as usize]);
-            if db.is_finite() {
+        for &(v, df, _) in &fwd.reached {
+            if let Some(&(db, _)) = back.get(&v) {
                 let c = df + db;
                 if best.is_none_or(|(b, bv)| c < b || (c == b && v < bv)) {
                     best = Some((c, v));
                 }
             }
         }
-        let Some((cost, meet)) = best else { return (None, settled) };
+        let (cost, meet) = best?;
         // Forward half: arcs from a source up to the meeting node, then the backward half.
         let mut arcs_fwd = Vec::new();
         let mut v = meet;
-        while fwd.parent[v as usize] != NONE {
-            let a = fwd.parent[v as usize];
+        while let Some(&a) = front.get(&v).filter(|&&a| a != NONE) {
             arcs_fwd.push(a);
             v = self.arcs[a as usize].from;
         }
@@ -217,12 +233,11 @@ impl ContractionHierarchy {
             self.unpack(a, &mut path);
         }
         let mut v = meet;
-        while bwd.parent[v as usize] != NONE {
-            let a = bwd.parent[v as usize];
+        while let Some(&(_, a)) = back.get(&v).filter(|x| x.1 != NONE) {
             self.unpack(a, &mut path);
             v = self.arcs[a as usize].to;
         }
-        (Some((cost, path)), settled)
+        Some((cost, path))
     }
 
     /// Appends the nodes after the tail of arc `a`, unpacked.
@@ -237,44 +252,74 @@ impl ContractionHierarchy {
     }
 
     /// A full upward Dijkstra from `seeds` over the arcs in `lists` (forward: by tail, to the
-    /// head; backward: by head, to the tail).
-    fn upward(&self, seeds: &[(u32, f64)], off: &[u32], lists: &[u32], forward: bool, n: usize) -> Upward {
-        let mut dist = vec![f64::INFINITY; n];
-        let mut parent = vec![NONE; n];
-        let mut settled = Vec::new();
-        let mut heap = BinaryHeap::new();
-        for &(v, c) in seeds {
-            if (v as usize) < n && c < dist[v as usize] {
-                dist[v as usize] = c;
-                heap.push(Item(c, v));
-            }
+    /// head; backward: by head, to the tail). Only the nodes reached are touched (a thread's
+    /// scratch arrays are reused), so a query costs what it settles, not the graph's size.
+    fn upward(&self, seeds: &[(u32, f64)], off: &[u32], lists: &[u32], forward: bool, n: usize) -> UpwardSearch {
+        thread_local! {
+            static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<bool>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
         }
-        let mut done = vec![false; n];
-        while let Some(Item(d, v)) = heap.pop() {
-            if done[v as usize] || d > dist[v as usize] {
-                continue;
+        SCRATCH.with(|cell| {
+            let mut guard = cell.borrow_mut();
+            let (dist, done) = &mut *guard;
+            if dist.len() < n {
+                dist.resize(n, f64::INFINITY);
+                done.resize(n, false);
             }
-            done[v as usize] = true;
-            settled.push(v);
-            for &a in &lists[off[v as usize] as usize..off[v as usize + 1] as usize] {
-                let arc = &self.arcs[a as usize];
-                let t = if forward { arc.to } else { arc.from };
-                let nd = d + arc.weight;
-                if nd < dist[t as usize] {
-                    dist[t as usize] = nd;
-                    parent[t as usize] = a;
-                    heap.push(Item(nd, t));
+            let mut reached: Vec<(u32, f64, u32)> = Vec::new(); // node, dist, parent arc
+            let mut parent: std::collections::HashMap<u32, u32> = std::collections::HashMap::new();
+            let mut touched: Vec<u32> = Vec::new();
+            let mut heap = BinaryHeap::new();
+            for &(v, c) in seeds {
+                if (v as usize) < n && c < dist[v as usize] {
+                    if dist[v as usize].is_infinite() {
+                        touched.push(v);
+                    }
+                    dist[v as usize] = c;
+                    parent.remove(&v);
+                    heap.push(Item(c, v));
                 }
             }
-        }
-        Upward { dist, parent, settled }
+            while let Some(Item(d, v)) = heap.pop() {
+                if done[v as usize] || d > dist[v as usize] {
+                    continue;
+                }
+                done[v as usize] = true;
+                reached.push((v, d, parent.get(&v).copied().unwrap_or(NONE)));
+                for &a in &lists[off[v as usize] as usize..off[v as usize + 1] as usize] {
+                    let arc = &self.arcs[a as usize];
+                    let t = if forward { arc.to } else { arc.from };
+                    let nd = d + arc.weight;
+                    if nd < dist[t as usize] {
+                        if dist[t as usize].is_infinite() {
+                            touched.push(t);
+                        }
+                        dist[t as usize] = nd;
+                        parent.insert(t, a);
+                        heap.push(Item(nd, t));
+                    }
+                }
+            }
+            for &t in &touched {
+                dist[t as usize] = f64::INFINITY;
+                done[t as usize] = false;
+            }
+            UpwardSearch { reached }
+        })
     }
 }
 
-struct Upward {
-    dist: Vec<f64>,
-    parent: Vec<u32>,
-    settled: Vec<u32>,
+/// One half of a contraction hierarchy query: what its upward search settled (node, cost,
+/// the arc it was reached by).
+#[derive(Debug, Clone, Default)]
+pub struct UpwardSearch {
+    reached: Vec<(u32, f64, u32)>,
+}
+
+impl UpwardSearch {
+    /// Nodes settled.
+    pub fn settled(&self) -> usize {
+        self.reached.len()
+    }
 }
 
 /// Reusable witness-search state.

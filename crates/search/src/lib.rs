@@ -6,6 +6,6 @@ mod filter;
 mod landmarks;
 
 pub use astar::{SearchOutcome, astar, astar_filtered};
-pub use ch::ContractionHierarchy;
+pub use ch::{ContractionHierarchy, UpwardSearch};
 pub use filter::{EdgeFilter, NoFilter};
 pub use landmarks::{Landmarks, costs_from};

@@ -2,7 +2,6 @@
 //! several sources and targets at once, and the unpacked paths checked edge by edge.
 
 use petgraph::graph::{DiGraph, NodeIndex};
-use petgraph::visit::EdgeRef;
 use proptest::prelude::*;
 use viaplan_search::ContractionHierarchy;
 
