@@ -88,19 +88,92 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             .arg(tmp.join(format!("{osm}.json"))))?;
     }
     let mut rows = Vec::new();
-    // The roads planner on real OpenStreetMap data: 100 seeded queries between road points.
-    for osm in ["monaco", "andorra"] {
+    // Roads and merged planners: Monaco, Andorra and the synthetic city (25,000 buildings).
+    let city = tmp.join("city.json");
+    std::fs::write(&city, crate::maps::city(50).to_string())?;
+    let fastpaths = std::env::var("PEERS_HOME")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(std::env::var("HOME").unwrap_or_default()).join(".cache/peers"))
+        .join("target/release/fastpaths_runner");
+    let mut roads_table = String::from(
+        "| planner | map | queries | prepare | median | p95 | peak RSS | CH (fast_paths) median | ratio | notes |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (name, map) in
+        [("monaco", tmp.join("monaco.json")), ("andorra", tmp.join("andorra.json")), ("city", city.clone())]
+    {
+        // Road-vertex pairs (what the CH answers too), then points 3 m off the roads.
+        let vq = tmp.join(format!("{name}.vertex-queries.json"));
+        run(Command::new(bin.join("viaplan-bench"))
+            .arg(&map)
+            .args(["--road-vertex-queries", "100", "--write-map"])
+            .arg(&vq))?;
         let mut cmd = Command::new(bin.join("viaplan-bench"));
-        cmd.arg(tmp.join(format!("{osm}.json"))).args(["--planner", "roads", "--road-queries", "100", "--repeat", "3"]);
+        cmd.arg(&vq).args(["--planner", "roads", "--repeat", "3"]);
+        let fp = if !no_peers && fastpaths.exists() {
+            eprintln!("$ {} {}", fastpaths.display(), vq.display());
+            Command::new(&fastpaths)
+                .arg(&vq)
+                .arg("5")
+                .output()
+                .ok()
+                .filter(|o| o.status.success())
+                .and_then(|o| json_of(&o.stdout).ok())
+        } else {
+            None
+        };
+        let fp_median = fp.as_ref().and_then(|v| v.get("query_s")).and_then(Value::as_array).map(|q| {
+            let mut q: Vec<f64> = q.iter().filter_map(Value::as_f64).collect();
+            q.sort_by(f64::total_cmp);
+            q[q.len() / 2]
+        });
         if let Some(v) = viaplan_bench(cmd)? {
-            let note = format!(
-                "{} road nodes, {} buildings, {} of 100 ok, {} expanded (median); preprocess includes growing the buildings",
+            let ratio = match (num(&v, "query_median_s"), fp_median) {
+                (Some(a), Some(b)) if b > 0.0 => format!("{:.0}x", a / b),
+                _ => "-".into(),
+            };
+            roads_table += &format!(
+                "| viaplan roads | {name} | 100 road-vertex pairs | {} | {} | {} | {} | {} | {ratio} | {} road nodes; CH prepare {} |\n",
+                secs(num(&v, "preprocess_s")),
+                secs(num(&v, "query_median_s")),
+                secs(num(&v, "query_p95_s")),
+                num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+                secs(fp_median),
                 num(&v, "nodes").unwrap_or(0.0),
-                num(&v, "obstacles").unwrap_or(0.0),
-                num(&v, "ok").unwrap_or(0.0),
-                num(&v, "expanded_median").unwrap_or(0.0)
+                secs(fp.as_ref().and_then(|v| num(v, "preprocess_s"))),
             );
-            rows.push(row("viaplan roads", osm, format!("{} roads", num(&v, "roads").unwrap_or(0.0)), &v, note));
+        }
+        let mut cmd = Command::new(bin.join("viaplan-bench"));
+        cmd.arg(&map).args(["--planner", "roads", "--road-queries", "100", "--repeat", "3"]);
+        if let Some(v) = viaplan_bench(cmd)? {
+            roads_table += &format!(
+                "| viaplan roads | {name} | 100 pairs 3 m off the roads | {} | {} | {} | {} | - | - | {} of 100 ok |\n",
+                secs(num(&v, "preprocess_s")),
+                secs(num(&v, "query_median_s")),
+                secs(num(&v, "query_p95_s")),
+                num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+                num(&v, "ok").unwrap_or(0.0),
+            );
+        }
+        if !quick {
+            // Merged routes between seeded points in open ground.
+            let mq = tmp.join(format!("{name}.merged-queries.json"));
+            run(Command::new(bin.join("viaplan-bench"))
+                .arg(&map)
+                .args(["--random-queries", "8", "--write-map"])
+                .arg(&mq))?;
+            let mut cmd = Command::new(bin.join("viaplan-bench"));
+            cmd.arg(&mq).args(["--planner", "merged", "--repeat", "1"]);
+            if let Some(v) = viaplan_bench(cmd)? {
+                roads_table += &format!(
+                    "| viaplan merged | {name} | 8 seeded open-ground pairs | {} | {} | {} | {} | - | - | {} of 8 ok, {} expanded (median) |\n",
+                    secs(num(&v, "preprocess_s")),
+                    secs(num(&v, "query_median_s")),
+                    secs(num(&v, "query_p95_s")),
+                    num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+                    num(&v, "ok").unwrap_or(0.0),
+                    num(&v, "expanded_median").unwrap_or(0.0),
+                );
+            }
         }
     }
     // Car-like queries: the parking fixture (a reverse park into a 9 m kerbside gap, a mixed-gear
@@ -231,7 +304,7 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             r.who, r.env, r.vertices, r.prep, r.median, r.p95, r.rss, r.note
         );
     }
-    let table = format!("{obstacle}\n{table}");
+    let table = format!("{obstacle}\n{roads_table}\n{table}");
     println!("{table}");
     std::fs::write(tmp.join("bench.md"), &table)?;
     eprintln!("table written to {}", tmp.join("bench.md").display());

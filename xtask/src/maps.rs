@@ -197,9 +197,57 @@ mod tests {
     }
 
     #[test]
+    fn the_city_has_its_buildings_and_streets() {
+        let c = city(4);
+        assert_eq!(c["obstacles"].as_array().map(Vec::len), Some(4 * 4 * 10));
+        assert_eq!(c["roads"].as_array().map(Vec::len), Some(2 * 5 * 4));
+    }
+
+    #[test]
     fn scenarios_stay_in_the_big_region() {
         let g = Grid::random(64, 64, 0.3, 3);
         let scen = g.scenarios("r.map", 40, 1);
         assert_eq!(scen.lines().count(), 41);
     }
+}
+
+/// A synthetic city for the roads and merged planners: `blocks x blocks` blocks of 100 m
+/// between streets (every third street one-way, alternating direction), each block holding ten
+/// 14 x 30 m buildings (`blocks = 50`: 25,000 buildings, 100,000 corners). Streets meet at shared
+/// vertices only, as in OpenStreetMap.
+pub(crate) fn city(blocks: usize) -> serde_json::Value {
+    use serde_json::json;
+    let n = blocks;
+    let mut roads = Vec::new();
+    for i in 0..=n {
+        let c = 100.0 * i as f64;
+        let oneway = i % 3 == 1;
+        let forward = i % 6 == 1;
+        for k in 0..n {
+            let (a, b) = (100.0 * k as f64, 100.0 * (k + 1) as f64);
+            let (a, b) = if forward || !oneway { (a, b) } else { (b, a) };
+            roads.push(json!({"points": [[a, c], [b, c]], "oneway": oneway, "name": format!("street {i}")}));
+            roads.push(json!({"points": [[c, a], [c, b]], "oneway": oneway, "name": format!("avenue {i}")}));
+        }
+    }
+    let mut obstacles = Vec::new();
+    for bx in 0..n {
+        for by in 0..n {
+            let (x0, y0) = (100.0 * bx as f64 + 10.0, 100.0 * by as f64 + 10.0);
+            for col in 0..5 {
+                for row in 0..2 {
+                    let (x, y) = (x0 + col as f64 * 16.4, y0 + row as f64 * 48.0);
+                    obstacles.push(json!([[x, y], [x + 14.0, y], [x + 14.0, y + 30.0], [x, y + 30.0]]));
+                }
+            }
+        }
+    }
+    json!({
+        "format": "viaplan-map/1",
+        "attribution": "synthetic city (cargo xtask bench)",
+        "junctions": "shared_vertices",
+        "obstacles": obstacles,
+        "roads": roads,
+        "queries": [],
+    })
 }

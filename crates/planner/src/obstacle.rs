@@ -48,8 +48,9 @@ pub struct ObstacleOptions {
     /// an obstacle; a goal that is not free stays `goal_not_free`. Off by default.
     pub leave_obstacles: bool,
     /// The memory the precomputed visibility graph may take, in bytes (`None`: three quarters
-    /// of the memory available, see [`default_memory_limit`]). Beyond it, [`Visibility::Auto`]
-    /// finds visibility on demand and [`Visibility::Precomputed`] fails with the figure needed.
+    /// of the memory available, see [`default_memory_limit`]). Beyond it (or beyond
+    /// [`AUTO_GRAPH_BYTES`]), [`Visibility::Auto`] finds visibility on demand and
+    /// [`Visibility::Precomputed`] fails with the figure needed.
     pub memory_limit: Option<usize>,
     /// Progress of long preparations.
     pub progress: Progress,
@@ -122,8 +123,15 @@ impl ObstaclePlanner {
         let node_of = node_of_vertex(&cspace.free, &nodes);
         let node_pos: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
         let progress = |done: usize, total: usize| options.progress.report("visibility", done as u64, total as u64);
-        let limits =
-            BuildLimits { max_bytes: options.memory_limit.or_else(default_memory_limit), progress: Some(&progress) };
+        // Auto keeps the graph to at most AUTO_GRAPH_BYTES (beyond, visibility on demand is
+        // the better trade: the graph would take minutes to build); Precomputed takes what the
+        // memory limit allows.
+        let limit = options.memory_limit.or_else(default_memory_limit);
+        let max_bytes = match options.visibility {
+            Visibility::Auto => Some(limit.map_or(AUTO_GRAPH_BYTES, |l| l.min(AUTO_GRAPH_BYTES))),
+            _ => limit,
+        };
+        let limits = BuildLimits { max_bytes, progress: Some(&progress) };
         let (graph, landmarks) = match (&mesh, precompute) {
             (_, false) => (None, None),
             (Some(mesh), true) => {
@@ -319,6 +327,11 @@ impl ObstaclePlanner {
         }
     }
 }
+
+/// The largest visibility graph [`Visibility::Auto`] precomputes, in bytes (1 GiB: about 35
+/// million edges, a minute or more to build on 2 cores; the 1,126,866-vertex random grid needs
+/// about 0.5 GiB).
+pub const AUTO_GRAPH_BYTES: usize = 1 << 30;
 
 /// How many landmarks the ALT heuristic of the precomputed graph uses.
 const LANDMARKS: usize = 8;
