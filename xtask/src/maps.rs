@@ -173,44 +173,6 @@ impl Grid {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_maze_is_a_spanning_tree() {
-        let g = Grid::maze(20, 7);
-        let free = g.blocked.iter().filter(|&&b| !b).count();
-        // 400 rooms of 4 cells and 399 corridors of 2 between them.
-        assert_eq!(free, 400 * 4 + 399 * 2);
-        assert_eq!(g.to_movingai().lines().count(), 4 + 61);
-        assert_eq!(g.scenarios("m.map", 10, 1).lines().count(), 11);
-    }
-
-    #[test]
-    fn random_grids_are_seeded() {
-        let a = Grid::random(64, 64, 0.2, 1).to_movingai();
-        assert_eq!(a, Grid::random(64, 64, 0.2, 1).to_movingai());
-        assert_ne!(a, Grid::random(64, 64, 0.2, 2).to_movingai());
-        let blocked = a.chars().filter(|&c| c == '@').count() as f64 / 4096.0;
-        assert!((blocked - 0.2).abs() < 0.03, "{blocked}");
-    }
-
-    #[test]
-    fn the_city_has_its_buildings_and_streets() {
-        let c = city(4);
-        assert_eq!(c["obstacles"].as_array().map(Vec::len), Some(4 * 4 * 10));
-        assert_eq!(c["roads"].as_array().map(Vec::len), Some(2 * 5 * 4));
-    }
-
-    #[test]
-    fn scenarios_stay_in_the_big_region() {
-        let g = Grid::random(64, 64, 0.3, 3);
-        let scen = g.scenarios("r.map", 40, 1);
-        assert_eq!(scen.lines().count(), 41);
-    }
-}
-
 /// A synthetic city for the roads and merged planners: `blocks x blocks` blocks of 100 m
 /// between streets (every third street one-way, alternating direction), each block holding ten
 /// 14 x 30 m buildings (`blocks = 50`: 25,000 buildings, 100,000 corners). Streets meet at shared
@@ -250,4 +212,42 @@ pub(crate) fn city(blocks: usize) -> serde_json::Value {
         "roads": roads,
         "queries": [],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_maze_is_a_spanning_tree() {
+        let g = Grid::maze(20, 7);
+        let free = g.blocked.iter().filter(|&&b| !b).count();
+        // 400 rooms of 4 cells and 399 corridors of 2 between them.
+        assert_eq!(free, 400 * 4 + 399 * 2);
+        assert_eq!(g.to_movingai().lines().count(), 4 + 61);
+        assert_eq!(g.scenarios("m.map", 10, 1).lines().count(), 11);
+    }
+
+    #[test]
+    fn random_grids_are_seeded() {
+        let a = Grid::random(64, 64, 0.2, 1).to_movingai();
+        assert_eq!(a, Grid::random(64, 64, 0.2, 1).to_movingai());
+        assert_ne!(a, Grid::random(64, 64, 0.2, 2).to_movingai());
+        let blocked = a.chars().filter(|&c| c == '@').count() as f64 / 4096.0;
+        assert!((blocked - 0.2).abs() < 0.03, "{blocked}");
+    }
+
+    #[test]
+    fn the_city_has_its_buildings_and_streets() {
+        let c = city(4);
+        assert_eq!(c["obstacles"].as_array().map(Vec::len), Some(4 * 4 * 10));
+        assert_eq!(c["roads"].as_array().map(Vec::len), Some(2 * 5 * 4));
+    }
+
+    #[test]
+    fn scenarios_stay_in_the_big_region() {
+        let g = Grid::random(64, 64, 0.3, 3);
+        let scen = g.scenarios("r.map", 40, 1);
+        assert_eq!(scen.lines().count(), 41);
+    }
 }
