@@ -249,6 +249,41 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
         }
     }
     let obstacle = obstacle_table(root, &bin, &tmp, &aurora, quick, full, peers.then_some(&peer))?;
+    // The Python package: per-call overhead over the Rust planner and plan_many throughput on
+    // v1000, with extremitypathfinder in the same Python (the peers' venv) when it is there.
+    let bench_py = root.join("xtask/peers/python_bench.py");
+    let python = if py.exists() { py.clone() } else { crate::python_venv()?.join("bin/python") };
+    let installed = Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet", "./python[numpy]"])
+        .current_dir(root)
+        .status()
+        .is_ok_and(|s| s.success());
+    if installed {
+        let out =
+            Command::new(&python).arg(&bench_py).arg(root.join("fixtures/bench/v1000.json")).current_dir(&tmp).output();
+        if let Ok(out) = out
+            && out.status.success()
+        {
+            let v = json_of(&out.stdout)?;
+            rows.push(Row {
+                who: "viaplan (Python package)".into(),
+                env: "v1000".into(),
+                vertices: "1000".into(),
+                prep: "-".into(),
+                median: secs(num(&v, "plan_median_s")),
+                p95: "-".into(),
+                rss: "-".into(),
+                note: format!(
+                    "Python call overhead {} per query (median); plan_many {:.0} queries/s; extremitypathfinder in the same Python: {} to prepare, {} per query, {:.0} queries/s",
+                    secs(num(&v, "python_call_overhead_median_s")),
+                    num(&v, "plan_many_per_s").unwrap_or(0.0),
+                    secs(num(&v, "extremitypathfinder_prepare_s")),
+                    secs(num(&v, "extremitypathfinder_plan_median_s")),
+                    num(&v, "extremitypathfinder_per_s").unwrap_or(0.0),
+                ),
+            });
+        }
+    }
     // OMPL's Reeds-Shepp RRTConnect on the parking fixture, 20 seeded runs per query.
     let has_ompl = py.exists()
         && Command::new(&py).args(["-c", "import ompl, shapely"]).output().is_ok_and(|o| o.status.success());

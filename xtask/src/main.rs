@@ -3,8 +3,9 @@
 //! - `cargo xtask plan [MAP | monaco] [viaplan plan options]`: plan a map (default: the embedded
 //!   `fixtures/default.json`, Moving AI arena; `monaco`: a merged roads + open-ground route
 //!   across OpenStreetMap Monaco) and write `plan.svg` and `plan.json`.
-//! - `cargo xtask ci`: format check, clippy with `-D warnings`, docs with `-D warnings`, tests:
-//!   exactly what `.ci/run` runs.
+//! - `cargo xtask ci`: format check, clippy with `-D warnings`, docs with `-D warnings`, tests,
+//!   and the Python package built in `target/python-venv` with its pytest suite: exactly what
+//!   `.ci/run` runs.
 //! - `cargo xtask test-all`: the tests including the long ignored ones (all 2,990 aurora pairs).
 //! - `cargo xtask bench [--quick] [--full] [--no-peers]`: the benchmark table (see `bench.rs`).
 //! - `cargo xtask maps [--full]`: only write the generated benchmark maps (`target/bench`).
@@ -86,10 +87,36 @@ fn plan(args: &[String]) -> Result<()> {
 
 fn ci() -> Result<()> {
     run(cargo().args(["fmt", "--all", "--", "--check"]))?;
+    run(cargo().args(["fmt", "--manifest-path", "python/Cargo.toml", "--", "--check"]))?;
     run(cargo().args(["clippy", "--workspace", "--all-targets", "--quiet", "--", "-D", "warnings"]))?;
     run(cargo().args(["doc", "--workspace", "--no-deps", "--quiet"]).env("RUSTDOCFLAGS", "-D warnings"))?;
     run(cargo().args(["test", "--workspace", "--quiet"]))?;
-    Ok(())
+    python_tests()
+}
+
+/// The Python package: built and installed into `target/python-venv` (made here if missing),
+/// then its pytest suite.
+fn python_tests() -> Result<()> {
+    let venv = python_venv()?;
+    run(Command::new(venv.join("bin/python"))
+        .args(["-m", "pip", "install", "--quiet", "./python[test]"])
+        .current_dir(root()))?;
+    // From outside the source folder, so the installed package (with its extension) is the
+    // one imported.
+    run(Command::new(venv.join("bin/python"))
+        .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
+        .arg(root().join("python/tests"))
+        .current_dir(root().join("target")))
+}
+
+/// `target/python-venv`, made with the machine's `python3` if it is not there yet.
+pub(crate) fn python_venv() -> Result<PathBuf> {
+    let venv = root().join("target/python-venv");
+    if !venv.join("bin/python").exists() {
+        std::fs::create_dir_all(root().join("target"))?;
+        run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
+    }
+    Ok(venv)
 }
 
 fn main() {
