@@ -162,10 +162,10 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
                 .args(["--random-queries", "8", "--write-map"])
                 .arg(&mq))?;
             let mut cmd = Command::new(bin.join("viaplan-bench"));
-            cmd.arg(&mq).args(["--planner", "merged", "--repeat", "1"]);
+            cmd.arg(&mq).args(["--planner", "merged", "--repeat", "1", "--max-off-road-leg", "150"]);
             if let Some(v) = viaplan_bench(cmd)? {
                 roads_table += &format!(
-                    "| viaplan merged | {name} | 8 seeded open-ground pairs | {} | {} | {} | {} | - | - | {} of 8 ok, {} expanded (median) |\n",
+                    "| viaplan merged | {name} | 8 seeded open-ground pairs | {} | {} | {} | {} | - | - | {} of 8 ok, {} expanded (median); inner off-road legs up to 150 m |\n",
                     secs(num(&v, "preprocess_s")),
                     secs(num(&v, "query_median_s")),
                     secs(num(&v, "query_p95_s")),

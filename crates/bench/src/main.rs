@@ -10,6 +10,8 @@
 //! pairs of points in free space (grown by the vehicle); `--write-map OUT.json` writes the map
 //! so changed and exits.
 //!
+//! `--max-off-road-leg M`: the merged planner's longest inner off-road leg.
+//!
 //! `--road-vertex-queries N`: N seeded pairs exactly on road vertices instead.
 //!
 //! `--road-queries N` replaces the map's queries by N start/goal pairs drawn (with a fixed
@@ -116,6 +118,7 @@ fn main() -> Result<()> {
     }
     if args.iter().any(|a| a == "--drop-roads") {
         map.roads.clear();
+        map.restrictions.clear();
     }
     if let Some(n) = opt("--random-queries") {
         map.queries = random_free_queries(&map, n.parse().context("--random-queries")?)?;
@@ -130,6 +133,9 @@ fn main() -> Result<()> {
     let name = opt("--planner").map_or("obstacle", String::as_str);
     let mut options = PlannerOptions::default();
     options.obstacle.visibility = visibility;
+    if let Some(m) = opt("--max-off-road-leg") {
+        options.roads.max_off_road_leg = Some(m.parse().context("--max-off-road-leg")?);
+    }
     let mut prep = Vec::new();
     let mut planner = None;
     for _ in 0..repeat.max(1) {
