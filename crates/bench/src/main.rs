@@ -78,43 +78,11 @@ fn main() -> Result<()> {
         // N seeded pairs of road vertices, exactly on them (what a contraction hierarchy of the
         // roads alone can answer too).
         let n: usize = n.parse().context("--road-vertex-queries")?;
-        let pts: Vec<_> = map.roads.iter().flat_map(|r| r.points.iter().copied()).collect();
-        if pts.is_empty() {
-            bail!("--road-vertex-queries needs a map with roads");
-        }
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            pts[(seed % pts.len() as u64) as usize]
-        };
-        map.queries = (0..n)
-            .map(|_| {
-                let (a, b) = (next(), next());
-                Query::new([a.x, a.y], [b.x, b.y])
-            })
-            .collect();
+        map.queries = road_pairs(&map, n, 0x9e37_79b9_7f4a_7c15, 0.0)?;
     }
     if let Some(n) = opt("--road-queries") {
         let n: usize = n.parse().context("--road-queries")?;
-        let pts: Vec<_> = map.roads.iter().flat_map(|r| r.points.iter().copied()).collect();
-        if pts.is_empty() {
-            bail!("--road-queries needs a map with roads");
-        }
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            pts[(seed % pts.len() as u64) as usize]
-        };
-        map.queries = (0..n)
-            .map(|_| {
-                let (a, b) = (next(), next());
-                Query::new([a.x + 3.0, a.y], [b.x + 3.0, b.y])
-            })
-            .collect();
+        map.queries = road_pairs(&map, n, 0x2545_f491_4f6c_dd1d, 3.0)?;
     }
     if args.iter().any(|a| a == "--drop-roads") {
         map.roads.clear();
@@ -249,4 +217,24 @@ fn random_free_queries(map: &Map, n: usize) -> Result<Vec<Query>> {
         bail!("found only {} free points for {n} queries", points.len());
     }
     Ok(points.chunks(2).map(|c| Query::new([c[0].x, c[0].y], [c[1].x, c[1].y])).collect())
+}
+
+/// `n` queries between seeded road points, moved `off` units east of them.
+fn road_pairs(map: &Map, n: usize, mut seed: u64, off: f64) -> Result<Vec<Query>> {
+    let pts: Vec<_> = map.roads.iter().flat_map(|r| r.points.iter().copied()).collect();
+    if pts.is_empty() {
+        bail!("road queries need a map with roads");
+    }
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        pts[(seed % pts.len() as u64) as usize]
+    };
+    Ok((0..n)
+        .map(|_| {
+            let (a, b) = (next(), next());
+            Query::new([a.x + off, a.y], [b.x + off, b.y])
+        })
+        .collect())
 }

@@ -3,8 +3,8 @@
 //! node; a query then searches only upward from both ends and meets in the middle. Exact:
 //! every distance equals Dijkstra's on the original graph.
 
+use crate::heap::Item;
 use petgraph::visit::{EdgeRef, IntoEdgeReferences, NodeIndexable};
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 const NONE: u32 = u32::MAX;
@@ -18,20 +18,6 @@ struct Arc {
     /// The two edges a shortcut stands for (`NONE` for an original edge).
     first: u32,
     second: u32,
-}
-
-#[derive(PartialEq)]
-struct Item(f64, u32);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
 }
 
 /// A contraction hierarchy over a directed graph with non-negative costs.

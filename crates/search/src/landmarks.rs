@@ -1,5 +1,5 @@
+use crate::heap::Item;
 use petgraph::visit::{EdgeRef, IntoEdges, NodeIndexable};
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// Landmark distances for the ALT heuristic (A*, landmarks, triangle inequality): for a few
@@ -21,20 +21,6 @@ use std::collections::BinaryHeap;
 pub struct Landmarks {
     ids: Vec<usize>,
     from: Vec<Vec<f64>>,
-}
-
-#[derive(PartialEq)]
-struct Item(f64, usize);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
 }
 
 /// Costs from node index `source` to every node (`f64::INFINITY` where unreachable): Dijkstra's
@@ -64,8 +50,9 @@ where
     let mut d = vec![f64::INFINITY; graph.node_bound()];
     let mut heap = BinaryHeap::new();
     d[source] = 0.0;
-    heap.push(Item(0.0, source));
+    heap.push(Item(0.0, source as u32));
     while let Some(Item(du, u)) = heap.pop() {
+        let u = u as usize;
         if du > d[u] {
             continue;
         }
@@ -74,7 +61,7 @@ where
             let nd = du + cost(e);
             if nd < d[v] {
                 d[v] = nd;
-                heap.push(Item(nd, v));
+                heap.push(Item(nd, v as u32));
             }
         }
     }

@@ -3,6 +3,7 @@
 mod astar;
 mod ch;
 mod filter;
+mod heap;
 mod landmarks;
 
 pub use astar::{SearchOutcome, astar, astar_filtered};
