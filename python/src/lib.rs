@@ -380,6 +380,32 @@ impl PyPlanner {
         Ok(results.into_iter().map(|inner| PyResult_ { inner }).collect())
     }
 
+    /// Distances from every source to every target (one search per source serving all
+    /// targets, rows in parallel with the GIL released): `(lengths, costs)`, each a list of
+    /// rows with `None` where there is no path.
+    fn matrix(
+        &self,
+        py: Python<'_>,
+        sources: Vec<Vec<f64>>,
+        targets: Vec<Vec<f64>>,
+    ) -> PyResult<(Vec<Vec<Option<f64>>>, Vec<Vec<Option<f64>>>)> {
+        let pts = |v: &[Vec<f64>], what: &str| -> PyResult<Vec<geo::Coord<f64>>> {
+            v.iter()
+                .enumerate()
+                .map(|(i, p)| match p.as_slice() {
+                    [x, y] => Ok(geo::Coord { x: *x, y: *y }),
+                    _ => Err(PyTypeError::new_err(format!("{what} {i}: expected a point (x, y)"))),
+                })
+                .collect()
+        };
+        let (s, t) = (pts(&sources, "source")?, pts(&targets, "target")?);
+        let planner = &self.inner;
+        let m = py.detach(|| planner.matrix(&s, &t));
+        let lengths = m.iter().map(|r| r.iter().map(|e| e.map(|x| x.0)).collect()).collect();
+        let costs = m.iter().map(|r| r.iter().map(|e| e.map(|x| x.1)).collect()).collect();
+        Ok((lengths, costs))
+    }
+
     fn __repr__(&self) -> String {
         format!("Planner('{}', prepared in {:.3} s)", self.inner.name(), self.inner.scene().prepare_seconds)
     }

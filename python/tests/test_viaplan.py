@@ -163,3 +163,19 @@ def test_a_thousand_plans_run_on_more_than_one_core():
     assert len(results) == 1000 and sum(r.ok for r in results) > 900
     # CPU time across threads well above the wall time: more than one core was busy.
     assert cpu > 1.3 * wall, f"cpu {cpu:.3f} s, wall {wall:.3f} s"
+
+
+def test_matrix_equals_single_plans():
+    m, p = v1000()
+    starts = np.array([s for s, _ in m.queries[:12]])
+    goals = [list(g) for _, g in m.queries[:9]] + [[-1e9, 0.0]]
+    lengths, costs = p.matrix(starts, goals)
+    assert len(lengths) == 12 and all(len(row) == 10 for row in lengths)
+    for i, s in enumerate(starts):
+        for j, g in enumerate(goals):
+            one = p.plan(s, g)
+            if one.length is None:
+                assert lengths[i][j] is None
+            else:
+                assert math.isclose(lengths[i][j], one.length, rel_tol=1e-9)
+                assert math.isclose(costs[i][j], one.cost, rel_tol=1e-9)

@@ -105,3 +105,7 @@ class Planner:
         direction: Direction = "forward",
     ) -> Result: ...
     def plan_many(self, starts: Any, goals: Any, direction: Direction = "forward") -> list[Result]: ...
+    def matrix(
+        self, sources: Any, targets: Any
+    ) -> tuple[list[list[Optional[float]]], list[list[Optional[float]]]]:
+        """(lengths, costs) from every source to every target; None where there is no path."""

@@ -249,6 +249,51 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
         }
     }
     let obstacle = obstacle_table(root, &bin, &tmp, &aurora, quick, full, peers.then_some(&peer))?;
+    // Distance matrices through `viaplan matrix` (wall time, preparation included): up to
+    // 1,000 x 1,000 on aurora (one search per source), 50 x 50 between Monaco's road vertices
+    // (the roads planner plans each pair).
+    for (name, map, planner, n) in [
+        ("aurora", aurora.clone(), "obstacle", 1000usize),
+        ("monaco roads", tmp.join("monaco.vertex-queries.json"), "roads", 100),
+    ] {
+        let m: Value = serde_json::from_str(&std::fs::read_to_string(&map)?)?;
+        let qs = m["queries"].as_array().cloned().unwrap_or_default();
+        let pick = |k: usize, key: &str| -> Vec<Value> {
+            qs.iter().skip(k).step_by(2).take(n).map(|q| q[key].clone()).collect()
+        };
+        let (s, t) = (tmp.join("matrix_sources.json"), tmp.join("matrix_targets.json"));
+        let (sv, tv) = (pick(0, "start"), pick(1, "goal"));
+        std::fs::write(&s, Value::Array(sv.clone()).to_string())?;
+        std::fs::write(&t, Value::Array(tv.clone()).to_string())?;
+        let t0 = std::time::Instant::now();
+        let ok = Command::new(bin.join("viaplan"))
+            .arg("matrix")
+            .arg(&map)
+            .args(["--planner", planner, "--sources"])
+            .arg(&s)
+            .arg("--targets")
+            .arg(&t)
+            .arg("--out")
+            .arg(tmp.join("matrix.csv"))
+            .status()
+            .is_ok_and(|x| x.success());
+        if ok {
+            rows.push(Row {
+                who: format!("viaplan matrix ({planner})"),
+                env: name.into(),
+                vertices: "-".into(),
+                prep: "-".into(),
+                median: secs(Some(t0.elapsed().as_secs_f64())),
+                p95: "-".into(),
+                rss: "-".into(),
+                note: format!(
+                    "{} x {} pairs, wall time with preparation, CSV written as rows finish",
+                    sv.len(),
+                    tv.len()
+                ),
+            });
+        }
+    }
     // The Python package: per-call overhead over the Rust planner and plan_many throughput on
     // v1000, with extremitypathfinder in the same Python (the peers' venv) when it is there.
     let bench_py = root.join("xtask/peers/python_bench.py");

@@ -1,5 +1,6 @@
 //! `viaplan`: plan paths on map files, import Moving AI grids, draw plans as SVG.
 
+mod matrix;
 mod plan;
 mod svg;
 
@@ -19,6 +20,8 @@ struct Cli {
 enum Command {
     /// Plan every query of a map; print (or write) the results as JSON.
     Plan(plan::PlanArgs),
+    /// Distances from every source to every target (one search per source), as JSON or CSV.
+    Matrix(matrix::MatrixArgs),
     /// Convert other map formats to viaplan's map format.
     Import {
         #[command(subcommand)]
@@ -169,6 +172,7 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Plan(args) => plan::run(&args),
+        Command::Matrix(args) => matrix::run(&args),
         Command::Import {
             what: Import::Osm { file, out, bbox, format, profile, no_water, no_coastline, no_barriers },
         } => {

@@ -251,3 +251,52 @@ fn a_graph_over_the_memory_limit_is_refused_with_the_figure_or_found_on_demand()
     let bad = viaplan().arg("plan").arg(&map).args(["--memory-limit", "lots"]).output().expect("run");
     assert!(String::from_utf8_lossy(&bad.stderr).contains("not a size"));
 }
+
+#[test]
+fn matrix_writes_json_and_csv_equal_to_single_plans() {
+    let map = root().join("fixtures/edge/overlap.json");
+    let plans: serde_json::Value =
+        serde_json::from_slice(&viaplan().arg("plan").arg(&map).output().expect("plan").stdout).expect("json");
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&map).expect("map")).expect("map json");
+    let starts: Vec<serde_json::Value> =
+        m["queries"].as_array().expect("queries").iter().map(|q| q["start"].clone()).collect();
+    let goals: Vec<serde_json::Value> =
+        m["queries"].as_array().expect("queries").iter().map(|q| q["goal"].clone()).collect();
+    let (s, t) = (tmp("matrix_s.json"), tmp("matrix_t.json"));
+    std::fs::write(&s, serde_json::to_string(&starts).expect("s")).expect("write");
+    std::fs::write(&t, serde_json::to_string(&goals).expect("t")).expect("write");
+    let out =
+        viaplan().arg("matrix").arg(&map).arg("--sources").arg(&s).arg("--targets").arg(&t).output().expect("matrix");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("matrix json");
+    for (i, r) in plans["results"].as_array().expect("results").iter().enumerate() {
+        let got = &v["lengths"][i][i];
+        match r["length"].as_f64() {
+            Some(l) => assert!((got.as_f64().expect("a length") - l).abs() < 1e-9, "{i}: {got} vs {l}"),
+            None => assert!(got.is_null()),
+        }
+        assert_eq!(v["costs"][i][i], v["lengths"][i][i]);
+    }
+    let csv = tmp("matrix.csv");
+    assert!(
+        viaplan()
+            .arg("matrix")
+            .arg(&map)
+            .arg("--sources")
+            .arg(&s)
+            .arg("--targets")
+            .arg(&t)
+            .arg("--out")
+            .arg(&csv)
+            .status()
+            .expect("csv")
+            .success()
+    );
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    assert_eq!(text.lines().next(), Some("source,target,length,cost"));
+    assert_eq!(text.lines().count(), 1 + starts.len() * goals.len());
+    let bad =
+        viaplan().arg("matrix").arg(&map).arg("--sources").arg(&map).arg("--targets").arg(&t).output().expect("bad");
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("expected a JSON list of points"));
+}

@@ -19,7 +19,7 @@ pub use car::{CUSP_COST, CarOptions, CarPlanner, POSE_STEP};
 pub use error::PlanError;
 pub use merged::MergedPlanner;
 pub use obstacle::{AUTO_GRAPH_BYTES, ObstacleOptions, ObstaclePlanner, Visibility};
-pub use planner::Planner;
+pub use planner::{MatrixTargets, Planner};
 pub use progress::{Progress, default_memory_limit};
 pub use registry::{PLANNERS, PlannerOptions, planner_by_name};
 pub use result::{Gear, Leg, LegKind, PlanResult, Segment, Status, polyline_length};

@@ -4,7 +4,7 @@
 use crate::overlay::Overlay;
 use crate::progress::{Progress, default_memory_limit};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
-use crate::{PlanError, PlanResult, Planner, Scene, Status};
+use crate::{MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -220,6 +220,115 @@ impl Planner for ObstaclePlanner {
         self.plan_with(query, &Overlay::default())
     }
 
+    fn matrix_targets(&self, targets: &[Coord<f64>]) -> MatrixTargets {
+        let mut seen: Vec<Vec<(u32, f64)>> = vec![Vec::new(); self.nodes.len()];
+        if self.graph.is_some() {
+            let lists: Vec<Vec<u32>> = targets
+                .par_iter()
+                .map(|&t| {
+                    let mut out = Vec::new();
+                    if self.free().point_free(t) {
+                        visible_nodes(
+                            self.free(),
+                            self.mesh.as_ref(),
+                            &self.node_of,
+                            &self.node_pos,
+                            &self.node_tree,
+                            t,
+                            &mut out,
+                        );
+                    }
+                    out
+                })
+                .collect();
+            for (k, list) in lists.iter().enumerate() {
+                for &u in list {
+                    if self.nodes[u as usize].tangent(targets[k]) {
+                        seen[u as usize].push((k as u32, dist(self.node_pos[u as usize], targets[k])));
+                    }
+                }
+            }
+        }
+        MatrixTargets { points: targets.to_vec(), seen }
+    }
+
+    /// One search from `source` serves every target: Dijkstra over the precomputed graph from
+    /// the nodes the source sees, each target reached through the nodes that see it along a
+    /// tangent (the query graph of a single plan, so the same lengths), or straight when the
+    /// segment is free and shorter. Without a precomputed graph (or with laid-over options
+    /// that change single plans: critical angle, leaving obstacles), plans each pair.
+    fn matrix_row(&self, source: Coord<f64>, targets: &MatrixTargets) -> Vec<Option<(f64, f64)>> {
+        let m = targets.points.len();
+        let Some(graph) = self.graph.as_ref().filter(|_| self.critical_cos.is_none() && !self.leave_obstacles) else {
+            return targets
+                .points
+                .iter()
+                .map(|&t| {
+                    let r = self.plan(&Query::new([source.x, source.y], [t.x, t.y]));
+                    r.length.map(|l| (l, r.cost.unwrap_or(l)))
+                })
+                .collect();
+        };
+        let fs = self.free();
+        let cs = fs.cone_at(source);
+        if !cs.is_free() {
+            return vec![None; m];
+        }
+        let mut best = vec![f64::INFINITY; m];
+        let mut seeds = Vec::new();
+        visible_nodes(fs, self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, source, &mut seeds);
+        let n = self.nodes.len();
+        let mut d = vec![f64::INFINITY; n];
+        let mut heap = std::collections::BinaryHeap::new();
+        for &u in &seeds {
+            if self.nodes[u as usize].tangent(source) {
+                let c = dist(source, self.node_pos[u as usize]);
+                if c < d[u as usize] {
+                    d[u as usize] = c;
+                    heap.push(std::cmp::Reverse((OrdF64(c), u)));
+                }
+            }
+        }
+        while let Some(std::cmp::Reverse((OrdF64(du), u))) = heap.pop() {
+            if du > d[u as usize] {
+                continue;
+            }
+            for &(t, leg) in &targets.seen[u as usize] {
+                best[t as usize] = best[t as usize].min(du + leg);
+            }
+            for (v, w) in graph.neighbours(u as usize) {
+                let nd = du + w;
+                if nd < d[v as usize] {
+                    d[v as usize] = nd;
+                    heap.push(std::cmp::Reverse((OrdF64(nd), v)));
+                }
+            }
+        }
+        targets
+            .points
+            .iter()
+            .zip(best)
+            .map(|(&t, b)| {
+                if t == source {
+                    return Some((0.0, 0.0));
+                }
+                let straight = dist(source, t);
+                // The straight segment, when it beats the graph (the test is only worth it then).
+                if straight < b {
+                    let ct = fs.cone_at(t);
+                    if ct.is_free()
+                        && cs.free_sector(t).is_some()
+                        && ct.free_sector(source).is_some()
+                        && fs.segment_clear(source, t)
+                    {
+                        return Some((straight, straight));
+                    }
+                }
+                (b.is_finite() && fs.point_free(t)).then_some((b, b))
+            })
+            .collect()
+    }
+
     fn scene(&self) -> Scene<'_> {
         Scene {
             grown: &self.cspace.grown,
@@ -332,6 +441,24 @@ impl ObstaclePlanner {
 /// million edges, a minute or more to build on 2 cores; the 1,126,866-vertex random grid needs
 /// about 0.5 GiB).
 pub const AUTO_GRAPH_BYTES: usize = 1 << 30;
+
+/// A total order on non-negative costs for the matrix heap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OrdF64(f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
 
 /// How many landmarks the ALT heuristic of the precomputed graph uses.
 const LANDMARKS: usize = 8;

@@ -1,6 +1,17 @@
 use crate::{PlanResult, Scene};
+use geo::Coord;
 use rayon::prelude::*;
 use viaplan_map::Query;
+
+/// The targets of a distance matrix, prepared once (see [`Planner::matrix_targets`]).
+#[derive(Debug, Clone, Default)]
+pub struct MatrixTargets {
+    /// The target points.
+    pub points: Vec<Coord<f64>>,
+    /// Per path node, the targets it sees along a tangent and the leg to each (obstacle
+    /// planner; empty otherwise).
+    pub seen: Vec<Vec<(u32, f64)>>,
+}
 
 /// A path planner prepared for one map: build it once, then answer any number of queries from
 /// `&self`, in parallel if you like. Object safe: pick one at run time as `Box<dyn Planner>`
@@ -38,4 +49,42 @@ pub trait Planner: Send + Sync {
 
     /// What the planner prepared, for pictures and statistics.
     fn scene(&self) -> Scene<'_>;
+
+    /// One row of a distance matrix: from `source` to every target, `(length, cost)` of the
+    /// plan, `None` where there is none. The default plans each pair; planners that can serve
+    /// all targets from one search (the obstacle planner) do so, with the same answers.
+    fn matrix_row(&self, source: Coord<f64>, targets: &MatrixTargets) -> Vec<Option<(f64, f64)>> {
+        targets
+            .points
+            .iter()
+            .map(|&t| {
+                let r = self.plan(&Query::new([source.x, source.y], [t.x, t.y]));
+                r.length.map(|l| (l, r.cost.unwrap_or(l)))
+            })
+            .collect()
+    }
+
+    /// What [`Planner::matrix_row`] needs of the targets, found once for all rows (the obstacle
+    /// planner: which path nodes each target sees).
+    fn matrix_targets(&self, targets: &[Coord<f64>]) -> MatrixTargets {
+        MatrixTargets { points: targets.to_vec(), seen: Vec::new() }
+    }
+
+    /// The whole matrix, rows in parallel (rayon); each row from one search where the planner
+    /// can. Row `i` is `sources[i]`.
+    ///
+    /// ```
+    /// use viaplan_map::Map;
+    /// use viaplan_planner::planner_by_name;
+    /// use geo::coord;
+    /// let map = Map::from_json_str(r#"{"obstacles": [[[2, 2], [4, 2], [4, 4], [2, 4]]]}"#).unwrap();
+    /// let p = planner_by_name("obstacle", &map, &Default::default()).unwrap();
+    /// let m = p.matrix(&[coord! {x: 0., y: 3.}], &[coord! {x: 6., y: 3.}, coord! {x: 3., y: 3.}]);
+    /// assert!((m[0][0].unwrap().0 - 6.472135955).abs() < 1e-9);
+    /// assert_eq!(m[0][1], None); // inside the obstacle
+    /// ```
+    fn matrix(&self, sources: &[Coord<f64>], targets: &[Coord<f64>]) -> Vec<Vec<Option<(f64, f64)>>> {
+        let t = self.matrix_targets(targets);
+        sources.par_iter().map(|&s| self.matrix_row(s, &t)).collect()
+    }
 }

@@ -76,3 +76,29 @@ fn the_six_digit_rule() {
     assert!(!matches(1025.6, 1025.585));
     assert!(!matches(1.41431, 1.41421));
 }
+
+/// A 30 x 30 distance matrix on aurora (one search per source) against the single plans.
+#[test]
+fn aurora_matrix_equals_single_plans() {
+    let map = import_movingai(fixture("aurora.map"), Some(Path::new(&fixture("aurora.scen")))).expect("aurora");
+    let p = viaplaner(&map);
+    let pts: Vec<geo::Coord<f64>> = map.queries.iter().step_by(97).flat_map(|q| [q.start, q.goal]).take(30).collect();
+    let m = p.matrix(&pts, &pts);
+    for (i, s) in pts.iter().enumerate() {
+        for (j, g) in pts.iter().enumerate().step_by(3) {
+            let one = p.plan(&viaplan_map::Query::new([s.x, s.y], [g.x, g.y])).length;
+            let got = m[i][j].map(|x| x.0);
+            match (got, one) {
+                (Some(a), Some(b)) => {
+                    assert!((a - b).abs() <= 1e-9 * b.max(1.0), "{s:?} -> {g:?}: matrix {a} plan {b}")
+                }
+                (a, b) => assert_eq!(a, b, "{s:?} -> {g:?}"),
+            }
+        }
+    }
+}
+
+fn viaplaner(map: &Map) -> ObstaclePlanner {
+    let options = ObstacleOptions { visibility: Visibility::Precomputed, ..Default::default() };
+    ObstaclePlanner::new(map, &options).expect("prepare")
+}

@@ -190,3 +190,28 @@ fn results_are_identical_in_parallel_and_alone() {
         assert_eq!(alone.length, r.length);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Every entry of a distance matrix (one search per source) equals the single plan's
+    /// length, on random maps, precomputed and on demand.
+    #[test]
+    fn matrix_entries_equal_single_plans((map, queries) in scene()) {
+        let starts: Vec<geo::Coord<f64>> = queries.iter().map(|q| q.start).collect();
+        let goals: Vec<geo::Coord<f64>> = queries.iter().map(|q| q.goal).collect();
+        for v in [Visibility::Precomputed, Visibility::OnDemand] {
+            let p = planner(&map, v);
+            let m = p.matrix(&starts, &goals);
+            for (i, s) in starts.iter().enumerate() {
+                for (j, g) in goals.iter().enumerate() {
+                    let one = p.plan(&Query::new([s.x, s.y], [g.x, g.y])).length;
+                    match (m[i][j].map(|x| x.0), one) {
+                        (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * b.max(1.0), "{:?} -> {:?}: matrix {} plan {}", s, g, a, b),
+                        (a, b) => prop_assert_eq!(a, b, "{:?} -> {:?}", s, g),
+                    }
+                }
+            }
+        }
+    }
+}
