@@ -349,7 +349,17 @@ impl ObstaclePlanner {
         let t0 = Instant::now();
         let (mut s, g) = (query.start, query.goal);
         let fs = self.free();
-        let cone = |x: Coord<f64>| if overlay.is_empty() { fs.cone_at(x) } else { fs.cone_with(x, overlay.rings()) };
+        // A point strictly inside a free face of the triangulation is open in every direction
+        // (no edge passes through it); else the exact cone decides.
+        let cone = |x: Coord<f64>| {
+            if !overlay.is_empty() {
+                fs.cone_with(x, overlay.rings())
+            } else if self.mesh.as_ref().and_then(|m| m.free_at(x)) == Some(true) {
+                Cone::open(x)
+            } else {
+                fs.cone_at(x)
+            }
+        };
         let mut cs = cone(s);
         let mut lead_in = None;
         if !cs.is_free() {
@@ -372,6 +382,18 @@ impl ObstaclePlanner {
             r.length = Some(crate::polyline_length(&r.via_points));
             r.cost = r.length;
             r.seconds = t0.elapsed().as_secs_f64();
+            return r;
+        }
+        // In plain sight: the straight segment is the shortest path (the search would find it
+        // too, after expanding the start's whole view).
+        if overlay.is_empty()
+            && lead_in.is_none()
+            && cs.free_sector(g).is_some()
+            && cg.free_sector(s).is_some()
+            && fs.segment_clear(s, g)
+        {
+            let mut r = PlanResult::found(vec![s, g], dist(s, g), vec![], 1, t0.elapsed().as_secs_f64());
+            r.note = self.critical_cos.map(|_| "critical-angle pruning was on: the length is not guaranteed optimal");
             return r;
         }
         // Where the overlay touches the prepared obstacles, a point may close (two obstacles
@@ -637,7 +659,10 @@ fn visible_nodes(
     found.sort_unstable();
     // One entry per node, the certain one first (its low bit is 0).
     found.dedup_by_key(|x| *x >> 1);
-    let cp = fs.cone_at(p);
+    let cp = match mesh.and_then(|m| m.free_at(p)) {
+        Some(true) => Cone::open(p),
+        _ => fs.cone_at(p),
+    };
     for x in found {
         let (j, test) = (x >> 1, x & 1 == 1);
         let u = node_pos[j as usize];
