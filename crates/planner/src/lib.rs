@@ -18,7 +18,7 @@ mod view;
 pub use car::{CUSP_COST, CarOptions, CarPlanner, POSE_STEP};
 pub use error::PlanError;
 pub use merged::MergedPlanner;
-pub use obstacle::{AUTO_GRAPH_BYTES, ObstacleOptions, ObstaclePlanner, Visibility};
+pub use obstacle::{AUTO_GRAPH_BYTES, LANDMARK_MIN_NODES, ObstacleOptions, ObstaclePlanner, Visibility};
 pub use planner::{MatrixTargets, Planner};
 pub use progress::{Progress, default_memory_limit};
 pub use registry::{PLANNERS, PlannerOptions, planner_by_name};

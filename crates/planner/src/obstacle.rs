@@ -54,6 +54,10 @@ pub struct ObstacleOptions {
     pub memory_limit: Option<usize>,
     /// Progress of long preparations.
     pub progress: Progress,
+    /// The landmark (ALT) heuristic is prepared for precomputed graphs of at least this many
+    /// path nodes ([`LANDMARK_MIN_NODES`] by default; smaller searches expand a handful of
+    /// nodes, where landmarks cost more than they save).
+    pub landmark_min_nodes: usize,
 }
 
 impl Default for ObstacleOptions {
@@ -66,6 +70,7 @@ impl Default for ObstacleOptions {
             leave_obstacles: false,
             memory_limit: None,
             progress: Progress::default(),
+            landmark_min_nodes: LANDMARK_MIN_NODES,
         }
     }
 }
@@ -141,7 +146,10 @@ impl ObstaclePlanner {
                         let see = |p: Coord<f64>, out: &mut Vec<u32>| {
                             visible_nodes(&cspace.free, Some(mesh), &node_of, &node_pos, &node_tree, p, out)
                         };
-                        let lm = Some(GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, see));
+                        // On small maps a search expands a handful of nodes: landmarks would
+                        // cost more to prepare than they save.
+                        let lm = (nodes.len() >= options.landmark_min_nodes)
+                            .then(|| GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, see));
                         (Some(graph), lm)
                     }
                     // Too big to keep: on demand, unless the graph was asked for.
@@ -481,6 +489,9 @@ impl Ord for OrdF64 {
         self.0.total_cmp(&o.0)
     }
 }
+
+/// Maps with fewer path nodes plan with the Euclidean heuristic alone, by default.
+pub const LANDMARK_MIN_NODES: usize = 2_000;
 
 /// How many landmarks the ALT heuristic of the precomputed graph uses.
 const LANDMARKS: usize = 8;
@@ -944,7 +955,7 @@ mod overlay_tests {
                 .collect();
             let query = Query::new([sx as f64 * 0.5, sy as f64 * 0.5], [gx as f64 * 0.5, gy as f64 * 0.5]);
             for visibility in [Visibility::Precomputed, Visibility::OnDemand] {
-                let options = ObstacleOptions { visibility, ..Default::default() };
+                let options = ObstacleOptions { visibility, landmark_min_nodes: 0, ..Default::default() };
                 let prepared = ObstaclePlanner::new(&map, &options).expect("prepare");
                 let got = prepared.plan_with(&query, &Overlay::new(&rings));
                 let cs = &prepared.cspace;

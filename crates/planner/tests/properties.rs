@@ -42,8 +42,10 @@ fn scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
     })
 }
 
+/// Landmarks on even the smallest maps, so the ALT heuristic is tested here too.
 fn planner(map: &Map, visibility: Visibility) -> ObstaclePlanner {
-    ObstaclePlanner::new(map, &ObstacleOptions { visibility, ..Default::default() }).expect("prepare")
+    ObstaclePlanner::new(map, &ObstacleOptions { visibility, landmark_min_nodes: 0, ..Default::default() })
+        .expect("prepare")
 }
 
 /// Dijkstra on the full visibility graph: one node per free sector of every vertex (a path may
