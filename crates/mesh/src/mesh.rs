@@ -310,6 +310,17 @@ impl FreeMesh {
         }
     }
 
+    /// The cone at `x` in `fs` (the free space this mesh triangulates): open in every direction
+    /// when `x` lies strictly inside a free face (no edge passes through it), else
+    /// `FreeSpace::cone_at`'s exact answer. Cheaper than the exact cone for points in open
+    /// ground.
+    pub fn cone_at(&self, fs: &FreeSpace, x: Coord<f64>) -> viaplan_geom::Cone {
+        match self.free_at(x) {
+            Some(true) => viaplan_geom::Cone::open(x),
+            _ => fs.cone_at(x),
+        }
+    }
+
     /// `p` lies in the frame (in a face, on an edge or at a vertex of the triangulation).
     pub fn covers(&self, p: Coord<f64>) -> bool {
         self.locate(p).is_some()

@@ -362,10 +362,8 @@ impl ObstaclePlanner {
         let cone = |x: Coord<f64>| {
             if !overlay.is_empty() {
                 fs.cone_with(x, overlay.rings())
-            } else if self.mesh.as_ref().and_then(|m| m.free_at(x)) == Some(true) {
-                Cone::open(x)
             } else {
-                fs.cone_at(x)
+                self.mesh.as_ref().map_or_else(|| fs.cone_at(x), |m| m.cone_at(fs, x))
             }
         };
         let mut cs = cone(s);
@@ -670,10 +668,7 @@ fn visible_nodes(
     found.sort_unstable();
     // One entry per node, the certain one first (its low bit is 0).
     found.dedup_by_key(|x| *x >> 1);
-    let cp = match mesh.and_then(|m| m.free_at(p)) {
-        Some(true) => Cone::open(p),
-        _ => fs.cone_at(p),
-    };
+    let cp = mesh.map_or_else(|| fs.cone_at(p), |m| m.cone_at(fs, p));
     for x in found {
         let (j, test) = (x >> 1, x & 1 == 1);
         let u = node_pos[j as usize];

@@ -230,6 +230,28 @@ impl Joins {
         }
     }
 
+    /// The way along road `r` from the start's join straight to the goal's, when both are on
+    /// one stretch and the road may be driven that way: its length.
+    pub(crate) fn along_stretch(&self, net: &RoadNetwork, r: usize) -> Option<f64> {
+        let (j, gj) = (self.starts[r]?, self.goals[r]?);
+        // Forward, or on a two-way road. Two joins at the same point, projected from different
+        // places, may get parameters that differ by rounding either way: a backward step of
+        // 1e-12 of the stretch is none.
+        (gj.k == j.k && (gj.t >= j.t - 1e-12 || gj.p == j.p || !net.is_oneway(r))).then(|| dist(j.p, gj.p))
+    }
+
+    /// Every way onto a goal connector from the road network: (road node, goal connector, cost
+    /// along the road), the copies of a node made for turn restrictions included where they may
+    /// leave along the connector's road.
+    pub(crate) fn goal_exits<'a>(&'a self, net: &'a RoadNetwork) -> impl Iterator<Item = (u32, u32, f64)> + 'a {
+        self.goal_entries().flat_map(move |(a, c, w)| {
+            let road = self.goal_road(c);
+            std::iter::once(a)
+                .chain(net.copies(a).iter().copied().filter(move |&x| net.departure_allowed(x, road)))
+                .map(move |x| (x, c, w))
+        })
+    }
+
     /// Every road-node-to-goal-connector edge: (road node, goal connector, cost along the road).
     pub(crate) fn goal_entries(&self) -> impl Iterator<Item = (u32, u32, f64)> + '_ {
         self.to_goal.iter().flat_map(|(&a, list)| list.iter().map(move |&(c, w)| (a, c, w)))
@@ -273,13 +295,8 @@ impl Joins {
             if !net.is_oneway(road) || j.p == net.nodes()[a as usize] {
                 push(net.arrival(road, a), dist(j.p, net.nodes()[a as usize]));
             }
-            if let Some(gj) = self.goals[road] {
-                // Along the stretch to the goal's join: forward, or on a two-way road. Two joins
-                // at the same point, projected from different places, may get parameters that
-                // differ by rounding either way: a backward step of 1e-12 of the stretch is none.
-                if gj.k == j.k && (gj.t >= j.t - 1e-12 || gj.p == j.p || !net.is_oneway(road)) {
-                    push(self.first + self.roads + i, dist(j.p, gj.p));
-                }
+            if let Some(w) = self.along_stretch(net, road) {
+                push(self.first + self.roads + i, w);
             }
         } else if let Some(j) = self.goals[(i - self.roads) as usize] {
             push(goal.0, factor * dist(j.p, goal.1));
@@ -352,21 +369,18 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, RoadsQuery<'b>>> for RoadsFilter<'a, 'b> {
         let q = self.q;
         let fs = &q.p.cspace.free;
         let (a, b) = (q.pos(e.source), q.pos(e.target));
-        // A join point strictly inside a free face of the triangulation is free in every
-        // direction; else its exact cone decides.
-        let cone = |x: Coord<f64>| match q.p.mesh.as_ref().and_then(|m| m.free_at(x)) {
-            Some(true) => Cone::open(x),
-            _ => fs.cone_at(x),
-        };
         if e.source == q.n() {
-            let cb = cone(b);
+            let cb = q.p.join_cone(b);
             cb.is_free() && fs.segment_free(a, &q.cs, b, &cb)
         } else {
-            let ca = cone(a);
+            let ca = q.p.join_cone(a);
             ca.is_free() && fs.segment_free(a, &ca, b, &q.cg)
         }
     }
 }
+
+/// No node (the goal node is not needed to list a start connector's ways on).
+const NONE: u32 = u32::MAX;
 
 /// How many of the nearest roads the first search joins.
 const NEAR_ROADS: usize = 8;
@@ -455,15 +469,8 @@ impl RoadsPlanner {
         let lm = &self.landmarks;
         let target: Vec<f64> = (0..lm.count())
             .map(|l| {
-                // From a node or any copy of it (turn restrictions) that may leave that way.
                 q.joins
-                    .goal_entries()
-                    .flat_map(|(a, c, w)| {
-                        let road = q.joins.goal_road(c);
-                        std::iter::once(a)
-                            .chain(net.copies(a).iter().copied().filter(move |&x| net.departure_allowed(x, road)))
-                            .map(move |x| (x, c, w))
-                    })
+                    .goal_exits(net)
                     .map(|(a, c, w)| lm.from(l, a as usize) + w + f * dist(q.pos(c), g))
                     .fold(f64::INFINITY, f64::min)
             })
@@ -489,10 +496,8 @@ impl RoadsPlanner {
 impl RoadsPlanner {
     /// The cone of a join point: open when the triangulation shows it inside a free face.
     fn join_cone(&self, x: Coord<f64>) -> Cone {
-        match self.mesh.as_ref().and_then(|m| m.free_at(x)) {
-            Some(true) => Cone::open(x),
-            _ => self.cspace.free.cone_at(x),
-        }
+        let fs = &self.cspace.free;
+        self.mesh.as_ref().map_or_else(|| fs.cone_at(x), |m| m.cone_at(fs, x))
     }
 
     /// One query on the contraction hierarchy: the start's joins seed the upward search
@@ -514,53 +519,47 @@ impl RoadsPlanner {
         t0: Instant,
     ) -> PlanResult {
         let (net, f, fs) = (&self.net, self.factor, &self.cspace.free);
+        let n = net.node_count() as u32;
         let node = |v: u32| net.nodes()[v as usize];
         let mut start_ok: Vec<Option<bool>> = vec![None; net.road_count()];
         let mut goal_ok: Vec<Option<bool>> = vec![None; net.road_count()];
         let mut settled = 0usize;
         let (mut fwd, mut bwd): (Option<viaplan_search::UpwardSearch>, Option<viaplan_search::UpwardSearch>) =
             (None, None);
+        // Seeds, with the connector (road) each came from; rebuilt for a side only when one of
+        // its legs was found blocked.
+        let mut sources: Vec<(u32, f64, usize)> = Vec::new();
+        let mut targets: Vec<(u32, f64, usize)> = Vec::new();
+        let mut out = Vec::new();
         loop {
-            // Seeds, with the connector (road) each came from.
-            let mut sources: Vec<(u32, f64, usize)> = Vec::new();
-            for &r in starts.iter().filter(|&&r| start_ok[r] != Some(false)) {
-                let Some(j) = joins.starts[r] else { continue };
-                let c = f * dist(s, j.p);
-                let chain = net.chain(r);
-                let (a, b) = (chain[j.k], chain[j.k + 1]);
-                sources.push((net.arrival(r, b), c + dist(j.p, node(b)), r));
-                if !net.is_oneway(r) || j.p == node(a) {
-                    sources.push((net.arrival(r, a), c + dist(j.p, node(a)), r));
+            if fwd.is_none() {
+                // The start connectors' ways onto the network, after their off-road legs.
+                sources.clear();
+                for &r in starts.iter().filter(|&&r| start_ok[r] != Some(false)) {
+                    let Some(j) = joins.starts[r] else { continue };
+                    let c = f * dist(s, j.p);
+                    out.clear();
+                    joins.connector_edges(net, joins.first + r as u32, (NONE, g), f, &mut out);
+                    sources.extend(out.iter().filter(|e| e.target < n).map(|e| (e.target, c + e.weight, r)));
                 }
             }
-            let mut targets: Vec<(u32, f64, usize)> = Vec::new();
-            for &r in goals.iter().filter(|&&r| goal_ok[r] != Some(false)) {
-                let Some(j) = joins.goals[r] else { continue };
-                let c = f * dist(j.p, g);
-                let chain = net.chain(r);
-                let (a, b) = (chain[j.k], chain[j.k + 1]);
-                let mut from = |x: u32| {
-                    let w = c + dist(node(x), j.p);
-                    targets.push((x, w, r));
-                    for &y in net.copies(x) {
-                        if net.departure_allowed(y, r) {
-                            targets.push((y, w, r));
-                        }
+            if bwd.is_none() {
+                // The ways off the network onto the goal connectors, then their off-road legs.
+                targets.clear();
+                for (x, conn, w) in joins.goal_exits(net) {
+                    let r = joins.goal_road(conn);
+                    if goal_ok[r] != Some(false)
+                        && let Some(j) = joins.goals[r]
+                    {
+                        targets.push((x, w + f * dist(j.p, g), r));
                     }
-                };
-                from(a);
-                if !net.is_oneway(r) || j.p == node(b) {
-                    from(b);
                 }
             }
             // Along one stretch from the start's join to the goal's.
             let mut best: Option<(f64, Vec<u32>, usize, usize)> = None;
             for &r in starts.iter().filter(|&&r| start_ok[r] != Some(false) && goal_ok[r] != Some(false)) {
-                if let (Some(j), Some(gj)) = (joins.starts[r], joins.goals[r])
-                    && gj.k == j.k
-                    && (gj.t >= j.t - 1e-12 || gj.p == j.p || !net.is_oneway(r))
-                {
-                    let c = f * dist(s, j.p) + dist(j.p, gj.p) + f * dist(gj.p, g);
+                if let (Some(w), Some(j), Some(gj)) = (joins.along_stretch(net, r), joins.starts[r], joins.goals[r]) {
+                    let c = f * dist(s, j.p) + w + f * dist(gj.p, g);
                     if best.as_ref().is_none_or(|b| c < b.0) {
                         best = Some((c, Vec::new(), r, r));
                     }
