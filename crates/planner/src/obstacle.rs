@@ -268,14 +268,7 @@ impl Planner for ObstaclePlanner {
     fn matrix_row(&self, source: Coord<f64>, targets: &MatrixTargets) -> Vec<Option<(f64, f64)>> {
         let m = targets.points.len();
         let Some(graph) = self.graph.as_ref().filter(|_| self.critical_cos.is_none() && !self.leave_obstacles) else {
-            return targets
-                .points
-                .iter()
-                .map(|&t| {
-                    let r = self.plan(&Query::new([source.x, source.y], [t.x, t.y]));
-                    r.length.map(|l| (l, r.cost.unwrap_or(l)))
-                })
-                .collect();
+            return crate::planner::plan_pairs(self, source, &targets.points);
         };
         let fs = self.free();
         let cs = fs.cone_at(source);

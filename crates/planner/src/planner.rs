@@ -54,14 +54,7 @@ pub trait Planner: Send + Sync {
     /// plan, `None` where there is none. The default plans each pair; planners that can serve
     /// all targets from one search (the obstacle planner) do so, with the same answers.
     fn matrix_row(&self, source: Coord<f64>, targets: &MatrixTargets) -> Vec<Option<(f64, f64)>> {
-        targets
-            .points
-            .iter()
-            .map(|&t| {
-                let r = self.plan(&Query::new([source.x, source.y], [t.x, t.y]));
-                r.length.map(|l| (l, r.cost.unwrap_or(l)))
-            })
-            .collect()
+        plan_pairs(self, source, &targets.points)
     }
 
     /// What [`Planner::matrix_row`] needs of the targets, found once for all rows (the obstacle
@@ -87,4 +80,19 @@ pub trait Planner: Send + Sync {
         let t = self.matrix_targets(targets);
         sources.par_iter().map(|&s| self.matrix_row(s, &t)).collect()
     }
+}
+
+/// A matrix row by planning each pair: `(length, cost)` from `source` to every target.
+pub(crate) fn plan_pairs<P: Planner + ?Sized>(
+    planner: &P,
+    source: Coord<f64>,
+    targets: &[Coord<f64>],
+) -> Vec<Option<(f64, f64)>> {
+    targets
+        .iter()
+        .map(|&t| {
+            let r = planner.plan(&Query::new([source.x, source.y], [t.x, t.y]));
+            r.length.map(|l| (l, r.cost.unwrap_or(l)))
+        })
+        .collect()
 }
