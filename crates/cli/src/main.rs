@@ -2,6 +2,7 @@
 
 mod matrix;
 mod plan;
+mod prepare;
 mod svg;
 
 use anyhow::{Context, Result};
@@ -20,6 +21,8 @@ struct Cli {
 enum Command {
     /// Plan every query of a map; print (or write) the results as JSON.
     Plan(plan::PlanArgs),
+    /// Prepare a planner for a map once and save it (`MAP.vpp`), for `plan` and `matrix` to load.
+    Prepare(prepare::PrepareArgs),
     /// Distances from every source to every target (one search per source), as JSON or CSV.
     Matrix(matrix::MatrixArgs),
     /// Convert other map formats to viaplan's map format.
@@ -173,6 +176,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Plan(args) => plan::run(&args),
         Command::Matrix(args) => matrix::run(&args),
+        Command::Prepare(args) => prepare::run(&args),
         Command::Import {
             what: Import::Osm { file, out, bbox, format, profile, no_water, no_coastline, no_barriers },
         } => {

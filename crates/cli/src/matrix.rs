@@ -1,17 +1,17 @@
 //! `viaplan matrix`: distances from every source to every target, a search per source serving
 //! all targets, rows in parallel, written as they are done.
 
+use crate::prepare::{self, PlannerArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use geo::Coord;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use viaplan_map::Map;
-use viaplan_planner::{PlannerOptions, planner_by_name};
+use viaplan_planner::Planner;
 
 #[derive(Args)]
 pub(crate) struct MatrixArgs {
-    /// The map file (native JSON or GeoJSON).
+    /// The map file (native JSON or GeoJSON) or a prepared file (`viaplan prepare`).
     map: PathBuf,
     /// A JSON list of source points `[[x, y], ...]`.
     #[arg(long)]
@@ -24,12 +24,8 @@ pub(crate) struct MatrixArgs {
     /// for JSON `{"sources", "targets", "lengths", "costs"}`; stdout (JSON) without it.
     #[arg(long, short)]
     out: Option<PathBuf>,
-    /// Which planner (default: as `viaplan plan` chooses).
-    #[arg(long)]
-    planner: Option<String>,
-    /// Off-road legs cost their length times this factor (roads and merged planners).
-    #[arg(long, default_value_t = 2.0)]
-    off_road_factor: f64,
+    #[command(flatten)]
+    planner: PlannerArgs,
 }
 
 fn points(path: &Path) -> Result<Vec<Coord<f64>>> {
@@ -50,12 +46,8 @@ fn num(v: Option<f64>) -> String {
 }
 
 pub(crate) fn run(args: &MatrixArgs) -> Result<()> {
-    let map = Map::from_path(&args.map)?;
     let (sources, targets) = (points(&args.sources)?, points(&args.targets)?);
-    let mut options = PlannerOptions::default();
-    options.roads.off_road_factor = args.off_road_factor;
-    let name = args.planner.clone().unwrap_or_else(|| if map.roads.is_empty() { "obstacle" } else { "merged" }.into());
-    let planner = planner_by_name(&name, &map, &options).with_context(|| format!("{}", args.map.display()))?;
+    let planner = prepare::ready(&args.map, &args.planner)?.prepared.planner;
     let csv = args.out.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")));
     let mut w: Box<dyn Write> = match &args.out {
         Some(p) => Box::new(std::io::BufWriter::new(

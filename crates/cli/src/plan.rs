@@ -1,17 +1,17 @@
 //! `viaplan plan`.
 
+use crate::prepare::{self, PlannerArgs};
 use crate::svg;
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
-use std::time::Instant;
 use viaplan_map::{Map, path_feature};
-use viaplan_planner::{CarOptions, PlannerOptions, Visibility, planner_by_name};
+use viaplan_planner::Planner;
 
 #[derive(Args)]
 pub(crate) struct PlanArgs {
-    /// The map file (native JSON or GeoJSON).
+    /// The map file (native JSON or GeoJSON) or a prepared file (`viaplan prepare`).
     map: PathBuf,
     /// Write the results here instead of printing them.
     #[arg(long, short)]
@@ -28,39 +28,12 @@ pub(crate) struct PlanArgs {
     /// Draw the visibility graph in the SVG.
     #[arg(long)]
     show_graph: bool,
-    /// Which planner: obstacle, roads, merged or car (default: car for a steered vehicle with a
-    /// minimum turning radius, merged when the map has roads, else obstacle).
-    #[arg(long)]
-    planner: Option<String>,
-    /// Off-road legs cost their length times this factor (roads planner).
-    #[arg(long, default_value_t = 2.0)]
-    off_road_factor: f64,
-    /// Merged planner: the longest off-road leg between road nodes and obstacle corners (legs
-    /// from the start and to the goal are not limited). Default: no limit.
-    #[arg(long, value_name = "METRES")]
-    max_off_road_leg: Option<f64>,
-    /// How visibility is found.
-    #[arg(long, value_enum, default_value_t = VisibilityArg::Auto)]
-    visibility: VisibilityArg,
-    /// Override the vehicle's scaling width (grow obstacles by this much).
-    #[arg(long)]
-    scaling_width: Option<f64>,
-    /// The paper's critical-angle pruning: never move more than DEG degrees away from the
-    /// direction to the goal (faster; the length is then not guaranteed optimal).
-    #[arg(long, value_name = "DEG")]
-    critical_angle: Option<f64>,
-    /// A start inside a grown obstacle leaves it by the shortest way out (never into one).
-    #[arg(long)]
-    leave_obstacles: bool,
-    /// Car-like plans: sample poses every this many map units.
-    #[arg(long, default_value_t = viaplan_planner::POSE_STEP)]
-    pose_step: f64,
-    /// Car-like plans with `"direction": "mixed"`: what a change of gear costs, in turning radii.
-    #[arg(long, default_value_t = viaplan_planner::CUSP_COST, value_name = "RADII")]
-    cusp_cost: f64,
-    /// Car-like plans: reverse driving costs its length times this (at least 1).
-    #[arg(long, default_value_t = 1.0)]
-    reverse_factor: f64,
+    #[command(flatten)]
+    planner: PlannerArgs,
+    /// Plan these queries (a JSON list of queries as in the map format's `queries`, or a map
+    /// file whose queries to take) instead of the map's own.
+    #[arg(long, value_name = "Q.json")]
+    queries: Option<PathBuf>,
     /// Plan only the first N queries.
     #[arg(long)]
     limit: Option<usize>,
@@ -68,11 +41,6 @@ pub(crate) struct PlanArgs {
     /// imported OpenStreetMap maps do).
     #[arg(long)]
     lonlat: bool,
-    /// The most memory the precomputed visibility graph may take (`512MiB`, `2GiB`, bytes
-    /// without a unit; default three quarters of the memory available). Beyond it, `auto`
-    /// finds visibility on demand and `precomputed` stops with the figure it needed.
-    #[arg(long, value_parser = parse_bytes, value_name = "SIZE")]
-    memory_limit: Option<usize>,
 }
 
 /// `512MiB`, `2GiB`, `64KiB`, `1.5GB` or plain bytes.
@@ -95,18 +63,22 @@ pub(crate) fn parse_bytes(s: &str) -> Result<usize, String> {
     Ok((n * scale) as usize)
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum VisibilityArg {
-    /// Precompute for small maps, on demand for large ones.
-    Auto,
-    /// Precompute the visibility graph.
-    Precomputed,
-    /// Find visibility during the search.
-    OnDemand,
+/// Queries from a file: a JSON list of queries in the map format, or a map whose queries to take.
+fn queries(path: &std::path::Path) -> Result<Vec<viaplan_map::Query>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let list = text.trim_start().starts_with('[');
+    let doc = if list { format!("{{\"queries\": {text}}}") } else { text };
+    let map = Map::from_json_str(&doc).with_context(|| format!("{}: queries", path.display()))?;
+    Ok(map.queries)
 }
 
 pub(crate) fn run(args: &PlanArgs) -> Result<()> {
-    let mut map = Map::from_path(&args.map)?;
+    let ready = prepare::ready(&args.map, &args.planner)?;
+    let preprocess = ready.seconds;
+    let (mut map, planner) = (ready.prepared.map, ready.prepared.planner);
+    if let Some(q) = &args.queries {
+        map.queries = queries(q)?;
+    }
     if let Some(n) = args.limit {
         map.queries.truncate(n);
     }
@@ -122,58 +94,8 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
             q.goal = p.to_map([q.goal.x, q.goal.y]);
         }
     }
-    let mut options = PlannerOptions::default();
-    options.obstacle.visibility = match args.visibility {
-        VisibilityArg::Auto => Visibility::Auto,
-        VisibilityArg::Precomputed => Visibility::Precomputed,
-        VisibilityArg::OnDemand => Visibility::OnDemand,
-    };
-    options.obstacle.scaling_width = args.scaling_width;
-    options.obstacle.critical_angle = args.critical_angle;
-    options.obstacle.leave_obstacles = args.leave_obstacles;
-    options.obstacle.memory_limit = args.memory_limit;
-    options.roads.off_road_factor = args.off_road_factor;
-    options.roads.scaling_width = args.scaling_width;
-    options.roads.max_off_road_leg = args.max_off_road_leg;
-    options.car =
-        CarOptions { pose_step: args.pose_step, cusp_cost: args.cusp_cost, reverse_factor: args.reverse_factor };
-    let steered =
-        map.vehicle.is_some_and(|v| v.kind == viaplan_map::VehicleKind::Steered && v.min_turning_radius.is_some());
-    let name = args.planner.clone().unwrap_or_else(|| {
-        if steered {
-            "car"
-        } else if map.roads.is_empty() {
-            "obstacle"
-        } else {
-            "merged"
-        }
-        .into()
-    });
-    let t0 = Instant::now();
-    // Progress on a terminal only (indicatif draws nothing when stderr is not a terminal).
-    let bar = indicatif::ProgressBar::new_spinner().with_message(format!("preparing the {name} planner"));
+    let bar = indicatif::ProgressBar::new_spinner();
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
-    // Long preparations report how far they are: the spinner becomes a bar.
-    let shown = bar.clone();
-    options.obstacle.progress = viaplan_planner::Progress::new(move |stage, done, total| {
-        if shown.length() != Some(total) {
-            shown.set_style(
-                indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({eta} left)")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            shown.set_length(total);
-            shown.set_message(format!("preparing: {stage}"));
-        }
-        shown.set_position(done);
-    });
-    let planner = match planner_by_name(&name, &map, &options) {
-        Ok(p) => p,
-        Err(e) => {
-            bar.finish_and_clear();
-            return Err(anyhow::Error::new(e).context(format!("{}", args.map.display())));
-        }
-    };
-    let preprocess = t0.elapsed().as_secs_f64();
     bar.set_message(format!("planning {} queries", map.queries.len()));
     let results = planner.plan_all(&map.queries);
     bar.finish_and_clear();
@@ -207,6 +129,7 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
         "edges": scene.graph.map(|g| g.edge_count()),
         "visibility": if scene.graph.is_some() { "precomputed" } else { "on_demand" },
         "preprocess_seconds": preprocess,
+        "loaded_prepared_file": ready.loaded,
         "results": results,
     });
     let mut doc = doc;
@@ -236,7 +159,10 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
                 }
                 let pts: Vec<geo::Coord<f64>> = r.poses.iter().map(|p| geo::Coord { x: p.0, y: p.1 }).collect();
                 let mut f = path_feature(map.projection.as_ref(), &pts, r.length, r.status.as_str());
-                f["properties"]["sampled_every"] = serde_json::json!(args.pose_step);
+                f["properties"]["sampled_every"] = serde_json::json!(match &planner {
+                    viaplan_planner::PreparedPlanner::Car(c) => c.options().pose_step,
+                    _ => args.planner.pose_step,
+                });
                 f["properties"]["cusps"] = serde_json::json!(r.cusps.len());
                 f
             })
@@ -246,12 +172,13 @@ pub(crate) fn run(args: &PlanArgs) -> Result<()> {
     }
     let ok = results.iter().filter(|r| r.status == viaplan_planner::Status::Ok).count();
     eprintln!(
-        "{} planner: {} queries ({} ok) on {} in {:.3} s preprocessing; {} path nodes{}",
+        "{} planner: {} queries ({} ok) on {} in {:.3} s {}; {} path nodes{}",
         planner.name(),
         results.len(),
         ok,
         args.map.display(),
         preprocess,
+        if ready.loaded { "loading" } else { "preprocessing" },
         scene.nodes.len(),
         scene
             .graph

@@ -13,13 +13,13 @@ use std::cmp::Ordering;
 /// lying along the boundary) is a zero-width gap and is not free. A path may pass through
 /// `apex` only within one free sector: crossing from one to another would squeeze through a
 /// point where obstacles touch.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cone {
     apex: Coord<f64>,
     kind: ConeKind,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 enum ConeKind {
     /// No edge passes through the apex and it is in free space: every direction is free.
     Open,
@@ -32,7 +32,7 @@ enum ConeKind {
 
 /// A blocked open wedge at the apex, from the ray towards `from` counter-clockwise to the ray
 /// towards `to`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Wedge {
     pub(crate) from: Coord<f64>,
     pub(crate) to: Coord<f64>,

@@ -9,7 +9,7 @@ use std::f64::consts::{PI, TAU};
 
 /// A rectangle `length` long and `width` wide, its long side along the heading, reaching `rear`
 /// behind the reference point (the pose's position) and `length - rear` ahead of it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Footprint {
     /// Along the heading.
     pub length: f64,
@@ -52,7 +52,7 @@ type Edge = GeomWithData<Line<[f64; 2]>, u32>;
 /// assert!(check.maneuver_clear(Pose::new(0.0, 0.0, 0.0), &drive(3.9)));
 /// assert!(!check.maneuver_clear(Pose::new(0.0, 0.0, 0.0), &drive(4.1)));
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct FootprintChecker {
     footprint: Footprint,
     tree: RTree<Edge>,

@@ -12,7 +12,7 @@ use std::collections::HashMap;
 
 /// An edge of an obstacle or of the work-space boundary, directed so that the blocked side is on
 /// its left.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BlockedEdge {
     /// Start vertex.
     pub a: Coord<f64>,
@@ -27,7 +27,7 @@ pub struct BlockedEdge {
 }
 
 /// An edge in the R-tree of a [`FreeSpace`]: its index into [`FreeSpace::edges`] and its box.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct EdgeItem {
     id: u32,
     env: AABB<[f64; 2]>,
@@ -129,7 +129,7 @@ impl SelectionFunction<EdgeItem> for SegmentSelection {
 /// // The straight line would slip through the corner where the squares touch: closed.
 /// assert!(!fs.segment_free(p, &fs.cone_at(p), q, &fs.cone_at(q)));
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct FreeSpace {
     vertices: Vec<Coord<f64>>,
     cones: Vec<Cone>,

@@ -45,7 +45,7 @@ pub fn dilate_boundary(boundary: &Polygon<f64>, rs: f64) -> MultiPolygon<f64> {
 
 /// The configuration space of a map for a vehicle of scaling width `rs`: grown obstacles,
 /// dilated boundary and the prepared [`FreeSpace`] of the point the vehicle has become.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ConfigSpace {
     /// The scaling width used.
     pub scaling_width: f64,

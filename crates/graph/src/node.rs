@@ -5,7 +5,7 @@ use viaplan_geom::FreeSpace;
 /// concave corner of the work-space boundary, in free space. Concave obstacle corners, convex
 /// boundary corners, vertices inside other obstacles and vertices in zero-width gaps are never
 /// path nodes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PathNode {
     /// Where the node is.
     pub pos: Coord<f64>,

@@ -3,7 +3,7 @@
 use crate::dist;
 use geo::Coord;
 use rstar::{AABB, RTree, RTreeObject};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use viaplan_geom::orient;
 
 /// A road as the network builder takes it.
@@ -31,7 +31,7 @@ pub struct RoadLine {
 /// assert_eq!(net.node_count(), 5); // 4 ends and the crossing (5, 0)
 /// assert_eq!(net.edge_count(), 6); // 2 x 2 both ways, 2 one way
 /// ```
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct RoadNetwork {
     nodes: Vec<Coord<f64>>,
     offsets: Vec<u32>,
@@ -40,7 +40,7 @@ pub struct RoadNetwork {
     chains: Vec<Vec<u32>>,
     oneway: Vec<bool>,
     /// (arrival road, junction) -> copy of the junction, for turn restrictions.
-    copy_of: HashMap<(usize, u32), u32>,
+    copy_of: BTreeMap<(usize, u32), u32>,
     /// Per node, the node it copies (itself if none).
     original: Vec<u32>,
     /// Per copy (node index minus `original_count`), per road: may leave along it.
@@ -48,7 +48,7 @@ pub struct RoadNetwork {
     /// Nodes that are not copies come first.
     original_count: usize,
     /// Per junction with copies, the copies (sorted).
-    copies_at: HashMap<u32, Vec<u32>>,
+    copies_at: BTreeMap<u32, Vec<u32>>,
 }
 
 /// A turn restriction as the network builder takes it: arriving along road `from` at its
@@ -237,7 +237,7 @@ impl RoadNetwork {
         }
         // Turn restrictions: a copy of the junction per restricted arrival road.
         let original_count = nodes.len();
-        let mut copy_of: HashMap<(usize, u32), u32> = HashMap::new();
+        let mut copy_of: BTreeMap<(usize, u32), u32> = BTreeMap::new();
         let mut allowed: Vec<Vec<bool>> = Vec::new(); // per copy, per road
         for t in restrictions {
             let Some(&v) = ids.get(&((t.via.x + 0.0).to_bits(), (t.via.y + 0.0).to_bits())) else { continue };
@@ -259,7 +259,7 @@ impl RoadNetwork {
                 a[t.to] = false;
             }
         }
-        let mut copies_at: HashMap<u32, Vec<u32>> = HashMap::new();
+        let mut copies_at: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
         for (&(_, v), &c) in &copy_of {
             copies_at.entry(v).or_default().push(c);
         }

@@ -19,7 +19,7 @@ const EPS: f64 = 1e-9;
 const REL: f64 = 1e-9;
 
 /// An R-tree over path-node positions.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct NodeTree {
     tree: RTree<GeomWithData<[f64; 2], u32>>,
 }

@@ -18,7 +18,7 @@ pub fn bitangent_visible(fs: &FreeSpace, a: &PathNode, b: &PathNode) -> bool {
 /// see each other along a common tangent, an edge weighted by its length. Stored as compressed
 /// adjacency (CSR); neighbour lists are sorted, so the graph is the same on every run whatever
 /// the number of threads.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct VisibilityGraph {
     offsets: Vec<u32>,
     targets: Vec<u32>,

@@ -4,7 +4,7 @@ use geo::{Coord, Polygon};
 ///
 /// Coordinates are plain `f64` in any consistent unit (metres for real maps).
 /// A map that exists has been validated: every ring is simple, finite and encloses area.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Map {
     /// The outer ring of the work space, or `None` for an unbounded plane.
     pub boundary: Option<Polygon<f64>>,
@@ -29,7 +29,7 @@ pub struct Map {
 }
 
 /// Where roads meet and a route may turn from one onto another.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Junctions {
     /// Wherever centre-lines cross or touch (the paper's rule, for hand-drawn maps).
     #[default]
@@ -41,7 +41,7 @@ pub enum Junctions {
 
 /// An equirectangular projection about `origin`: `x = (lon - lon0) R cos(lat0)`,
 /// `y = (lat - lat0) R` in radians, metres east and north of the origin.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Projection {
     /// `[lon, lat]` of the map's (0, 0), in degrees.
     pub origin: [f64; 2],
@@ -81,7 +81,7 @@ impl Projection {
 }
 
 /// A turn restriction at a junction: from road `from` at the vertex `via` onto road `to`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TurnRestriction {
     /// The road arrived on (index into [`Map::roads`]).
     pub from: usize,
@@ -94,7 +94,7 @@ pub struct TurnRestriction {
 }
 
 /// One obstacle: a polygon (holes allowed) and the shape it was given as.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Obstacle {
     /// The obstacle as a polygon; for a circle, the circumscribed N-gon.
     pub polygon: Polygon<f64>,
@@ -112,7 +112,7 @@ impl Obstacle {
 }
 
 /// What an obstacle is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum ObstacleKind {
     /// Any obstacle.
     #[default]
@@ -138,7 +138,7 @@ impl ObstacleKind {
 }
 
 /// How an obstacle was described in the file.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Shape {
     /// A ring or polygon with holes.
     Polygon,
@@ -154,7 +154,7 @@ pub enum Shape {
 }
 
 /// A road centre-line.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Road {
     /// At least two points.
     pub points: Vec<Coord<f64>>,
@@ -169,7 +169,7 @@ pub struct Road {
 }
 
 /// The kind of vehicle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum VehicleKind {
     /// Turns on the spot.
     #[default]
@@ -181,7 +181,7 @@ pub enum VehicleKind {
 }
 
 /// The vehicle and how much the obstacles are grown for it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Vehicle {
     /// What kind of vehicle.
     pub kind: VehicleKind,
@@ -227,7 +227,7 @@ impl Vehicle {
 }
 
 /// Which way a car-like vehicle drives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Direction {
     /// Forward gear.
     #[default]
@@ -239,7 +239,7 @@ pub enum Direction {
 }
 
 /// A start/goal pair.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Query {
     /// Where the path starts.
     pub start: Coord<f64>,

@@ -12,7 +12,7 @@ use viaplan_geom::{FreeSpace, orient};
 pub(crate) const NONE: u32 = u32::MAX;
 
 /// A vertex of the triangulation: a free-space vertex (`id` its index) or a frame corner.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub(crate) struct MeshVertex {
     pos: Point2<f64>,
 }
@@ -25,7 +25,7 @@ impl HasPosition for MeshVertex {
 }
 
 /// What the inside of a face is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub(crate) enum FaceKind {
     /// Entirely free: the face and every face reachable from it without crossing an obstacle
     /// edge hold no obstacle boundary.
@@ -67,7 +67,7 @@ pub(crate) enum FaceKind {
 /// seen.dedup();
 /// assert_eq!(seen, vec![coord! { x: 0., y: 0. }, coord! { x: 0., y: 2. }, coord! { x: 2., y: 2. }]);
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct FreeMesh {
     cdt: ConstrainedDelaunayTriangulation<MeshVertex>,
     /// Mesh vertex positions (free-space vertices first, in their order, then the frame).

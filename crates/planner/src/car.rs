@@ -31,7 +31,7 @@ use viaplan_map::{Direction, Map, Query, VehicleKind};
 /// heuristic is the obstacle-free Dubins or Reeds-Shepp distance. A change of gear costs
 /// [`CarOptions::cusp_cost`] turning radii and reverse driving may cost more per metre. The plan is deterministic; its length is the shortest over the
 /// poses tried, not over all curves.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CarPlanner {
     base: ObstaclePlanner,
     omroc: f64,
@@ -43,7 +43,7 @@ pub struct CarPlanner {
 pub const CUSP_COST: f64 = 1.0;
 
 /// Settings of the car-like planner.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CarOptions {
     /// Sample poses every this many map units ([`POSE_STEP`]).
     pub pose_step: f64,
@@ -97,6 +97,11 @@ impl CarPlanner {
         let footprint = Footprint { length: vehicle.length, width: vehicle.width, rear: vehicle.rear() };
         let checker = FootprintChecker::new(&originals, map.boundary.as_ref(), footprint);
         Ok(CarPlanner { base: ObstaclePlanner::new(map, options)?, omroc, options: car, checker })
+    }
+
+    /// The car settings it was prepared with.
+    pub fn options(&self) -> CarOptions {
+        self.options
     }
 }
 

@@ -24,4 +24,13 @@ pub enum PlanError {
         /// Why not.
         reason: String,
     },
+    /// A prepared file (`.vpp`) could not be read or written: not one, another version,
+    /// truncated or damaged; the message says which, and where.
+    #[error("{}{problem}", path.as_ref().map(|p| format!("{p}: ")).unwrap_or_default())]
+    PreparedFile {
+        /// The file, when there is one.
+        path: Option<String>,
+        /// What is wrong.
+        problem: String,
+    },
 }

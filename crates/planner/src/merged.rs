@@ -16,7 +16,7 @@ use viaplan_search::EdgeFilter;
 /// the goal, obstacle corners and road nodes, and to the closest point of every road) costs its
 /// length times the off-road factor and is checked against the grown obstacles. The path is
 /// optimal for that cost over this graph, so it never runs in the open beside a road for long.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct MergedPlanner {
     obstacle: ObstaclePlanner,
     net: RoadNetwork,

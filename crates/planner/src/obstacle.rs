@@ -2,6 +2,7 @@
 //! grown obstacles' convex corners and the dilated boundary's concave corners.
 
 use crate::overlay::Overlay;
+use crate::parts::{Part, decode2};
 use crate::progress::{Progress, default_memory_limit};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
@@ -95,6 +96,62 @@ pub struct ObstaclePlanner {
     /// Cosine of the critical angle, when that pruning is on.
     critical_cos: Option<f64>,
     leave_obstacles: bool,
+}
+
+/// The small parts of an obstacle planner, saved as one part.
+type Rest = (Vec<PathNode>, Vec<Coord<f64>>, NodeTree, Vec<u32>, Option<GraphLandmarks>, f64, Option<f64>, bool);
+
+/// Saved as four parts (the free space, the visibility graph, the triangulation, the rest)
+/// that loading decodes in parallel.
+impl serde::Serialize for ObstaclePlanner {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let rest = (
+            &self.nodes,
+            &self.node_pos,
+            &self.node_tree,
+            &self.node_of,
+            &self.landmarks,
+            self.prepare_seconds,
+            self.critical_cos,
+            self.leave_obstacles,
+        );
+        let mut t = s.serialize_tuple(4)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&self.cspace)?)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&self.graph)?)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&self.mesh)?)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&rest)?)?;
+        t.end()
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let [cspace, graph, mesh, rest] = <[Part<'de>; 4]>::deserialize(d)?;
+        let (a, b) = rayon::join(
+            || decode2::<ConfigSpace, Rest>(&cspace, &rest),
+            || decode2::<Option<VisibilityGraph>, Option<FreeMesh>>(&graph, &mesh),
+        );
+        let ((cspace, rest), (graph, mesh)) = (a.map_err(D::Error::custom)?, b.map_err(D::Error::custom)?);
+        let (nodes, node_pos, node_tree, node_of, landmarks, prepare_seconds, critical_cos, leave_obstacles) = rest;
+        if node_pos.len() != nodes.len() || node_of.len() != cspace.free.vertices().len() {
+            return Err(D::Error::custom("the path nodes do not match the free space"));
+        }
+        Ok(ObstaclePlanner {
+            cspace,
+            nodes,
+            node_pos,
+            node_tree,
+            graph,
+            mesh,
+            node_of,
+            landmarks,
+            prepare_seconds,
+            critical_cos,
+            leave_obstacles,
+        })
+    }
 }
 
 impl ObstaclePlanner {
@@ -498,7 +555,7 @@ const LANDMARKS: usize = 8;
 /// from one side to another, so the triangle inequality fails there (the symmetry property test
 /// found that): at path nodes that are such points only arrivals in the wide sector count (the
 /// sector the search leaves them by), and goals that are such points get no landmark bound.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct GraphLandmarks {
     bend_costs: Landmarks,
     true_costs: Landmarks,

@@ -55,7 +55,7 @@ impl Default for RoadsOptions {
 }
 
 /// The roads planner, prepared for one map.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RoadsPlanner {
     cspace: ConfigSpace,
     net: RoadNetwork,

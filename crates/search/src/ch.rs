@@ -10,7 +10,7 @@ use std::collections::BinaryHeap;
 const NONE: u32 = u32::MAX;
 
 /// An edge of the hierarchy: an original edge or a shortcut over `mid` made of two edges.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct Arc {
     from: u32,
     to: u32,
@@ -33,7 +33,7 @@ struct Arc {
 /// assert_eq!(path, [0, 1, 2, 3]);
 /// assert!(ch.query(&[(3, 0.0)], &[(0, 0.0)]).is_none()); // one way
 /// ```
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContractionHierarchy {
     arcs: Vec<Arc>,
     /// Per node, the arcs leaving it upward (to a node contracted later).

@@ -17,7 +17,7 @@ use std::collections::BinaryHeap;
 /// let to3: Vec<f64> = (0..lm.count()).map(|l| lm.from(l, 3)).collect();
 /// assert!(lm.lower_bound(1, &to3) <= 2.0);
 /// ```
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Landmarks {
     ids: Vec<usize>,
     from: Vec<Vec<f64>>,

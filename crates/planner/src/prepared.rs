@@ -1,0 +1,293 @@
+//! Prepared maps saved to disk: a map with one planner's preparation, in a versioned,
+//! checksummed binary file (`.vpp`), loaded back without preparing again.
+
+use crate::parts::config;
+use crate::{
+    CarPlanner, MatrixTargets, MergedPlanner, ObstaclePlanner, PLANNERS, PlanError, PlanResult, Planner,
+    PlannerOptions, RoadsPlanner, Scene,
+};
+use geo::Coord;
+use std::path::Path;
+use viaplan_map::{Map, Query};
+
+/// The first eight bytes of every prepared file.
+pub const PREPARED_MAGIC: [u8; 8] = *b"VIAPLAN\x1a";
+
+/// The version of the prepared-file layout this build reads and writes. Files of any other
+/// version are refused with a message naming both (prepare the map again).
+pub const PREPARED_VERSION: u32 = 1;
+
+/// Header: magic (8), version (4), planner name (16, zero padded), the writing viaplan's
+/// version (16, zero padded), payload length (8), payload CRC-32 (4), reserved (4).
+const HEADER: usize = 60;
+
+/// One planner's preparation, of any of the built-in kinds.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[non_exhaustive]
+pub enum PreparedPlanner {
+    /// The obstacle-avoiding planner.
+    Obstacle(ObstaclePlanner),
+    /// The roads planner.
+    Roads(RoadsPlanner),
+    /// The merged roads and open-ground planner.
+    Merged(MergedPlanner),
+    /// The car-like planner.
+    Car(CarPlanner),
+}
+
+impl PreparedPlanner {
+    fn get(&self) -> &dyn Planner {
+        match self {
+            PreparedPlanner::Obstacle(p) => p,
+            PreparedPlanner::Roads(p) => p,
+            PreparedPlanner::Merged(p) => p,
+            PreparedPlanner::Car(p) => p,
+        }
+    }
+}
+
+impl Planner for PreparedPlanner {
+    fn name(&self) -> &'static str {
+        self.get().name()
+    }
+    fn plan(&self, query: &Query) -> PlanResult {
+        self.get().plan(query)
+    }
+    fn plan_all(&self, queries: &[Query]) -> Vec<PlanResult> {
+        self.get().plan_all(queries)
+    }
+    fn scene(&self) -> Scene<'_> {
+        self.get().scene()
+    }
+    fn matrix_row(&self, source: Coord<f64>, targets: &MatrixTargets) -> Vec<Option<(f64, f64)>> {
+        self.get().matrix_row(source, targets)
+    }
+    fn matrix_targets(&self, targets: &[Coord<f64>]) -> MatrixTargets {
+        self.get().matrix_targets(targets)
+    }
+    fn matrix(&self, sources: &[Coord<f64>], targets: &[Coord<f64>]) -> Vec<Vec<Option<(f64, f64)>>> {
+        self.get().matrix(sources, targets)
+    }
+}
+
+macro_rules! from_planner {
+    ($($t:ident => $v:ident),*) => {$(
+        impl From<$t> for PreparedPlanner {
+            fn from(p: $t) -> Self {
+                PreparedPlanner::$v(p)
+            }
+        }
+    )*};
+}
+from_planner!(ObstaclePlanner => Obstacle, RoadsPlanner => Roads, MergedPlanner => Merged, CarPlanner => Car);
+
+/// A map and a planner prepared for it: what `viaplan prepare` writes and `viaplan plan
+/// MAP.vpp` reads. Loading gives the very planner that was saved, so every answer is the same,
+/// bit for bit, as from a fresh preparation.
+///
+/// # File layout
+/// Little-endian. A 60-byte header: the magic `VIAPLAN\x1a`, the layout version
+/// ([`PREPARED_VERSION`]), the planner's name and the writing viaplan's version (16 bytes each,
+/// zero padded), the payload's length (u64), the CRC-32 (u32) of the header before it and the payload, 4 reserved zero bytes; then the
+/// payload, the map and the planner in bincode's fixed-width encoding.
+///
+/// # Examples
+/// ```
+/// use viaplan_map::{Map, Query};
+/// use viaplan_planner::{Planner, Prepared};
+///
+/// let map = Map::from_json_str(r#"{"obstacles": [[[4,4],[6,4],[6,6],[4,6]]]}"#).unwrap();
+/// let prepared = Prepared::new(map, "obstacle", &Default::default()).unwrap();
+/// let bytes = prepared.to_bytes().unwrap();
+/// let loaded = Prepared::from_bytes(&bytes).unwrap();
+/// let q = Query::new([1.0, 5.0], [9.0, 5.0]);
+/// assert_eq!(loaded.planner.plan(&q).length, prepared.planner.plan(&q).length);
+/// // A damaged file is refused, never misread.
+/// let mut bad = bytes.clone();
+/// bad[100] ^= 1;
+/// assert!(Prepared::from_bytes(&bad).unwrap_err().to_string().contains("damaged"));
+/// ```
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The map the planner was prepared from.
+    pub map: Map,
+    /// The prepared planner.
+    pub planner: PreparedPlanner,
+}
+
+#[derive(serde::Serialize)]
+struct PayloadRef<'a> {
+    map: &'a Map,
+    planner: &'a PreparedPlanner,
+}
+
+#[derive(serde::Deserialize)]
+struct Payload {
+    map: Map,
+    planner: PreparedPlanner,
+}
+
+/// CRC-32 of the header's first 52 bytes and the payload: any changed byte is noticed.
+fn checksum(head: &[u8], payload: &[u8]) -> u32 {
+    let mut h = crc32fast::Hasher::new();
+    h.update(&head[..52]);
+    h.update(payload);
+    h.finalize()
+}
+
+fn padded(s: &str) -> [u8; 16] {
+    let mut out = [0u8; 16];
+    for (o, b) in out.iter_mut().zip(s.bytes()) {
+        *o = b;
+    }
+    out
+}
+
+fn unpadded(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).trim_end_matches('\0').to_owned()
+}
+
+fn bad(problem: impl Into<String>) -> PlanError {
+    PlanError::PreparedFile { path: None, problem: problem.into() }
+}
+
+impl Prepared {
+    /// Prepares the planner called `name` (see [`crate::PLANNERS`]) for `map`.
+    ///
+    /// # Errors
+    /// As [`crate::planner_by_name`].
+    pub fn new(map: Map, name: &str, options: &PlannerOptions) -> Result<Self, PlanError> {
+        let planner = match name {
+            "obstacle" => ObstaclePlanner::new(&map, &options.obstacle)?.into(),
+            "roads" => RoadsPlanner::new(&map, &options.roads)?.into(),
+            "merged" => MergedPlanner::new(&map, &options.obstacle, &options.roads)?.into(),
+            "car" => CarPlanner::with_options(&map, &options.obstacle, options.car)?.into(),
+            _ => {
+                return Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") });
+            }
+        };
+        Ok(Prepared { map, planner })
+    }
+
+    /// The file's bytes.
+    ///
+    /// # Errors
+    /// [`PlanError::PreparedFile`] if the planner could not be encoded (it always can).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
+        let payload = bincode::serde::encode_to_vec(PayloadRef { map: &self.map, planner: &self.planner }, config())
+            .map_err(|e| bad(format!("could not encode the planner: {e}")))?;
+        let mut out = Vec::with_capacity(HEADER + payload.len());
+        out.extend_from_slice(&PREPARED_MAGIC);
+        out.extend_from_slice(&PREPARED_VERSION.to_le_bytes());
+        out.extend_from_slice(&padded(self.planner.name()));
+        out.extend_from_slice(&padded(env!("CARGO_PKG_VERSION")));
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        let crc = checksum(&out, &payload);
+        out.extend_from_slice(&crc.to_le_bytes());
+        out.extend_from_slice(&[0; 4]);
+        debug_assert_eq!(out.len(), HEADER);
+        out.extend_from_slice(&payload);
+        Ok(out)
+    }
+
+    /// Reads a prepared file's bytes. Everything is checked before it is used: the magic, the
+    /// version, the length and the checksum, then the contents as they decode.
+    ///
+    /// # Errors
+    /// [`PlanError::PreparedFile`] naming the problem: not a prepared file, another version,
+    /// truncated, damaged (checksum), or contents that do not decode.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, PlanError> {
+        if bytes.len() < PREPARED_MAGIC.len() || bytes[..8] != PREPARED_MAGIC {
+            let head: String = bytes.iter().take(8).map(|b| format!("{b:02x}")).collect::<Vec<_>>().join(" ");
+            return Err(bad(format!(
+                "not a viaplan prepared file (it starts with [{head}], a prepared file with \"VIAPLAN\"); \
+                 write one with `viaplan prepare`"
+            )));
+        }
+        if bytes.len() < HEADER {
+            return Err(bad(format!("truncated: {} bytes, shorter than the {HEADER}-byte header", bytes.len())));
+        }
+        let u32_at = |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        let version = u32_at(8);
+        let name = unpadded(&bytes[12..28]);
+        let writer = unpadded(&bytes[28..44]);
+        if version != PREPARED_VERSION {
+            return Err(bad(format!(
+                "prepared-file version {version} (written by viaplan {writer}), but this viaplan {} reads \
+                 version {PREPARED_VERSION}; prepare the map again",
+                env!("CARGO_PKG_VERSION")
+            )));
+        }
+        let mut len8 = [0u8; 8];
+        len8.copy_from_slice(&bytes[44..52]);
+        let len = u64::from_le_bytes(len8);
+        let have = (bytes.len() - HEADER) as u64;
+        if have < len {
+            return Err(bad(format!(
+                "truncated: the header promises {len} bytes of {name} planner after it, the file has {have} \
+                 (byte offset {} is the end)",
+                bytes.len()
+            )));
+        }
+        if have > len {
+            return Err(bad(format!(
+                "damaged: {} bytes past the end of the contents at byte offset {}",
+                have - len,
+                HEADER as u64 + len
+            )));
+        }
+        let payload = &bytes[HEADER..];
+        let (stored, computed) = (u32_at(52), checksum(&bytes[..52], payload));
+        if stored != computed {
+            return Err(bad(format!(
+                "damaged: the contents' checksum is {computed:08x}, the header says {stored:08x}"
+            )));
+        }
+        let (p, used): (Payload, usize) = bincode::serde::decode_from_slice(payload, config())
+            .map_err(|e| bad(format!("damaged: the {name} planner does not decode: {e}")))?;
+        if used != payload.len() || p.planner.name() != name {
+            return Err(bad(format!(
+                "damaged: the contents end at byte offset {} of {} or hold a {} planner where the header \
+                 says {name}",
+                HEADER + used,
+                bytes.len(),
+                p.planner.name()
+            )));
+        }
+        Ok(Prepared { map: p.map, planner: p.planner })
+    }
+
+    /// Writes the file.
+    ///
+    /// # Errors
+    /// [`PlanError::PreparedFile`] naming the path when it cannot be written.
+    pub fn write(&self, path: impl AsRef<Path>) -> Result<(), PlanError> {
+        let path = path.as_ref();
+        let bytes = self.to_bytes()?;
+        std::fs::write(path, bytes).map_err(|e| PlanError::PreparedFile {
+            path: Some(path.display().to_string()),
+            problem: format!("cannot write: {e}"),
+        })
+    }
+
+    /// Reads a file written by [`Prepared::write`].
+    ///
+    /// # Errors
+    /// As [`Prepared::from_bytes`], with the path; [`PlanError::PreparedFile`] when the file
+    /// cannot be read.
+    pub fn read(path: impl AsRef<Path>) -> Result<Self, PlanError> {
+        let path = path.as_ref();
+        let named = |problem: String| PlanError::PreparedFile { path: Some(path.display().to_string()), problem };
+        let bytes = std::fs::read(path).map_err(|e| named(format!("cannot read: {e}")))?;
+        Self::from_bytes(&bytes).map_err(|e| match e {
+            PlanError::PreparedFile { problem, .. } => named(problem),
+            other => other,
+        })
+    }
+
+    /// Whether these bytes start like a prepared file (for tools that take either a map or a
+    /// prepared file).
+    pub fn is_prepared(bytes: &[u8]) -> bool {
+        bytes.starts_with(&PREPARED_MAGIC)
+    }
+}
