@@ -236,6 +236,9 @@ impl Prepared {
                 HEADER as u64 + len
             )));
         }
+        if bytes[56..60] != [0; 4] {
+            return Err(bad("damaged: the header's reserved bytes (byte offsets 56 to 59) are not zero"));
+        }
         let payload = &bytes[HEADER..];
         let (stored, computed) = (u32_at(52), checksum(&bytes[..52], payload));
         if stored != computed {
