@@ -91,6 +91,14 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
     // Roads and merged planners: Monaco, Andorra and the synthetic city (25,000 buildings).
     let city = tmp.join("city.json");
     std::fs::write(&city, crate::maps::city(50).to_string())?;
+    if args.iter().any(|a| a == "--prepared") {
+        // Only the prepared-files table (on the maps generated so far).
+        let car_v1000 = tmp.join("car_v1000.json");
+        car_map(&root.join("fixtures/bench/v1000.json"), &car_v1000)?;
+        let table = prepared_table(root, &bin, &tmp, &aurora, &car_v1000, quick)?;
+        println!("{table}");
+        return Ok(());
+    }
     let fastpaths = std::env::var("PEERS_HOME")
         .map(PathBuf::from)
         .unwrap_or_else(|_| PathBuf::from(std::env::var("HOME").unwrap_or_default()).join(".cache/peers"))
@@ -384,7 +392,8 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             r.who, r.env, r.vertices, r.prep, r.median, r.p95, r.rss, r.note
         );
     }
-    let table = format!("{obstacle}\n{roads_table}\n{table}");
+    let prepared = prepared_table(root, &bin, &tmp, &aurora, &car_v1000, quick)?;
+    let table = format!("{obstacle}\n{roads_table}\n{table}\n{prepared}");
     println!("{table}");
     std::fs::write(tmp.join("bench.md"), &table)?;
     eprintln!("table written to {}", tmp.join("bench.md").display());
@@ -551,6 +560,66 @@ fn obstacle_table(
             num(&v, "queries").unwrap_or(0.0),
             num(&v, "expanded_median").unwrap_or(0.0),
         );
+    }
+    Ok(table)
+}
+
+/// Prepared files: preparation against loading the saved file alone in a fresh process (the
+/// median of three loads), and the file's size, for every planner.
+fn prepared_table(root: &Path, bin: &Path, tmp: &Path, aurora: &Path, car: &Path, quick: bool) -> Result<String> {
+    let mut table = String::from(
+        "| map | planner | prepare | save | file | load (fresh process) | prepare / load |\n|---|---|---|---|---|---|---|\n",
+    );
+    let fixture = |f: &str| root.join("fixtures/bench").join(f);
+    let mut cases: Vec<(&str, PathBuf, &str, Vec<&str>)> = vec![
+        ("v1000", fixture("v1000.json"), "obstacle", vec![]),
+        ("v10000", fixture("v10000.json"), "obstacle", vec![]),
+        ("v50000", fixture("v50000.json"), "obstacle", vec![]),
+        ("arena", tmp.join("arena.json"), "obstacle", vec![]),
+        ("aurora", aurora.to_path_buf(), "obstacle", vec![]),
+        ("car_v1000", car.to_path_buf(), "car", vec![]),
+        ("monaco", tmp.join("monaco.json"), "roads", vec![]),
+        ("andorra", tmp.join("andorra.json"), "roads", vec![]),
+        ("city", tmp.join("city.json"), "roads", vec![]),
+        ("monaco", tmp.join("monaco.json"), "merged", vec!["--max-off-road-leg", "150"]),
+    ];
+    if !quick {
+        cases.push(("random512-20", tmp.join("random512-20.json"), "obstacle", vec![]));
+        cases.push(("maze601", tmp.join("maze601.json"), "obstacle", vec![]));
+    }
+    for (name, map, planner, extra) in cases {
+        if !map.exists() {
+            continue;
+        }
+        let file = tmp.join(format!("{name}.{planner}.vpp"));
+        let mut cmd = Command::new(bin.join("viaplan-bench"));
+        cmd.arg(&map).args(["--planner", planner, "--repeat", "3", "--max-queries", "1", "--save"]).arg(&file);
+        cmd.args(&extra);
+        let Some(v) = viaplan_bench(cmd)? else { continue };
+        let mut loads = Vec::new();
+        for _ in 0..3 {
+            let mut cmd = Command::new(bin.join("viaplan-bench"));
+            cmd.args(["-", "--load"]).arg(&file);
+            if let Some(l) = viaplan_bench(cmd)?.and_then(|l| num(&l, "load_s")) {
+                loads.push(l);
+            }
+        }
+        loads.sort_by(f64::total_cmp);
+        let load = loads.get(loads.len() / 2).copied();
+        let prep = num(&v, "preprocess_s");
+        let saved = v.get("saved").cloned().unwrap_or(Value::Null);
+        table += &format!(
+            "| {name} | {planner} | {} | {} | {:.1} MiB | {} | {} |\n",
+            secs(prep),
+            secs(num(&saved, "save_s")),
+            num(&saved, "file_bytes").unwrap_or(0.0) / (1024.0 * 1024.0),
+            secs(load),
+            match (prep, load) {
+                (Some(p), Some(l)) if l > 0.0 => format!("{:.1}x", p / l),
+                _ => "-".into(),
+            }
+        );
+        std::fs::remove_file(&file).ok();
     }
     Ok(table)
 }

@@ -12,6 +12,9 @@
 //!
 //! `--max-off-road-leg M`: the merged planner's longest inner off-road leg.
 //!
+//! `--save OUT.vpp` also writes each preparation as a prepared file (`"saved"`: seconds, bytes);
+//! `viaplan-bench - --load OUT.vpp` times loading it alone in a fresh process and exits.
+//!
 //! `--road-vertex-queries N`: N seeded pairs exactly on road vertices instead.
 //!
 //! `--road-queries N` replaces the map's queries by N start/goal pairs drawn (with a fixed
@@ -27,7 +30,7 @@ use serde_json::json;
 use std::time::Instant;
 use viaplan_map::Map;
 use viaplan_map::Query;
-use viaplan_planner::{PlannerOptions, Visibility, planner_by_name};
+use viaplan_planner::{Planner, PlannerOptions, Prepared, Visibility, planner_by_name};
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -62,6 +65,14 @@ fn main() -> Result<()> {
         Some("on-demand") => Visibility::OnDemand,
         Some(other) => bail!("unknown visibility {other}"),
     };
+    if let Some(file) = opt("--load") {
+        // Loading a prepared file, alone in this process (as a user's program loads it).
+        let t0 = Instant::now();
+        let prepared = Prepared::read(file)?;
+        let load_s = t0.elapsed().as_secs_f64();
+        println!("{}", json!({"load_s": load_s, "planner": prepared.planner.name(), "peak_rss_mb": peak_rss_mb()}));
+        return Ok(());
+    }
     let mut map = Map::from_path(path)?;
     if let Some(n) = opt("--max-queries") {
         map.queries.truncate(n.parse().context("--max-queries")?);
@@ -106,10 +117,26 @@ fn main() -> Result<()> {
     }
     let mut prep = Vec::new();
     let mut planner = None;
+    let mut saved = serde_json::Value::Null;
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();
-        let p = planner_by_name(name, &map, &options)?;
-        prep.push(t0.elapsed().as_secs_f64());
+        let p: Box<dyn Planner> = match opt("--save") {
+            // Prepared for saving: the same preparation, kept with its map.
+            Some(out) => {
+                let prepared = Prepared::new(map.clone(), name, &options)?;
+                prep.push(t0.elapsed().as_secs_f64());
+                let t1 = Instant::now();
+                prepared.write(out)?;
+                let bytes = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
+                saved = json!({"save_s": t1.elapsed().as_secs_f64(), "file_bytes": bytes});
+                Box::new(prepared.planner)
+            }
+            None => {
+                let p = planner_by_name(name, &map, &options)?;
+                prep.push(t0.elapsed().as_secs_f64());
+                p
+            }
+        };
         planner = Some(p);
     }
     let planner = planner.context("no planner")?;
@@ -151,6 +178,7 @@ fn main() -> Result<()> {
         "expanded_median": median(&mut expanded),
         "peak_rss_mb": peak_rss_mb(),
         "lengths": lengths,
+        "saved": saved,
     });
     println!("{out}");
     Ok(())

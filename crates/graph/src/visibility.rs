@@ -20,8 +20,11 @@ pub fn bitangent_visible(fs: &FreeSpace, a: &PathNode, b: &PathNode) -> bool {
 /// the number of threads.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct VisibilityGraph {
+    #[serde(with = "viaplan_store::flat")]
     offsets: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     targets: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     lengths: Vec<f64>,
 }
 

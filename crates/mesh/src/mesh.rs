@@ -1,18 +1,18 @@
 //! The triangulation itself: spade's constrained Delaunay triangulation of every vertex of a
 //! free space, with the obstacle and boundary edges as constraints, flattened into arrays the
-//! visibility expansion walks.
+//! visibility expansion and point location walk (spade's own structure is dropped once built).
 
 use crate::MeshError;
 use geo::Coord;
 use spade::handles::FixedVertexHandle;
-use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, PositionInTriangulation, Triangulation};
+use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation};
 use viaplan_geom::{FreeSpace, orient};
 
 /// No face (the outside of the convex hull), no vertex.
 pub(crate) const NONE: u32 = u32::MAX;
 
 /// A vertex of the triangulation: a free-space vertex (`id` its index) or a frame corner.
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct MeshVertex {
     pos: Point2<f64>,
 }
@@ -35,6 +35,20 @@ pub(crate) enum FaceKind {
     /// Crossed by an obstacle edge that could not be a constraint (obstacles that overlap, so
     /// their edges cross): may be partly free. Visibility through it is tested exactly.
     Mixed,
+}
+
+impl viaplan_store::Flat for FaceKind {
+    const SIZE: usize = 1;
+    fn put(&self, out: &mut Vec<u8>) {
+        out.push(*self as u8);
+    }
+    fn get(b: &[u8]) -> Self {
+        match b[0] {
+            0 => FaceKind::Free,
+            1 => FaceKind::Blocked,
+            _ => FaceKind::Mixed,
+        }
+    }
 }
 
 /// A constrained Delaunay triangulation of a [`FreeSpace`]: every vertex of its obstacles and
@@ -69,22 +83,112 @@ pub(crate) enum FaceKind {
 /// ```
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct FreeMesh {
-    cdt: ConstrainedDelaunayTriangulation<MeshVertex>,
     /// Mesh vertex positions (free-space vertices first, in their order, then the frame).
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) pos: Vec<Coord<f64>>,
     /// Number of free-space vertices (mesh vertices at or above it are frame corners).
     pub(crate) n_free: u32,
     /// Per face, its vertices counter-clockwise.
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) tri: Vec<[u32; 3]>,
     /// Per face, the face across the edge opposite vertex `k` (`NONE` outside the hull).
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) nbr: Vec<[u32; 3]>,
     /// Per face, bit `k`: the edge opposite vertex `k` is a constraint (blocks sight).
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) walls: Vec<u8>,
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) kind: Vec<FaceKind>,
     /// Faces around each mesh vertex (CSR).
+    #[serde(with = "viaplan_store::flat")]
     fan_off: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     fan: Vec<u32>,
     skipped: usize,
+    /// Where point location starts its walk.
+    hints: Hints,
+}
+
+/// A grid over the free-space vertices' box, each cell naming a face near it: point location
+/// walks from the face of the point's cell.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+struct Hints {
+    origin: Coord<f64>,
+    cell: f64,
+    cols: u32,
+    rows: u32,
+    #[serde(with = "viaplan_store::flat")]
+    face: Vec<u32>,
+}
+
+impl Hints {
+    /// About two vertices per cell; each cell takes a face of a vertex in it, empty cells the
+    /// nearest filled cell's along their row, then along their column.
+    fn new(pos: &[Coord<f64>], n_free: usize, fan: impl Fn(usize) -> Option<u32>) -> Self {
+        let free = &pos[..n_free];
+        let Some(first) = free.first() else {
+            return Hints { origin: Coord { x: 0.0, y: 0.0 }, cell: 1.0, cols: 1, rows: 1, face: vec![0] };
+        };
+        let (mut lo, mut hi) = (*first, *first);
+        for p in free {
+            lo = Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) };
+            hi = Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) };
+        }
+        let (w, h) = ((hi.x - lo.x).max(f64::MIN_POSITIVE), (hi.y - lo.y).max(f64::MIN_POSITIVE));
+        let cells = (n_free as f64 / 2.0).clamp(1.0, 4_000_000.0);
+        let mut cell = (w * h / cells).sqrt();
+        if !(cell.is_finite() && cell > 0.0) {
+            cell = w.max(h);
+        }
+        let cols = ((w / cell).ceil() as u32).clamp(1, 4096);
+        let rows = ((h / cell).ceil() as u32).clamp(1, 4096);
+        let cell = (w / f64::from(cols)).max(h / f64::from(rows));
+        let mut hints = Hints { origin: lo, cell, cols, rows, face: vec![NONE; (cols * rows) as usize] };
+        for (v, p) in free.iter().enumerate() {
+            let c = hints.cell_of(*p);
+            if hints.face[c] == NONE
+                && let Some(f) = fan(v)
+            {
+                hints.face[c] = f;
+            }
+        }
+        let (cols, rows) = (cols as usize, rows as usize);
+        for r in 0..rows {
+            let row = &mut hints.face[r * cols..(r + 1) * cols];
+            for c in 1..cols {
+                if row[c] == NONE {
+                    row[c] = row[c - 1];
+                }
+            }
+            for c in (0..cols - 1).rev() {
+                if row[c] == NONE {
+                    row[c] = row[c + 1];
+                }
+            }
+        }
+        for r in 1..rows {
+            for c in 0..cols {
+                if hints.face[r * cols + c] == NONE {
+                    hints.face[r * cols + c] = hints.face[(r - 1) * cols + c];
+                }
+            }
+        }
+        for r in (0..rows - 1).rev() {
+            for c in 0..cols {
+                if hints.face[r * cols + c] == NONE {
+                    hints.face[r * cols + c] = hints.face[(r + 1) * cols + c];
+                }
+            }
+        }
+        hints
+    }
+
+    fn cell_of(&self, p: Coord<f64>) -> usize {
+        let clamp = |t: f64, n: u32| if t.is_nan() { 0 } else { (t.max(0.0) as u64).min(u64::from(n) - 1) as usize };
+        let c = clamp((p.x - self.origin.x) / self.cell, self.cols);
+        let r = clamp((p.y - self.origin.y) / self.cell, self.rows);
+        r * self.cols as usize + c
+    }
 }
 
 impl FreeMesh {
@@ -187,8 +291,11 @@ impl FreeMesh {
                 fill[v as usize] += 1;
             }
         }
+        let hints = Hints::new(&pos, n_free as usize, |v| {
+            let (a, b) = (fan_off[v] as usize, fan_off[v + 1] as usize);
+            (a < b).then(|| fan[a])
+        });
         let mut mesh = FreeMesh {
-            cdt,
             pos,
             n_free,
             tri,
@@ -198,21 +305,27 @@ impl FreeMesh {
             fan_off,
             fan,
             skipped: conflicts.len(),
+            hints,
         };
-        mesh.classify(fs, &conflicts);
+        mesh.classify(fs, &cdt, &conflicts);
         Ok(mesh)
     }
 
     /// Marks every face free, blocked or mixed: faces joined by non-constraint edges form a
     /// component; a component crossed by a left-out edge is mixed, any other is decided by one
     /// exact point test at a point strictly inside one of its faces.
-    fn classify(&mut self, fs: &FreeSpace, conflicts: &[[usize; 2]]) {
+    fn classify(
+        &mut self,
+        fs: &FreeSpace,
+        cdt: &ConstrainedDelaunayTriangulation<MeshVertex>,
+        conflicts: &[[usize; 2]],
+    ) {
         let nf = self.tri.len();
         // Faces a left-out edge crosses (or runs along): mixed, and barriers to the fill.
         let mut crossed = vec![false; nf];
         for &[a, b] in conflicts {
             let (ha, hb) = (FixedVertexHandle::from_index(a), FixedVertexHandle::from_index(b));
-            for x in spade::LineIntersectionIterator::new_from_handles(&self.cdt, ha, hb) {
+            for x in spade::LineIntersectionIterator::new_from_handles(cdt, ha, hb) {
                 let mut mark = |e: spade::handles::DirectedEdgeHandle<'_, MeshVertex, (), _, ()>| {
                     for f in [e.face(), e.rev().face()] {
                         if let Some(f) = f.as_inner() {
@@ -337,19 +450,61 @@ impl FreeMesh {
         if spade::validate_coordinate(p.x).is_err() || spade::validate_coordinate(p.y).is_err() {
             return None;
         }
-        match self.cdt.locate(Point2::new(p.x, p.y)) {
-            PositionInTriangulation::OnFace(f) => Some(Located::Face(f.index() as u32 - 1)),
-            PositionInTriangulation::OnEdge(e) => {
-                let e = self.cdt.directed_edge(e);
-                let faces: Vec<u32> = [e.face(), e.rev().face()]
-                    .iter()
-                    .filter_map(|f| f.as_inner())
-                    .map(|f| f.fix().index() as u32 - 1)
-                    .collect();
-                Some(Located::Edge(faces))
+        if self.tri.is_empty() {
+            return None;
+        }
+        // A visibility walk from the hint face: cross an edge that has `p` strictly on its
+        // far side until none has. The edge tried first varies (a seeded sequence), which ends
+        // the walk in constrained triangulations too, where a fixed order may circle.
+        let mut f = self.hints.face[self.hints.cell_of(p)];
+        if f as usize >= self.tri.len() {
+            f = 0;
+        }
+        let mut seed = (p.x.to_bits() ^ p.y.to_bits().rotate_left(29)) | 1;
+        let limit = 4 * self.tri.len() + 64;
+        'walk: for _ in 0..limit {
+            let t = self.tri[f as usize];
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let first = (seed % 3) as usize;
+            for j in 0..3 {
+                let k = (first + j) % 3;
+                let (a, b) = (self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize]);
+                if orient(a, b, p) < 0 {
+                    let g = self.nbr[f as usize][k];
+                    if g == NONE {
+                        return None; // outside the frame
+                    }
+                    f = g;
+                    continue 'walk;
+                }
             }
-            PositionInTriangulation::OnVertex(v) => Some(Located::Vertex(v.index() as u32)),
-            _ => None,
+            return Some(self.where_in(f, p));
+        }
+        // Not reached in practice; every face, to be sure.
+        (0..self.tri.len() as u32)
+            .find(|&f| {
+                let t = self.tri[f as usize];
+                (0..3).all(|k| orient(self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize], p) >= 0)
+            })
+            .map(|f| self.where_in(f, p))
+    }
+
+    /// Where `p`, in the closed face `f`, lies: inside it, on an edge, or at a vertex.
+    fn where_in(&self, f: u32, p: Coord<f64>) -> Located {
+        let t = self.tri[f as usize];
+        let on: Vec<usize> = (0..3)
+            .filter(|&k| orient(self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize], p) == 0)
+            .collect();
+        match on.as_slice() {
+            [] => Located::Face(f),
+            [k] => {
+                let g = self.nbr[f as usize][*k];
+                Located::Edge(if g == NONE { vec![f] } else { vec![f, g] })
+            }
+            // On two edges' lines: at the vertex they share.
+            [k1, k2, ..] => Located::Vertex(t[3 - k1 - k2]),
         }
     }
 }
@@ -359,4 +514,59 @@ pub(crate) enum Located {
     Face(u32),
     Edge(Vec<u32>),
     Vertex(u32),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geo::{LineString, Polygon};
+    use proptest::prelude::*;
+
+    /// Every face whose closed triangle holds `p`, by brute force.
+    fn holding(mesh: &FreeMesh, p: Coord<f64>) -> Vec<u32> {
+        (0..mesh.tri.len() as u32)
+            .filter(|&f| {
+                let t = mesh.tri[f as usize];
+                (0..3).all(|k| orient(mesh.pos[t[(k + 1) % 3] as usize], mesh.pos[t[(k + 2) % 3] as usize], p) >= 0)
+            })
+            .collect()
+    }
+
+    proptest! {
+        /// The walk finds what a scan of every face finds: the one face holding the point, the
+        /// two faces of the edge it is on, or the vertex it is.
+        #[test]
+        fn location_equals_a_scan_of_every_face(
+            rects in prop::collection::vec((0i32..12, 0i32..12, 1i32..4, 1i32..4), 1..10),
+            points in prop::collection::vec((-40i32..80, -40i32..80), 1..40),
+        ) {
+            let polys: Vec<Polygon<f64>> = rects
+                .iter()
+                .map(|&(x, y, w, h)| {
+                    let (x, y, w, h) = (f64::from(x), f64::from(y), f64::from(w), f64::from(h));
+                    Polygon::new(LineString::from(vec![(x, y), (x + w, y), (x + w, y + h), (x, y + h)]), vec![])
+                })
+                .collect();
+            let fs = FreeSpace::new(&polys, None);
+            let mesh = FreeMesh::new(&fs).expect("mesh");
+            for &(x, y) in &points {
+                // Halves: lattice points (vertices, edges) and points between.
+                let p = Coord { x: f64::from(x) / 2.0, y: f64::from(y) / 2.0 };
+                let mut want = holding(&mesh, p);
+                match mesh.locate(p) {
+                    None => prop_assert!(want.is_empty(), "{:?} not found, in {:?}", p, want),
+                    Some(Located::Face(f)) => prop_assert_eq!(want, vec![f]),
+                    Some(Located::Edge(mut faces)) => {
+                        faces.sort_unstable();
+                        want.sort_unstable();
+                        prop_assert_eq!(faces, want);
+                    }
+                    Some(Located::Vertex(v)) => {
+                        prop_assert_eq!(mesh.pos[v as usize], p);
+                        prop_assert_eq!(want.len(), mesh.fan(v).len());
+                    }
+                }
+            }
+        }
+    }
 }

@@ -1,0 +1,177 @@
+use geo::Coord;
+use serde::de::{self, Visitor};
+use serde::{Deserializer, Serializer};
+
+/// A plain value stored in a fixed number of little-endian bytes.
+pub trait Flat: Copy {
+    /// The bytes one value takes.
+    const SIZE: usize;
+    /// Appends the value's bytes.
+    fn put(&self, out: &mut Vec<u8>);
+    /// Reads a value from exactly [`Flat::SIZE`] bytes.
+    fn get(b: &[u8]) -> Self;
+}
+
+macro_rules! flat_number {
+    ($($t:ty),*) => {$(
+        impl Flat for $t {
+            const SIZE: usize = std::mem::size_of::<$t>();
+            #[inline]
+            fn put(&self, out: &mut Vec<u8>) {
+                out.extend_from_slice(&self.to_le_bytes());
+            }
+            #[inline]
+            fn get(b: &[u8]) -> Self {
+                let mut a = [0u8; std::mem::size_of::<$t>()];
+                a.copy_from_slice(b);
+                <$t>::from_le_bytes(a)
+            }
+        }
+    )*};
+}
+flat_number!(u8, u16, u32, u64, i32, i64, f32, f64);
+
+impl Flat for bool {
+    const SIZE: usize = 1;
+    #[inline]
+    fn put(&self, out: &mut Vec<u8>) {
+        out.push(u8::from(*self));
+    }
+    #[inline]
+    fn get(b: &[u8]) -> Self {
+        b[0] != 0
+    }
+}
+
+impl<T: Flat, const N: usize> Flat for [T; N] {
+    const SIZE: usize = T::SIZE * N;
+    #[inline]
+    fn put(&self, out: &mut Vec<u8>) {
+        for x in self {
+            x.put(out);
+        }
+    }
+    #[inline]
+    fn get(b: &[u8]) -> Self {
+        std::array::from_fn(|i| T::get(&b[i * T::SIZE..(i + 1) * T::SIZE]))
+    }
+}
+
+impl Flat for Coord<f64> {
+    const SIZE: usize = 16;
+    #[inline]
+    fn put(&self, out: &mut Vec<u8>) {
+        self.x.put(out);
+        self.y.put(out);
+    }
+    #[inline]
+    fn get(b: &[u8]) -> Self {
+        Coord { x: f64::get(&b[..8]), y: f64::get(&b[8..]) }
+    }
+}
+
+fn encode<T: Flat>(v: &[T]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(v.len() * T::SIZE);
+    for x in v {
+        x.put(&mut out);
+    }
+    out
+}
+
+fn decode<T: Flat, E: de::Error>(b: &[u8]) -> Result<Vec<T>, E> {
+    if T::SIZE == 0 || b.len() % T::SIZE != 0 {
+        return Err(E::custom(format!("{} bytes are not a whole number of {}-byte values", b.len(), T::SIZE)));
+    }
+    Ok(b.chunks_exact(T::SIZE).map(T::get).collect())
+}
+
+struct BytesOf<T>(std::marker::PhantomData<T>);
+
+impl<T: Flat> Visitor<'_> for BytesOf<T> {
+    type Value = Vec<T>;
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "a byte string of {}-byte values", T::SIZE)
+    }
+    fn visit_bytes<E: de::Error>(self, v: &[u8]) -> Result<Self::Value, E> {
+        decode(v)
+    }
+}
+
+/// `#[serde(with = "viaplan_store::flat")]` on a `Vec<T: Flat>`: one byte string.
+///
+/// ```
+/// #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+/// struct S(#[serde(with = "viaplan_store::flat")] Vec<[u32; 3]>);
+/// let s = S(vec![[1, 2, 3], [4, 5, u32::MAX]]);
+/// let cfg = bincode::config::standard();
+/// let bytes = bincode::serde::encode_to_vec(&s, cfg).unwrap();
+/// let (back, _): (S, usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+/// assert_eq!(back, s);
+/// ```
+pub mod flat {
+    use super::*;
+
+    /// Writes the values as one byte string.
+    ///
+    /// # Errors
+    /// The serializer's.
+    pub fn serialize<T: Flat, S: Serializer>(v: &[T], s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_bytes(&encode(v))
+    }
+
+    /// Reads what [`serialize`] wrote.
+    ///
+    /// # Errors
+    /// A byte string that is not a whole number of values, or the deserializer's.
+    pub fn deserialize<'de, T: Flat, D: Deserializer<'de>>(d: D) -> Result<Vec<T>, D::Error> {
+        d.deserialize_bytes(BytesOf(std::marker::PhantomData))
+    }
+}
+
+/// `#[serde(with = "viaplan_store::nested")]` on a `Vec<Vec<T: Flat>>`: the lengths and all
+/// values, two byte strings.
+///
+/// ```
+/// #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+/// struct S(#[serde(with = "viaplan_store::nested")] Vec<Vec<f64>>);
+/// let s = S(vec![vec![1.5], vec![], vec![-0.0, f64::INFINITY]]);
+/// let cfg = bincode::config::standard();
+/// let bytes = bincode::serde::encode_to_vec(&s, cfg).unwrap();
+/// let (back, _): (S, usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+/// assert_eq!(format!("{back:?}"), format!("{s:?}"));
+/// ```
+pub mod nested {
+    use super::*;
+    use serde::{Deserialize, Serialize};
+
+    #[derive(Serialize, Deserialize)]
+    struct Parts(#[serde(with = "super::flat")] Vec<u32>, #[serde(with = "super::flat")] Vec<u8>);
+
+    /// Writes the lengths, then every value.
+    ///
+    /// # Errors
+    /// The serializer's.
+    pub fn serialize<T: Flat, S: Serializer>(v: &[Vec<T>], s: S) -> Result<S::Ok, S::Error> {
+        let lens: Vec<u32> = v.iter().map(|x| x.len() as u32).collect();
+        let all: Vec<T> = v.iter().flatten().copied().collect();
+        Parts(lens, encode(&all)).serialize(s)
+    }
+
+    /// Reads what [`serialize`] wrote.
+    ///
+    /// # Errors
+    /// Lengths that do not add up to the values, or the deserializer's.
+    pub fn deserialize<'de, T: Flat, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<T>>, D::Error> {
+        let Parts(lens, bytes) = Parts::deserialize(d)?;
+        let total: u64 = lens.iter().map(|&l| u64::from(l)).sum();
+        if total.checked_mul(T::SIZE as u64) != Some(bytes.len() as u64) {
+            return Err(de::Error::custom(format!(
+                "{} lists of {total} values in all do not fit {} bytes",
+                lens.len(),
+                bytes.len()
+            )));
+        }
+        let mut chunks = bytes.chunks_exact(T::SIZE);
+        Ok(lens.iter().map(|&l| chunks.by_ref().take(l as usize).map(T::get).collect()).collect())
+    }
+}

@@ -1,0 +1,5 @@
+#![doc = include_str!("../README.md")]
+
+mod flat_array;
+
+pub use flat_array::{Flat, flat, nested};
