@@ -13,13 +13,13 @@ use std::cmp::Ordering;
 /// lying along the boundary) is a zero-width gap and is not free. A path may pass through
 /// `apex` only within one free sector: crossing from one to another would squeeze through a
 /// point where obstacles touch.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Cone {
     apex: Coord<f64>,
     kind: ConeKind,
 }
 
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 enum ConeKind {
     /// No edge passes through the apex and it is in free space: every direction is free.
     Open,
@@ -32,7 +32,7 @@ enum ConeKind {
 
 /// A blocked open wedge at the apex, from the ray towards `from` counter-clockwise to the ray
 /// towards `to`.
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct Wedge {
     pub(crate) from: Coord<f64>,
     pub(crate) to: Coord<f64>,
@@ -215,5 +215,115 @@ impl Cone {
             let reflex = if n == 1 { true } else { orient(self.apex, a, b) < 0 };
             (free[i] && reflex).then_some((i, a, b))
         })
+    }
+}
+
+impl viaplan_store::Flat for Wedge {
+    const SIZE: usize = 32;
+    fn put(&self, out: &mut Vec<u8>) {
+        self.from.put(out);
+        self.to.put(out);
+    }
+    fn get(b: &[u8]) -> Self {
+        Wedge { from: Coord::get(&b[..16]), to: Coord::get(&b[16..]) }
+    }
+}
+
+/// Many cones in flat arrays, as prepared files store them: per cone its apex, its kind
+/// (0 open, 1 blocked, 2 sectors) and its number of rays, then every ray and sector flag.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub(crate) struct StoredCones {
+    #[serde(with = "viaplan_store::flat")]
+    apex: Vec<Coord<f64>>,
+    #[serde(with = "viaplan_store::flat")]
+    kind: Vec<u8>,
+    #[serde(with = "viaplan_store::flat")]
+    rays_len: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
+    rays: Vec<Coord<f64>>,
+    #[serde(with = "viaplan_store::flat")]
+    free: Vec<bool>,
+}
+
+impl StoredCones {
+    pub(crate) fn new(cones: &[Cone]) -> Self {
+        let mut s = StoredCones {
+            apex: Vec::new(),
+            kind: Vec::new(),
+            rays_len: Vec::new(),
+            rays: Vec::new(),
+            free: Vec::new(),
+        };
+        for c in cones {
+            s.apex.push(c.apex);
+            let (k, n) = match &c.kind {
+                ConeKind::Open => (0, 0),
+                ConeKind::Blocked => (1, 0),
+                ConeKind::Sectors { rays, free } => {
+                    s.rays.extend_from_slice(rays);
+                    s.free.extend_from_slice(free);
+                    (2, rays.len() as u32)
+                }
+            };
+            s.kind.push(k);
+            s.rays_len.push(n);
+        }
+        s
+    }
+
+    /// The cones, or what does not add up.
+    pub(crate) fn cones(self) -> Result<Vec<Cone>, String> {
+        let n = self.apex.len();
+        let total: u64 = self.rays_len.iter().map(|&l| u64::from(l)).sum();
+        if self.kind.len() != n
+            || self.rays_len.len() != n
+            || total != self.rays.len() as u64
+            || self.free.len() != self.rays.len()
+        {
+            return Err(format!("{n} cones do not match their {} rays", self.rays.len()));
+        }
+        let mut at = 0usize;
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            let kind = match self.kind[i] {
+                0 => ConeKind::Open,
+                1 => ConeKind::Blocked,
+                2 => {
+                    let m = self.rays_len[i] as usize;
+                    let k = ConeKind::Sectors {
+                        rays: self.rays[at..at + m].to_vec(),
+                        free: self.free[at..at + m].to_vec(),
+                    };
+                    at += m;
+                    k
+                }
+                other => return Err(format!("cone {i} has kind {other}")),
+            };
+            out.push(Cone { apex: self.apex[i], kind });
+        }
+        Ok(out)
+    }
+}
+
+/// `#[serde(with = "viaplan_geom::stored_cones")]` on a `Vec<Cone>`: the cones in flat
+/// arrays, as prepared files store them.
+pub mod stored_cones {
+    use super::{Cone, StoredCones};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// Writes the cones.
+    ///
+    /// # Errors
+    /// The serializer's.
+    pub fn serialize<S: Serializer>(cones: &[Cone], s: S) -> Result<S::Ok, S::Error> {
+        StoredCones::new(cones).serialize(s)
+    }
+
+    /// Reads what [`serialize`] wrote.
+    ///
+    /// # Errors
+    /// Arrays that do not add up, or the deserializer's.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Cone>, D::Error> {
+        StoredCones::deserialize(d)?.cones().map_err(serde::de::Error::custom)
     }
 }

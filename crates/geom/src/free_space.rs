@@ -1,7 +1,7 @@
 //! The free space of a configuration space: an R-tree of every boundary edge, the exact cone
 //! at every vertex, and the point and segment tests built on them.
 
-use crate::cone::{Cone, Wedge};
+use crate::cone::{Cone, StoredCones, Wedge};
 use crate::measure::{closest_on_segment, signed_area2};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
@@ -12,7 +12,7 @@ use std::collections::HashMap;
 
 /// An edge of an obstacle or of the work-space boundary, directed so that the blocked side is on
 /// its left.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BlockedEdge {
     /// Start vertex.
     pub a: Coord<f64>,
@@ -27,7 +27,7 @@ pub struct BlockedEdge {
 }
 
 /// An edge in the R-tree of a [`FreeSpace`]: its index into [`FreeSpace::edges`] and its box.
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy)]
 pub struct EdgeItem {
     id: u32,
     env: AABB<[f64; 2]>,
@@ -129,7 +129,7 @@ impl SelectionFunction<EdgeItem> for SegmentSelection {
 /// // The straight line would slip through the corner where the squares touch: closed.
 /// assert!(!fs.segment_free(p, &fs.cone_at(p), q, &fs.cone_at(q)));
 /// ```
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone)]
 pub struct FreeSpace {
     vertices: Vec<Coord<f64>>,
     cones: Vec<Cone>,
@@ -143,7 +143,129 @@ pub struct FreeSpace {
     /// Regions (obstacles, then boundary regions).
     regions: u32,
     /// Each region's bounding box, for the inside tests.
-    region_boxes: RTree<GeomWithData<Rectangle<[f64; 2]>, u32>>,
+    region_boxes: RegionBoxes,
+}
+
+/// The R-tree of the edges and of the regions' boxes (bulk loaded, so the same edges always
+/// give the same trees).
+/// Each region's bounding box, with its region.
+type RegionBoxes = RTree<GeomWithData<Rectangle<[f64; 2]>, u32>>;
+
+fn trees(edges: &[BlockedEdge], regions: u32) -> (RTree<EdgeItem>, RegionBoxes) {
+    let items: Vec<EdgeItem> = edges
+        .iter()
+        .enumerate()
+        .map(|(i, e)| EdgeItem {
+            id: i as u32,
+            env: AABB::from_corners([e.a.x, e.a.y], [e.b.x, e.b.y]),
+            a: [e.a.x, e.a.y],
+            b: [e.b.x, e.b.y],
+        })
+        .collect();
+    let mut boxes: Vec<Option<([f64; 2], [f64; 2])>> = vec![None; regions as usize];
+    for e in edges {
+        let Some(slot) = boxes.get_mut(e.region as usize) else { continue };
+        let b = slot.get_or_insert(([e.a.x, e.a.y], [e.a.x, e.a.y]));
+        for p in [e.a, e.b] {
+            b.0 = [b.0[0].min(p.x), b.0[1].min(p.y)];
+            b.1 = [b.1[0].max(p.x), b.1[1].max(p.y)];
+        }
+    }
+    let (tree, region_boxes) = rayon::join(
+        || RTree::bulk_load(items),
+        || {
+            RTree::bulk_load(
+                boxes
+                    .into_iter()
+                    .enumerate()
+                    .filter_map(|(r, b)| b.map(|(lo, hi)| GeomWithData::new(Rectangle::from_corners(lo, hi), r as u32)))
+                    .collect(),
+            )
+        },
+    );
+    (tree, region_boxes)
+}
+
+impl viaplan_store::Flat for BlockedEdge {
+    const SIZE: usize = 44;
+    fn put(&self, out: &mut Vec<u8>) {
+        self.a.put(out);
+        self.b.put(out);
+        for x in [self.a_id, self.b_id, self.region] {
+            x.put(out);
+        }
+    }
+    fn get(b: &[u8]) -> Self {
+        BlockedEdge {
+            a: Coord::get(&b[..16]),
+            b: Coord::get(&b[16..32]),
+            a_id: u32::get(&b[32..36]),
+            b_id: u32::get(&b[36..40]),
+            region: u32::get(&b[40..44]),
+        }
+    }
+}
+
+/// A free space as prepared files store it: flat arrays; the R-trees are bulk loaded again.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Stored {
+    #[serde(with = "viaplan_store::flat")]
+    vertices: Vec<Coord<f64>>,
+    cones: StoredCones,
+    #[serde(with = "viaplan_store::flat")]
+    edges: Vec<BlockedEdge>,
+    n_obstacles: u32,
+    has_boundary: bool,
+    bbox: Option<Rect<f64>>,
+    #[serde(with = "viaplan_store::nested")]
+    corner_wedges: Vec<Vec<(Wedge, u32)>>,
+    regions: u32,
+}
+
+impl serde::Serialize for FreeSpace {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        Stored {
+            vertices: self.vertices.clone(),
+            cones: StoredCones::new(&self.cones),
+            edges: self.edges.clone(),
+            n_obstacles: self.n_obstacles,
+            has_boundary: self.has_boundary,
+            bbox: self.bbox,
+            corner_wedges: self.corner_wedges.clone(),
+            regions: self.regions,
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for FreeSpace {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let st = Stored::deserialize(d)?;
+        let n = st.vertices.len();
+        let ids_ok = st.edges.iter().all(|e| (e.a_id as usize) < n && (e.b_id as usize) < n && e.region < st.regions);
+        if st.corner_wedges.len() != n || !ids_ok {
+            return Err(D::Error::custom("the free space's edges and corners do not match its vertices"));
+        }
+        let (trees, cones) = rayon::join(|| trees(&st.edges, st.regions), || st.cones.cones());
+        let cones = cones.map_err(D::Error::custom)?;
+        if cones.len() != n {
+            return Err(D::Error::custom("the free space has a cone per vertex"));
+        }
+        let (tree, region_boxes) = trees;
+        Ok(FreeSpace {
+            vertices: st.vertices,
+            cones,
+            edges: st.edges,
+            tree,
+            n_obstacles: st.n_obstacles,
+            has_boundary: st.has_boundary,
+            bbox: st.bbox,
+            corner_wedges: st.corner_wedges,
+            regions: st.regions,
+            region_boxes,
+        })
+    }
 }
 
 fn key(c: Coord<f64>) -> (u64, u64) {
@@ -233,32 +355,7 @@ impl FreeSpace {
             }
             regions += 1;
         }
-        let items: Vec<EdgeItem> = edges
-            .iter()
-            .enumerate()
-            .map(|(i, e)| EdgeItem {
-                id: i as u32,
-                env: AABB::from_corners([e.a.x, e.a.y], [e.b.x, e.b.y]),
-                a: [e.a.x, e.a.y],
-                b: [e.b.x, e.b.y],
-            })
-            .collect();
-        let tree = RTree::bulk_load(items);
-        let mut boxes: Vec<Option<([f64; 2], [f64; 2])>> = vec![None; regions as usize];
-        for e in &edges {
-            let b = boxes[e.region as usize].get_or_insert(([e.a.x, e.a.y], [e.a.x, e.a.y]));
-            for p in [e.a, e.b] {
-                b.0 = [b.0[0].min(p.x), b.0[1].min(p.y)];
-                b.1 = [b.1[0].max(p.x), b.1[1].max(p.y)];
-            }
-        }
-        let region_boxes = RTree::bulk_load(
-            boxes
-                .into_iter()
-                .enumerate()
-                .filter_map(|(r, b)| b.map(|(lo, hi)| GeomWithData::new(Rectangle::from_corners(lo, hi), r as u32)))
-                .collect(),
-        );
+        let (tree, region_boxes) = trees(&edges, regions);
         let bbox = if vertices.is_empty() {
             None
         } else {

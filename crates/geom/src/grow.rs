@@ -50,13 +50,36 @@ pub struct ConfigSpace {
     /// The scaling width used.
     pub scaling_width: f64,
     /// Grown obstacles (one or more parts per original obstacle).
+    #[serde(with = "viaplan_store::polygons")]
     pub grown: Vec<Polygon<f64>>,
     /// For each grown polygon, the index of the original obstacle.
+    #[serde(with = "viaplan_store::flat")]
     pub grown_from: Vec<usize>,
     /// The dilated boundary (its parts), or `None` for the unbounded plane.
+    #[serde(with = "optional_polygons")]
     pub boundary: Option<Vec<Polygon<f64>>>,
     /// The free space, prepared for exact queries.
     pub free: FreeSpace,
+}
+
+/// An optional list of polygons, stored flat.
+mod optional_polygons {
+    use geo::Polygon;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize)]
+    struct Ref<'a>(#[serde(with = "viaplan_store::polygons")] &'a Vec<Polygon<f64>>);
+
+    #[derive(Deserialize)]
+    struct Owned(#[serde(with = "viaplan_store::polygons")] Vec<Polygon<f64>>);
+
+    pub(super) fn serialize<S: Serializer>(v: &Option<Vec<Polygon<f64>>>, s: S) -> Result<S::Ok, S::Error> {
+        v.as_ref().map(Ref).serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<Polygon<f64>>>, D::Error> {
+        Ok(Option::<Owned>::deserialize(d)?.map(|o| o.0))
+    }
 }
 
 impl ConfigSpace {

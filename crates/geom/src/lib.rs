@@ -17,7 +17,7 @@ mod reeds_shepp;
 pub use circle::circle_polygon;
 pub use classify::{Convexity, vertex_convexity};
 pub use clearance::{SteeringWarning, corner_clearance, scaling_width_for_clearance, steering_warnings};
-pub use cone::Cone;
+pub use cone::{Cone, stored_cones};
 pub use dubins::{dubins, dubins_reverse};
 pub use error::GeomError;
 pub use footprint::{Footprint, FootprintChecker};

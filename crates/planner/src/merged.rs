@@ -21,6 +21,7 @@ pub struct MergedPlanner {
     obstacle: ObstaclePlanner,
     net: RoadNetwork,
     road_tree: NodeTree,
+    #[serde(with = "viaplan_geom::stored_cones")]
     road_cones: Vec<Cone>,
     factor: f64,
     max_leg: f64,

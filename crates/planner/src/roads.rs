@@ -1,6 +1,7 @@
 //! Rankin & Crane's roads planner: the shortest route along a network of road centre-lines,
 //! with off-road legs from the start and to the goal.
 
+use crate::parts::{Part, decode2};
 use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene, Status};
@@ -55,7 +56,7 @@ impl Default for RoadsOptions {
 }
 
 /// The roads planner, prepared for one map.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone)]
 pub struct RoadsPlanner {
     cspace: ConfigSpace,
     net: RoadNetwork,
@@ -84,6 +85,40 @@ impl EdgeSource for RoadsOnly<'_> {
     }
     fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
         out.extend(self.0.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
+    }
+}
+
+/// The rest of a roads planner, saved as one part.
+type Rest = (RoadNetwork, Stretches, Landmarks, Option<ContractionHierarchy>, f64, f64);
+
+/// Every road stretch with its road.
+type Stretches = RTree<GeomWithData<Line<[f64; 2]>, u32>>;
+
+/// Saved as three parts (the free space, the triangulation, the rest) that loading decodes in
+/// parallel.
+impl serde::Serialize for RoadsPlanner {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let rest = (&self.net, &self.stretches, &self.landmarks, &self.ch, self.factor, self.prepare_seconds);
+        let mut t = s.serialize_tuple(3)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&self.cspace)?)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&self.mesh)?)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&rest)?)?;
+        t.end()
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for RoadsPlanner {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let [cspace, mesh, rest] = <[Part<'de>; 3]>::deserialize(d)?;
+        let (cspace, others) = rayon::join(
+            || cspace.decode::<ConfigSpace>(),
+            || decode2::<Option<viaplan_mesh::FreeMesh>, Rest>(&mesh, &rest),
+        );
+        let (cspace, (mesh, rest)) = (cspace.map_err(D::Error::custom)?, others.map_err(D::Error::custom)?);
+        let (net, stretches, landmarks, ch, factor, prepare_seconds) = rest;
+        Ok(RoadsPlanner { cspace, net, mesh, stretches, landmarks, ch, factor, prepare_seconds })
     }
 }
 

@@ -31,6 +31,18 @@ macro_rules! flat_number {
 }
 flat_number!(u8, u16, u32, u64, i32, i64, f32, f64);
 
+impl Flat for usize {
+    const SIZE: usize = 8;
+    #[inline]
+    fn put(&self, out: &mut Vec<u8>) {
+        (*self as u64).put(out);
+    }
+    #[inline]
+    fn get(b: &[u8]) -> Self {
+        u64::get(b) as usize
+    }
+}
+
 impl Flat for bool {
     const SIZE: usize = 1;
     #[inline]
@@ -54,6 +66,19 @@ impl<T: Flat, const N: usize> Flat for [T; N] {
     #[inline]
     fn get(b: &[u8]) -> Self {
         std::array::from_fn(|i| T::get(&b[i * T::SIZE..(i + 1) * T::SIZE]))
+    }
+}
+
+impl<A: Flat, B: Flat> Flat for (A, B) {
+    const SIZE: usize = A::SIZE + B::SIZE;
+    #[inline]
+    fn put(&self, out: &mut Vec<u8>) {
+        self.0.put(out);
+        self.1.put(out);
+    }
+    #[inline]
+    fn get(b: &[u8]) -> Self {
+        (A::get(&b[..A::SIZE]), B::get(&b[A::SIZE..]))
     }
 }
 
@@ -173,5 +198,75 @@ pub mod nested {
         }
         let mut chunks = bytes.chunks_exact(T::SIZE);
         Ok(lens.iter().map(|&l| chunks.by_ref().take(l as usize).map(T::get).collect()).collect())
+    }
+}
+
+/// `#[serde(with = "viaplan_store::polygons")]` on a `Vec<Polygon<f64>>`: per polygon its
+/// number of rings, per ring its number of points, then every point, in flat arrays.
+///
+/// ```
+/// use geo::polygon;
+/// #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+/// struct S(#[serde(with = "viaplan_store::polygons")] Vec<geo::Polygon<f64>>);
+/// let s = S(vec![polygon![(x: 0., y: 0.), (x: 1., y: 0.), (x: 0., y: 1.)]]);
+/// let cfg = bincode::config::standard();
+/// let bytes = bincode::serde::encode_to_vec(&s, cfg).unwrap();
+/// assert_eq!(bincode::serde::decode_from_slice::<S, _>(&bytes, cfg).unwrap().0, s);
+/// ```
+pub mod polygons {
+    use super::*;
+    use geo::{LineString, Polygon};
+    use serde::{Deserialize, Serialize};
+
+    #[derive(Serialize, Deserialize)]
+    struct Parts(
+        #[serde(with = "super::flat")] Vec<u32>,
+        #[serde(with = "super::flat")] Vec<u32>,
+        #[serde(with = "super::flat")] Vec<Coord<f64>>,
+    );
+
+    /// Writes the polygons.
+    ///
+    /// # Errors
+    /// The serializer's.
+    pub fn serialize<S: Serializer>(polys: &[Polygon<f64>], s: S) -> Result<S::Ok, S::Error> {
+        let (mut rings, mut lens, mut pts) = (Vec::new(), Vec::new(), Vec::new());
+        for p in polys {
+            rings.push(1 + p.interiors().len() as u32);
+            for r in std::iter::once(p.exterior()).chain(p.interiors()) {
+                lens.push(r.0.len() as u32);
+                pts.extend_from_slice(&r.0);
+            }
+        }
+        Parts(rings, lens, pts).serialize(s)
+    }
+
+    /// Reads what [`serialize`] wrote.
+    ///
+    /// # Errors
+    /// Counts that do not add up, or the deserializer's.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Polygon<f64>>, D::Error> {
+        let Parts(rings, lens, pts) = Parts::deserialize(d)?;
+        let n_rings: u64 = rings.iter().map(|&r| u64::from(r)).sum();
+        let n_pts: u64 = lens.iter().map(|&l| u64::from(l)).sum();
+        if n_rings != lens.len() as u64 || n_pts != pts.len() as u64 || rings.contains(&0) {
+            return Err(de::Error::custom("polygon ring and point counts do not add up"));
+        }
+        let (mut li, mut at) = (0usize, 0usize);
+        let mut ring = || {
+            let l = lens[li] as usize;
+            li += 1;
+            at += l;
+            // The points as stored (a ring is closed already; `LineString::new` keeps them).
+            LineString::new(pts[at - l..at].to_vec())
+        };
+        Ok(rings
+            .iter()
+            .map(|&r| {
+                let ext = ring();
+                let holes = (1..r).map(|_| ring()).collect();
+                Polygon::new(ext, holes)
+            })
+            .collect())
     }
 }
