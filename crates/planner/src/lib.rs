@@ -13,6 +13,7 @@ mod progress;
 mod registry;
 mod result;
 mod roads;
+mod roads_matrix;
 mod scene;
 mod search;
 mod view;

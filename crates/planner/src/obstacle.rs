@@ -4,6 +4,7 @@
 use crate::overlay::Overlay;
 use crate::parts::{Part, decode2};
 use crate::progress::{Progress, default_memory_limit};
+use crate::search::OrdF64;
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
@@ -314,7 +315,7 @@ impl Planner for ObstaclePlanner {
                 }
             }
         }
-        MatrixTargets { points: targets.to_vec(), seen }
+        MatrixTargets { points: targets.to_vec(), seen, ..Default::default() }
     }
 
     /// One search from `source` serves every target: Dijkstra over the precomputed graph from
@@ -519,24 +520,6 @@ impl ObstaclePlanner {
 /// million edges, a minute or more to build on 2 cores; the 1,126,866-vertex random grid needs
 /// about 0.5 GiB).
 pub const AUTO_GRAPH_BYTES: usize = 1 << 30;
-
-/// A total order on non-negative costs for the matrix heap.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct OrdF64(f64);
-
-impl Eq for OrdF64 {}
-
-impl PartialOrd for OrdF64 {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-
-impl Ord for OrdF64 {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&o.0)
-    }
-}
 
 /// Maps with fewer path nodes plan with the Euclidean heuristic alone, by default.
 pub const LANDMARK_MIN_NODES: usize = 2_000;

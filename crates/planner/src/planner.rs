@@ -11,6 +11,8 @@ pub struct MatrixTargets {
     /// Per path node, the targets it sees along a tangent and the leg to each (obstacle
     /// planner; empty otherwise).
     pub seen: Vec<Vec<(u32, f64)>>,
+    /// Per target, its joins to the roads (roads planner; empty otherwise).
+    pub(crate) roads: std::sync::Arc<Vec<crate::roads_matrix::RoadTarget>>,
 }
 
 /// A path planner prepared for one map: build it once, then answer any number of queries from
@@ -60,7 +62,7 @@ pub trait Planner: Send + Sync {
     /// What [`Planner::matrix_row`] needs of the targets, found once for all rows (the obstacle
     /// planner: which path nodes each target sees).
     fn matrix_targets(&self, targets: &[Coord<f64>]) -> MatrixTargets {
-        MatrixTargets { points: targets.to_vec(), seen: Vec::new() }
+        MatrixTargets { points: targets.to_vec(), ..Default::default() }
     }
 
     /// The whole matrix, rows in parallel (rayon); each row from one search where the planner

@@ -4,7 +4,7 @@
 use crate::parts::{Part, decode2};
 use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
-use crate::{Leg, LegKind, PlanError, PlanResult, Planner, Scene, Status};
+use crate::{Leg, LegKind, MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use rstar::RTree;
 use rstar::primitives::{GeomWithData, Line};
@@ -58,16 +58,16 @@ impl Default for RoadsOptions {
 /// The roads planner, prepared for one map.
 #[derive(Debug, Clone)]
 pub struct RoadsPlanner {
-    cspace: ConfigSpace,
-    net: RoadNetwork,
+    pub(crate) cspace: ConfigSpace,
+    pub(crate) net: RoadNetwork,
     /// The triangulation of the free space, to tell join points in open ground quickly.
-    mesh: Option<viaplan_mesh::FreeMesh>,
+    pub(crate) mesh: Option<viaplan_mesh::FreeMesh>,
     /// Every road stretch with its road, to find the roads nearest a point first.
     stretches: RTree<GeomWithData<Line<[f64; 2]>, u32>>,
     landmarks: Landmarks,
     /// The contraction hierarchy of the network, when queries use it.
     ch: Option<ContractionHierarchy>,
-    factor: f64,
+    pub(crate) factor: f64,
     prepare_seconds: f64,
 }
 
@@ -173,9 +173,18 @@ impl RoadsPlanner {
 /// Where a query point joins one road: the chain edge `k`, the parameter along it, the point.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Join {
-    k: usize,
-    t: f64,
+    pub(crate) k: usize,
+    pub(crate) t: f64,
     pub(crate) p: Coord<f64>,
+}
+
+/// The way along road `r` from join `j` straight to join `gj` when both are on one stretch and
+/// the road may be driven that way: its length.
+pub(crate) fn along(net: &RoadNetwork, r: usize, j: Join, gj: Join) -> Option<f64> {
+    // Forward, or on a two-way road. Two joins at the same point, projected from different
+    // places, may get parameters that differ by rounding either way: a backward step of 1e-12
+    // of the stretch is none.
+    (gj.k == j.k && (gj.t >= j.t - 1e-12 || gj.p == j.p || !net.is_oneway(r))).then(|| dist(j.p, gj.p))
 }
 
 /// One query's joins to every road: start connector `first + r` and goal connector
@@ -268,11 +277,7 @@ impl Joins {
     /// The way along road `r` from the start's join straight to the goal's, when both are on
     /// one stretch and the road may be driven that way: its length.
     pub(crate) fn along_stretch(&self, net: &RoadNetwork, r: usize) -> Option<f64> {
-        let (j, gj) = (self.starts[r]?, self.goals[r]?);
-        // Forward, or on a two-way road. Two joins at the same point, projected from different
-        // places, may get parameters that differ by rounding either way: a backward step of
-        // 1e-12 of the stretch is none.
-        (gj.k == j.k && (gj.t >= j.t - 1e-12 || gj.p == j.p || !net.is_oneway(r))).then(|| dist(j.p, gj.p))
+        along(net, r, self.starts[r]?, self.goals[r]?)
     }
 
     /// Every way onto a goal connector from the road network: (road node, goal connector, cost
@@ -530,7 +535,7 @@ impl RoadsPlanner {
 
 impl RoadsPlanner {
     /// The cone of a join point: open when the triangulation shows it inside a free face.
-    fn join_cone(&self, x: Coord<f64>) -> Cone {
+    pub(crate) fn join_cone(&self, x: Coord<f64>) -> Cone {
         let fs = &self.cspace.free;
         self.mesh.as_ref().map_or_else(|| fs.cone_at(x), |m| m.cone_at(fs, x))
     }
@@ -718,6 +723,20 @@ impl Planner for RoadsPlanner {
             result.expanded += expanded;
         }
         result
+    }
+
+    fn matrix_targets(&self, targets: &[Coord<f64>]) -> MatrixTargets {
+        let roads = std::sync::Arc::new(self.road_targets(targets));
+        MatrixTargets { points: targets.to_vec(), roads, ..Default::default() }
+    }
+
+    /// One search over the network from the source serves every target (see
+    /// [`Planner::matrix_row`]); the same costs as planning each pair.
+    fn matrix_row(&self, source: Coord<f64>, targets: &MatrixTargets) -> Vec<Option<(f64, f64)>> {
+        if targets.roads.len() != targets.points.len() {
+            return crate::planner::plan_pairs(self, source, &targets.points);
+        }
+        self.road_matrix_row(source, &targets.roads)
     }
 
     fn scene(&self) -> Scene<'_> {

@@ -74,3 +74,21 @@ pub(crate) fn road_network(map: &viaplan_map::Map) -> viaplan_graph::RoadNetwork
         .collect();
     viaplan_graph::RoadNetwork::build_restricted(&lines, rule, &rules)
 }
+
+/// A total order on non-negative costs for the matrix heap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct OrdF64(pub(crate) f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}

@@ -189,3 +189,49 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+    /// A matrix row is one search from the source for all targets; each entry costs what
+    /// planning that pair alone costs (obstacles in the way of off-road legs included, one-way
+    /// roads, factors below and above 1).
+    #[test]
+    fn matrix_entries_equal_single_plans(
+        roads in roads(),
+        blocks in prop::collection::vec((0i32..11, 0i32..11), 0..4),
+        points in prop::collection::vec((0i32..24, 0i32..24), 2..9),
+        factor in 0.5..4.0f64,
+        hierarchy in any::<bool>(),
+    ) {
+        prop_assume!(!roads.is_empty());
+        let obstacles = blocks
+            .iter()
+            .map(|&(x, y)| {
+                let (x, y) = (f64::from(x) + 0.25, f64::from(y) + 0.25);
+                viaplan_map::Obstacle::polygon(geo::Polygon::new(
+                    geo::LineString::from(vec![(x, y), (x + 0.5, y), (x + 0.5, y + 0.5), (x, y + 0.5)]),
+                    vec![],
+                ))
+            })
+            .collect();
+        let map = Map { roads, obstacles, ..Map::default() };
+        let options = RoadsOptions { off_road_factor: factor, contraction_hierarchy: hierarchy, ..Default::default() };
+        let p = RoadsPlanner::new(&map, &options).expect("prepare");
+        let pts: Vec<Coord<f64>> = points.iter().map(|&(x, y)| c(f64::from(x) * 0.5, f64::from(y) * 0.5)).collect();
+        let (sources, targets) = pts.split_at(pts.len() / 2);
+        let m = p.matrix(sources, targets);
+        for (i, s) in sources.iter().enumerate() {
+            for (j, t) in targets.iter().enumerate() {
+                let r = p.plan(&Query::new([s.x, s.y], [t.x, t.y]));
+                match (m[i][j], r.length.zip(r.cost)) {
+                    (Some((ml, mc)), Some((l, cost))) => {
+                        prop_assert!((mc - cost).abs() <= 1e-9 * cost.max(1.0), "{:?} -> {:?}: matrix cost {mc}, plan {cost}", s, t);
+                        prop_assert!((ml - l).abs() <= 1e-9 * l.max(1.0), "{:?} -> {:?}: matrix length {ml}, plan {l}", s, t);
+                    }
+                    (None, None) => {}
+                    (a, b) => prop_assert!(false, "{:?} -> {:?}: matrix {:?}, plan {:?}", s, t, a, b),
+                }
+            }
+        }
+    }
+}
