@@ -257,13 +257,16 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
         }
     }
     let obstacle = obstacle_table(root, &bin, &tmp, &aurora, quick, full, peers.then_some(&peer))?;
-    // Distance matrices through `viaplan matrix` (wall time, preparation included): up to
-    // 1,000 x 1,000 on aurora (one search per source), 50 x 50 between Monaco's road vertices
-    // (the roads planner plans each pair).
-    for (name, map, planner, n) in [
-        ("aurora", aurora.clone(), "obstacle", 1000usize),
-        ("monaco roads", tmp.join("monaco.vertex-queries.json"), "roads", 100),
-    ] {
+    // Distance matrices through `viaplan matrix` (wall time, preparation included): 1,000 x
+    // 1,000 on aurora and between points 3 m off Monaco's roads (one search per source).
+    let monaco_points = tmp.join("monaco.matrix-queries.json");
+    run(Command::new(bin.join("viaplan-bench"))
+        .arg(tmp.join("monaco.json"))
+        .args(["--road-queries", "2000", "--write-map"])
+        .arg(&monaco_points))?;
+    for (name, map, planner, n) in
+        [("aurora", aurora.clone(), "obstacle", 1000usize), ("monaco roads", monaco_points, "roads", 1000)]
+    {
         let m: Value = serde_json::from_str(&std::fs::read_to_string(&map)?)?;
         let qs = m["queries"].as_array().cloned().unwrap_or_default();
         let pick = |k: usize, key: &str| -> Vec<Value> {
@@ -560,6 +563,29 @@ fn obstacle_table(
             num(&v, "queries").unwrap_or(0.0),
             num(&v, "expanded_median").unwrap_or(0.0),
         );
+        // The index (hub labels), where it builds in seconds: on the random-polygon maps
+        // v50000 and above its labels grow too large (see the README).
+        if ["v1000", "v10000", "arena", "aurora"].contains(&name.as_str()) {
+            let mut cmd = Command::new(bin.join("viaplan-bench"));
+            cmd.arg(path).args(["--spread", "40", "--repeat", "1", "--query-repeat", "5", "--index"]);
+            if let Some(x) = viaplan_bench(cmd)? {
+                table += &format!(
+                    "| {name} + index | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | index {:.1} MiB (hub labels; its build is most of the preparation) |\n",
+                    num(&x, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
+                    secs(num(&x, "preprocess_s")),
+                    secs(pp),
+                    ratio(num(&x, "preprocess_s"), pp),
+                    secs(num(&x, "query_median_s")),
+                    secs(num(&x, "query_p95_s")),
+                    secs(pm),
+                    secs(p95),
+                    ratio(num(&x, "query_median_s"), pm),
+                    mb(num(&x, "peak_rss_mb")),
+                    mb(p.as_ref().and_then(|p| num(p, "peak_rss_mb"))),
+                    num(&x, "index_bytes").unwrap_or(0.0) / (1024.0 * 1024.0),
+                );
+            }
+        }
     }
     Ok(table)
 }

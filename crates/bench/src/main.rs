@@ -12,6 +12,8 @@
 //!
 //! `--max-off-road-leg M`: the merged planner's longest inner off-road leg.
 //!
+//! `--index [--index-memory BYTES]`: the obstacle planner with its index (`"index_bytes"`).
+//!
 //! `--save OUT.vpp` also writes each preparation as a prepared file (`"saved"`: seconds, bytes);
 //! `viaplan-bench - --load OUT.vpp` times loading it alone in a fresh process and exits.
 //!
@@ -112,6 +114,10 @@ fn main() -> Result<()> {
     let name = opt("--planner").map_or("obstacle", String::as_str);
     let mut options = PlannerOptions::default();
     options.obstacle.visibility = visibility;
+    options.obstacle.index = args.iter().any(|a| a == "--index");
+    if let Some(m) = opt("--index-memory") {
+        options.obstacle.index_memory = Some(m.parse().context("--index-memory (bytes)")?);
+    }
     if let Some(m) = opt("--max-off-road-leg") {
         options.roads.max_off_road_leg = Some(m.parse().context("--max-off-road-leg")?);
     }
@@ -140,6 +146,13 @@ fn main() -> Result<()> {
         planner = Some(p);
     }
     let planner = planner.context("no planner")?;
+    // The index's memory: prepared once more alone, only to read it (the bench's planner is a
+    // trait object).
+    let index_bytes = if options.obstacle.index && name == "obstacle" {
+        viaplan_planner::ObstaclePlanner::new(&map, &options.obstacle)?.index_bytes()
+    } else {
+        None
+    };
     let mut per_query = Vec::new();
     let mut lengths = Vec::new();
     let mut expanded = Vec::new();
@@ -179,6 +192,7 @@ fn main() -> Result<()> {
         "peak_rss_mb": peak_rss_mb(),
         "lengths": lengths,
         "saved": saved,
+        "index_bytes": index_bytes,
     });
     println!("{out}");
     Ok(())

@@ -52,6 +52,14 @@ pub(crate) struct PlannerArgs {
     /// finds visibility on demand and `precomputed` stops with the figure it needed.
     #[arg(long, value_parser = parse_bytes, value_name = "SIZE")]
     memory_limit: Option<usize>,
+    /// Obstacle planner: also build the index for the fastest exact queries (hub labels of
+    /// the precomputed visibility graph; seconds to build on game maps, saved with
+    /// `viaplan prepare`).
+    #[arg(long)]
+    index: bool,
+    /// The most memory the index may take (`2GiB`); a bigger one fails to prepare, saying so.
+    #[arg(long, value_parser = parse_bytes, value_name = "SIZE", requires = "index")]
+    index_memory: Option<usize>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -76,6 +84,11 @@ impl PlannerArgs {
         options.obstacle.critical_angle = self.critical_angle;
         options.obstacle.leave_obstacles = self.leave_obstacles;
         options.obstacle.memory_limit = self.memory_limit;
+        options.obstacle.index = self.index;
+        options.obstacle.index_memory = self.index_memory;
+        if self.index {
+            options.obstacle.visibility = Visibility::Precomputed;
+        }
         options.roads.off_road_factor = self.off_road_factor;
         options.roads.scaling_width = self.scaling_width;
         options.roads.max_off_road_leg = self.max_off_road_leg;

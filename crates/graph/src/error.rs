@@ -18,8 +18,12 @@ pub enum GraphError {
     },
 }
 
-/// `1.5 GiB`, `12 MiB`, `800 KiB`, `512 bytes`.
-fn human_bytes(b: usize) -> String {
+/// A size for people: `1.5 GiB`, `12 MiB`, `800 KiB`, `512 bytes`.
+///
+/// ```
+/// assert_eq!(viaplan_graph::human_bytes(3 << 29), "1.5 GiB");
+/// ```
+pub fn human_bytes(b: usize) -> String {
     let units = [("GiB", 1usize << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)];
     for (name, size) in units {
         if b >= size {

@@ -7,7 +7,7 @@ mod sweep;
 mod tangent;
 mod visibility;
 
-pub use error::GraphError;
+pub use error::{GraphError, human_bytes};
 pub use node::{PathNode, path_nodes};
 pub use road::{JunctionRule, RoadLine, RoadNetwork, TurnRule};
 pub use sweep::{NodeTree, Shadows, visible_candidates};

@@ -16,7 +16,7 @@ use viaplan_graph::{
 };
 use viaplan_map::{Map, Query};
 use viaplan_mesh::FreeMesh;
-use viaplan_search::{EdgeFilter, Landmarks, astar_filtered, costs_from};
+use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, costs_from};
 
 /// How the obstacle planner finds which nodes see each other.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -60,6 +60,13 @@ pub struct ObstacleOptions {
     /// path nodes ([`LANDMARK_MIN_NODES`] by default; smaller searches expand a handful of
     /// nodes, where landmarks cost more than they save).
     pub landmark_min_nodes: usize,
+    /// Also build an index for the fastest exact queries: hub labels of the precomputed
+    /// visibility graph, which a query enters from every node that sees the start and leaves
+    /// to every node that sees the goal (off by default; needs a precomputed graph).
+    pub index: bool,
+    /// The most memory the index may take, in bytes (`None`: no limit beyond
+    /// [`ObstacleOptions::memory_limit`]). A bigger index fails to prepare, saying so.
+    pub index_memory: Option<usize>,
 }
 
 impl Default for ObstacleOptions {
@@ -73,6 +80,8 @@ impl Default for ObstacleOptions {
             memory_limit: None,
             progress: Progress::default(),
             landmark_min_nodes: LANDMARK_MIN_NODES,
+            index: false,
+            index_memory: None,
         }
     }
 }
@@ -93,6 +102,8 @@ pub struct ObstaclePlanner {
     pub(crate) node_of: Vec<u32>,
     /// The ALT heuristic's landmarks (`None` with on-demand visibility).
     landmarks: Option<GraphLandmarks>,
+    /// Hub labels of the precomputed graph, when an index was asked for.
+    index: Option<HubLabels>,
     prepare_seconds: f64,
     /// Cosine of the critical angle, when that pruning is on.
     critical_cos: Option<f64>,
@@ -100,7 +111,17 @@ pub struct ObstaclePlanner {
 }
 
 /// The small parts of an obstacle planner, saved as one part.
-type Rest = (Vec<PathNode>, Vec<Coord<f64>>, NodeTree, Vec<u32>, Option<GraphLandmarks>, f64, Option<f64>, bool);
+type Rest = (
+    Vec<PathNode>,
+    Vec<Coord<f64>>,
+    NodeTree,
+    Vec<u32>,
+    Option<GraphLandmarks>,
+    Option<HubLabels>,
+    f64,
+    Option<f64>,
+    bool,
+);
 
 /// Saved as four parts (the free space, the visibility graph, the triangulation, the rest)
 /// that loading decodes in parallel.
@@ -113,6 +134,7 @@ impl serde::Serialize for ObstaclePlanner {
             &self.node_tree,
             &self.node_of,
             &self.landmarks,
+            &self.index,
             self.prepare_seconds,
             self.critical_cos,
             self.leave_obstacles,
@@ -135,7 +157,8 @@ impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
             || decode2::<Option<VisibilityGraph>, Option<FreeMesh>>(&graph, &mesh),
         );
         let ((cspace, rest), (graph, mesh)) = (a.map_err(D::Error::custom)?, b.map_err(D::Error::custom)?);
-        let (nodes, node_pos, node_tree, node_of, landmarks, prepare_seconds, critical_cos, leave_obstacles) = rest;
+        let (nodes, node_pos, node_tree, node_of, landmarks, index, prepare_seconds, critical_cos, leave_obstacles) =
+            rest;
         if node_pos.len() != nodes.len() || node_of.len() != cspace.free.vertices().len() {
             return Err(D::Error::custom("the path nodes do not match the free space"));
         }
@@ -148,6 +171,7 @@ impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
             mesh,
             node_of,
             landmarks,
+            index,
             prepare_seconds,
             critical_cos,
             leave_obstacles,
@@ -217,6 +241,33 @@ impl ObstaclePlanner {
             }
             (None, true) => (Some(VisibilityGraph::build(&cspace.free, &nodes, &node_tree)), None),
         };
+        let index = match (&graph, options.index) {
+            (_, false) => None,
+            (None, true) => {
+                return Err(PlanError::Unsupported {
+                    planner: "obstacle",
+                    reason: "the index needs a precomputed visibility graph (--visibility precomputed, and the \
+                             memory for it)"
+                        .into(),
+                });
+            }
+            (Some(g), true) => {
+                options.progress.report("index", 0, 1);
+                let budget = options.index_memory.or(limit).unwrap_or(usize::MAX);
+                match HubLabels::build(QueryView { source: &GraphOnly(g) }, |e: ViewEdge| e.weight, budget) {
+                    Some(ch) => Some(ch),
+                    None => {
+                        return Err(PlanError::Unsupported {
+                            planner: "obstacle",
+                            reason: format!(
+                                "the index would take more than its memory budget of {} (raise --index-memory)",
+                                viaplan_graph::human_bytes(budget)
+                            ),
+                        });
+                    }
+                }
+            }
+        };
         Ok(ObstaclePlanner {
             cspace,
             nodes,
@@ -226,6 +277,7 @@ impl ObstaclePlanner {
             mesh,
             node_of,
             landmarks,
+            index,
             prepare_seconds: t0.elapsed().as_secs_f64(),
             critical_cos: options.critical_angle.map(|deg| deg.clamp(0.0, 180.0).to_radians().cos()),
             leave_obstacles: options.leave_obstacles,
@@ -453,6 +505,9 @@ impl ObstaclePlanner {
             r.note = self.critical_cos.map(|_| "critical-angle pruning was on: the length is not guaranteed optimal");
             return r;
         }
+        if let Some(hl) = self.index.as_ref().filter(|_| overlay.is_empty() && lead_in.is_none()) {
+            return self.plan_on_index(hl, s, g, t0);
+        }
         // Where the overlay touches the prepared obstacles, a point may close (two obstacles
         // meeting there): the overlay's corners and the prepared vertices on its sides get
         // their combined cones, and paths through them are checked against those.
@@ -649,6 +704,58 @@ impl GraphLandmarks {
             }
         });
         GraphLandmarks { bend_costs: Landmarks::new(ids.clone(), bend), true_costs: Landmarks::new(ids, exact) }
+    }
+}
+
+/// The precomputed visibility graph alone, as a graph for the index.
+struct GraphOnly<'a>(&'a VisibilityGraph);
+
+impl EdgeSource for GraphOnly<'_> {
+    type Edge = ViewEdge;
+
+    fn node_bound(&self) -> usize {
+        self.0.node_count()
+    }
+    fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        out.extend(self.0.neighbours(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
+    }
+}
+
+impl ObstaclePlanner {
+    /// A query answered by the index: the hub labels' cheapest way from every node that sees
+    /// the start (seeded with that leg) to every node that sees the goal. Any path of the graph is
+    /// collision-free (its edges are clear and meet only in a node's one wide free sector), so
+    /// the cheapest is the shortest path, as the A* finds it; only which of equally short
+    /// paths may differ.
+    fn plan_on_index(&self, hl: &HubLabels, s: Coord<f64>, g: Coord<f64>, t0: Instant) -> PlanResult {
+        let fs = self.free();
+        let seeds = |p: Coord<f64>| {
+            let mut seen = Vec::new();
+            visible_nodes(fs, self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, p, &mut seen);
+            seen.into_iter()
+                .filter(|&j| self.nodes[j as usize].tangent(p))
+                .map(|j| (j, dist(p, self.node_pos[j as usize])))
+                .collect::<Vec<_>>()
+        };
+        let (from, to) = (seeds(s), seeds(g));
+        let (found, settled) = (hl.query(&from, &to), from.len() + to.len());
+        let seconds = t0.elapsed().as_secs_f64();
+        let mut r = match found {
+            None => PlanResult::failed(Status::NoPath, settled, seconds),
+            Some((_, path)) => {
+                let via: Vec<Coord<f64>> =
+                    std::iter::once(s).chain(path.iter().map(|&v| self.node_pos[v as usize])).chain([g]).collect();
+                let length = crate::polyline_length(&via);
+                PlanResult::found(via, length, vec![], settled, seconds)
+            }
+        };
+        r.note = self.critical_cos.map(|_| "critical-angle pruning is not used with the index: the length is optimal");
+        r
+    }
+
+    /// The index's memory in bytes, if one was built.
+    pub fn index_bytes(&self) -> Option<usize> {
+        self.index.as_ref().map(HubLabels::memory_bytes)
     }
 }
 

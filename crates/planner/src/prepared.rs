@@ -26,22 +26,22 @@ const HEADER: usize = 60;
 #[non_exhaustive]
 pub enum PreparedPlanner {
     /// The obstacle-avoiding planner.
-    Obstacle(ObstaclePlanner),
+    Obstacle(Box<ObstaclePlanner>),
     /// The roads planner.
-    Roads(RoadsPlanner),
+    Roads(Box<RoadsPlanner>),
     /// The merged roads and open-ground planner.
-    Merged(MergedPlanner),
+    Merged(Box<MergedPlanner>),
     /// The car-like planner.
-    Car(CarPlanner),
+    Car(Box<CarPlanner>),
 }
 
 impl PreparedPlanner {
     fn get(&self) -> &dyn Planner {
         match self {
-            PreparedPlanner::Obstacle(p) => p,
-            PreparedPlanner::Roads(p) => p,
-            PreparedPlanner::Merged(p) => p,
-            PreparedPlanner::Car(p) => p,
+            PreparedPlanner::Obstacle(p) => p.as_ref(),
+            PreparedPlanner::Roads(p) => p.as_ref(),
+            PreparedPlanner::Merged(p) => p.as_ref(),
+            PreparedPlanner::Car(p) => p.as_ref(),
         }
     }
 }
@@ -74,7 +74,7 @@ macro_rules! from_planner {
     ($($t:ident => $v:ident),*) => {$(
         impl From<$t> for PreparedPlanner {
             fn from(p: $t) -> Self {
-                PreparedPlanner::$v(p)
+                PreparedPlanner::$v(Box::new(p))
             }
         }
     )*};

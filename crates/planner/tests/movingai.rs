@@ -29,6 +29,10 @@ fn matches(got: f64, printed: f64) -> bool {
 
 fn check(map: &Map, want: &[f64], every: usize, visibility: Visibility) {
     let p = ObstaclePlanner::new(map, &ObstacleOptions { visibility, ..Default::default() }).expect("prepare");
+    check_with(&p, map, want, every);
+}
+
+fn check_with(p: &ObstaclePlanner, map: &Map, want: &[f64], every: usize) {
     let picked: Vec<usize> = (0..map.queries.len()).step_by(every).collect();
     let queries: Vec<_> = picked.iter().map(|&i| map.queries[i]).collect();
     let results = p.plan_all(&queries);
@@ -66,6 +70,23 @@ fn aurora_sample() {
 fn aurora_all_2990_pairs() {
     let map = import_movingai(fixture("aurora.map"), Some(Path::new(&fixture("aurora.scen")))).expect("aurora");
     check(&map, &expected("aurora_expected.tsv"), 1, Visibility::Precomputed);
+}
+
+/// The index (hub labels of aurora's visibility graph): all 2,990 pairs to the published
+/// lengths, and every 7th equal to the search's answer.
+#[test]
+fn aurora_all_2990_pairs_with_the_index() {
+    let map = import_movingai(fixture("aurora.map"), Some(Path::new(&fixture("aurora.scen")))).expect("aurora");
+    let options = ObstacleOptions { visibility: Visibility::Precomputed, index: true, ..Default::default() };
+    let p = ObstaclePlanner::new(&map, &options).expect("prepare");
+    assert!(p.index_bytes().is_some_and(|b| b > 0));
+    check_with(&p, &map, &expected("aurora_expected.tsv"), 1);
+    let plain = viaplaner(&map);
+    let sample: Vec<_> = map.queries.iter().step_by(7).copied().collect();
+    for (q, (a, b)) in sample.iter().zip(plain.plan_all(&sample).iter().zip(p.plan_all(&sample))) {
+        let (x, y) = (a.length.expect("search"), b.length.expect("index"));
+        assert!((x - y).abs() <= 1e-9 * x.max(1.0), "{q:?}: search {x}, index {y}");
+    }
 }
 
 #[test]

@@ -217,3 +217,35 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// With the index (hub labels of the visibility graph), every answer is as short as the
+    /// search's and its path is collision-free, start to goal (of equally short paths, the
+    /// index may pick another).
+    #[test]
+    fn indexed_answers_equal_the_search((map, queries) in scene()) {
+        let plain = planner(&map, Visibility::Precomputed);
+        let indexed = ObstaclePlanner::new(
+            &map,
+            &ObstacleOptions { visibility: Visibility::Precomputed, index: true, ..Default::default() },
+        )
+        .expect("prepare");
+        for q in &queries {
+            let (a, b) = (plain.plan(q), indexed.plan(q));
+            prop_assert_eq!(a.status, b.status, "{:?}", q);
+            match (a.length, b.length) {
+                (Some(x), Some(y)) => {
+                    prop_assert!((x - y).abs() <= 1e-9 * x.max(1.0), "{:?}: search {x}, index {y}", q);
+                    prop_assert_eq!(b.via_points[0], q.start);
+                    prop_assert_eq!(*b.via_points.last().expect("non-empty"), q.goal);
+                    if let Err(e) = path_is_free(&map, &b.via_points) {
+                        prop_assert!(false, "{}", e);
+                    }
+                }
+                (x, y) => prop_assert_eq!(x, y),
+            }
+        }
+    }
+}

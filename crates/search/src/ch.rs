@@ -9,6 +9,9 @@ use std::collections::BinaryHeap;
 
 const NONE: u32 = u32::MAX;
 
+/// Bytes per arc: the arc and its place in the upward or downward list.
+const ARC_BYTES: usize = std::mem::size_of::<Arc>() + 4;
+
 /// An edge of the hierarchy: an original edge or a shortcut over `mid` made of two edges.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct Arc {
@@ -62,7 +65,17 @@ impl ContractionHierarchy {
     ///
     /// # Complexity
     /// Roughly O(n log n) contractions with bounded witness searches on road networks.
-    pub fn build<G, F>(graph: G, mut cost: F) -> Self
+    pub fn build<G, F>(graph: G, cost: F) -> Self
+    where
+        G: IntoEdgeReferences + NodeIndexable,
+        F: FnMut(G::EdgeRef) -> f64,
+    {
+        Self::build_within(graph, cost, usize::MAX).unwrap_or_default()
+    }
+
+    /// As [`ContractionHierarchy::build`], giving up (`None`) as soon as the hierarchy would
+    /// take more than `max_bytes` (see [`ContractionHierarchy::memory_bytes`]).
+    pub fn build_within<G, F>(graph: G, mut cost: F, max_bytes: usize) -> Option<Self>
     where
         G: IntoEdgeReferences + NodeIndexable,
         F: FnMut(G::EdgeRef) -> f64,
@@ -78,6 +91,10 @@ impl ContractionHierarchy {
         // Cheapest of parallel edges.
         arcs.sort_by(|a, b| (a.from, a.to).cmp(&(b.from, b.to)).then(a.weight.total_cmp(&b.weight)));
         arcs.dedup_by(|a, b| a.from == b.from && a.to == b.to);
+        let max_arcs = max_bytes.saturating_sub(8 * (n + 1)) / ARC_BYTES;
+        if arcs.len() > max_arcs {
+            return None;
+        }
         let mut w = Work { out: vec![Vec::new(); n], inn: vec![Vec::new(); n], done: vec![false; n] };
         for (i, a) in arcs.iter().enumerate() {
             w.out[a.from as usize].push(i as u32);
@@ -109,6 +126,9 @@ impl ContractionHierarchy {
                 w.out[u as usize].push(i);
                 w.inn[x as usize].push(i);
                 shortcuts += 1;
+            }
+            if arcs.len() > max_arcs {
+                return None;
             }
             w.done[v as usize] = true;
             rank[v as usize] = next_rank;
@@ -151,7 +171,12 @@ impl ContractionHierarchy {
         };
         let (up_off, up) = csr(up_lists);
         let (down_off, down) = csr(down_lists);
-        ContractionHierarchy { arcs, up_off, up, down_off, down, shortcuts }
+        Some(ContractionHierarchy { arcs, up_off, up, down_off, down, shortcuts })
+    }
+
+    /// The memory the hierarchy takes, in bytes (its arcs and their two indexes).
+    pub fn memory_bytes(&self) -> usize {
+        self.arcs.len() * ARC_BYTES + 4 * (self.up_off.len() + self.down_off.len())
     }
 
     /// Shortcuts added by the contraction.

@@ -4,9 +4,11 @@ mod astar;
 mod ch;
 mod filter;
 mod heap;
+mod hub_labels;
 mod landmarks;
 
 pub use astar::{SearchOutcome, astar, astar_filtered};
 pub use ch::{ContractionHierarchy, UpwardSearch};
 pub use filter::{EdgeFilter, NoFilter};
+pub use hub_labels::HubLabels;
 pub use landmarks::{Landmarks, costs_from};

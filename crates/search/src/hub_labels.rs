@@ -1,0 +1,286 @@
+use crate::heap::Item;
+use petgraph::visit::{EdgeRef, IntoEdges, NodeIndexable};
+use std::collections::BinaryHeap;
+
+/// No node.
+const NONE: u32 = u32::MAX;
+
+/// Bytes per label entry: hub, cost, parent.
+const ENTRY_BYTES: usize = 16;
+
+/// Hub labels of an undirected graph (pruned landmark labeling, Akiba, Iwata and Yoshida 2013):
+/// every node keeps a few hubs with its exact cost to each, such that every pair of nodes has a
+/// hub on one of its shortest paths. The cost between two nodes is then the least sum over
+/// their common hubs, found by walking two short sorted lists: no search at all. Each entry
+/// also keeps the node's predecessor on its path from the hub, so paths come back too.
+///
+/// Many-to-many queries ([`HubLabels::query`]) take any number of sources and targets with
+/// costs to reach them, as the ways from a point into a visibility graph are.
+///
+/// ```
+/// use petgraph::graph::UnGraph;
+/// use petgraph::visit::EdgeRef;
+/// use viaplan_search::HubLabels;
+/// // A square with a diagonal: 0-1-2-3-0, 0-2 of length 1.5.
+/// let g = UnGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (3, 0, 1.0), (0, 2, 1.5)]);
+/// let hl = HubLabels::build(&g, |e| *e.weight(), usize::MAX).unwrap();
+/// assert_eq!(hl.query(&[(0, 0.0)], &[(2, 0.0)]), Some((1.5, vec![0, 2])));
+/// // From 1 (reached at cost 0.25) to 3 (left at cost 1.0) or to 0 (left at cost 2.5):
+/// // 0.25 + 2 + 1.0 by 3, against 0.25 + 1 + 2.5 by 0.
+/// let (c, path) = hl.query(&[(1, 0.25)], &[(3, 1.0), (0, 2.5)]).unwrap();
+/// assert_eq!(c, 3.25);
+/// assert_eq!(path.len(), 3); // 1, then 0 or 2, then 3
+/// ```
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct HubLabels {
+    /// Per node, where its entries start (CSR).
+    off: Vec<u32>,
+    /// Entries: the hub's rank (ascending within a node), the cost, the predecessor.
+    hub: Vec<u32>,
+    cost: Vec<f64>,
+    parent: Vec<u32>,
+    /// The node of each rank.
+    node_of_rank: Vec<u32>,
+}
+
+impl HubLabels {
+    /// Labels `graph` (undirected: every edge listed both ways, as petgraph's undirected graphs
+    /// and viaplan's visibility graphs do) with edge costs `cost`, the most central nodes
+    /// first (see [`hub_order`]). `None` as soon as the labels would take more than
+    /// `max_bytes`.
+    ///
+    /// # Complexity
+    /// One pruned Dijkstra per node; on graphs with small labels (road networks, visibility
+    /// graphs of game maps), near-linear in the labels' total size times the degree.
+    pub fn build<G, F>(graph: G, mut cost: F, max_bytes: usize) -> Option<Self>
+    where
+        G: IntoEdges + NodeIndexable,
+        F: FnMut(G::EdgeRef) -> f64,
+    {
+        let n = graph.node_bound();
+        let mut adj: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        for (v, list) in adj.iter_mut().enumerate() {
+            for e in graph.edges(graph.from_index(v)) {
+                list.push((graph.to_index(e.target()) as u32, cost(e)));
+            }
+        }
+        let order = hub_order(&adj);
+        let mut labels: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
+        let (mut tent, mut root_cost) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
+        let mut parent = vec![NONE; n];
+        let mut total = 0usize;
+        let max_entries = max_bytes.saturating_sub(4 * (2 * n + 1)) / ENTRY_BYTES;
+        let mut touched = Vec::new();
+        let mut heap = BinaryHeap::new();
+        for (rank, &root) in order.iter().enumerate() {
+            let rank = rank as u32;
+            for &(h, c, _) in &labels[root as usize] {
+                root_cost[h as usize] = c;
+            }
+            tent[root as usize] = 0.0;
+            touched.push(root);
+            heap.push(Item(0.0, root));
+            while let Some(Item(d, v)) = heap.pop() {
+                if d > tent[v as usize] {
+                    continue;
+                }
+                // Pruned: the labels so far already give a path this cheap.
+                let known =
+                    labels[v as usize].iter().map(|&(h, c, _)| root_cost[h as usize] + c).fold(f64::INFINITY, f64::min);
+                if known <= d {
+                    continue;
+                }
+                labels[v as usize].push((rank, d, parent[v as usize]));
+                total += 1;
+                if total > max_entries {
+                    return None;
+                }
+                for &(w, c) in &adj[v as usize] {
+                    let nd = d + c;
+                    if nd < tent[w as usize] {
+                        if tent[w as usize].is_infinite() {
+                            touched.push(w);
+                        }
+                        tent[w as usize] = nd;
+                        parent[w as usize] = v;
+                        heap.push(Item(nd, w));
+                    }
+                }
+            }
+            for &t in &touched {
+                tent[t as usize] = f64::INFINITY;
+                parent[t as usize] = NONE;
+            }
+            touched.clear();
+            for &(h, _, _) in &labels[root as usize] {
+                root_cost[h as usize] = f64::INFINITY;
+            }
+        }
+        let mut out = HubLabels {
+            off: Vec::with_capacity(n + 1),
+            hub: Vec::with_capacity(total),
+            cost: Vec::with_capacity(total),
+            parent: Vec::with_capacity(total),
+            node_of_rank: order,
+        };
+        out.off.push(0);
+        for list in labels {
+            for (h, c, p) in list {
+                out.hub.push(h);
+                out.cost.push(c);
+                out.parent.push(p);
+            }
+            out.off.push(out.hub.len() as u32);
+        }
+        Some(out)
+    }
+
+    /// The memory the labels take, in bytes.
+    pub fn memory_bytes(&self) -> usize {
+        self.hub.len() * ENTRY_BYTES + 4 * (self.off.len() + self.node_of_rank.len())
+    }
+
+    /// Label entries in all.
+    pub fn entry_count(&self) -> usize {
+        self.hub.len()
+    }
+
+    fn range(&self, v: u32) -> std::ops::Range<usize> {
+        self.off[v as usize] as usize..self.off[v as usize + 1] as usize
+    }
+
+    /// The cheapest path from any of `sources` (node, cost to reach it) to any of `targets`
+    /// (node, cost from it on): its total cost and its nodes. `None` when no pair is connected.
+    /// Ties go to the smaller hub, then to the earlier source and target, so the answer is the
+    /// same on every run.
+    ///
+    /// # Complexity
+    /// O((|sources| + |targets|) x label size), with one scratch array per thread.
+    pub fn query(&self, sources: &[(u32, f64)], targets: &[(u32, f64)]) -> Option<(f64, Vec<u32>)> {
+        thread_local! {
+            static BEST: std::cell::RefCell<Vec<(f64, u32)>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        let n = self.node_of_rank.len();
+        BEST.with(|cell| {
+            let mut best = cell.borrow_mut();
+            if best.len() < n {
+                best.resize(n, (f64::INFINITY, NONE));
+            }
+            let mut touched: Vec<u32> = Vec::new();
+            for (k, &(u, cu)) in sources.iter().enumerate() {
+                if u as usize >= n {
+                    continue;
+                }
+                for i in self.range(u) {
+                    let (h, c) = (self.hub[i] as usize, cu + self.cost[i]);
+                    if c < best[h].0 {
+                        if best[h].0.is_infinite() {
+                            touched.push(h as u32);
+                        }
+                        best[h] = (c, k as u32);
+                    }
+                }
+            }
+            // (cost, hub, source, target)
+            let mut found: Option<(f64, u32, u32, u32)> = None;
+            for (k, &(v, cv)) in targets.iter().enumerate() {
+                if v as usize >= n {
+                    continue;
+                }
+                for i in self.range(v) {
+                    let h = self.hub[i];
+                    let (b, src) = best[h as usize];
+                    let c = b + self.cost[i] + cv;
+                    if c.is_finite() && found.is_none_or(|(fc, fh, fs, ft)| (c, h, src, k as u32) < (fc, fh, fs, ft)) {
+                        found = Some((c, h, src, k as u32));
+                    }
+                }
+            }
+            for &h in &touched {
+                best[h as usize] = (f64::INFINITY, NONE);
+            }
+            let (c, h, src, tgt) = found?;
+            let mut path = self.path_to_hub(sources[src as usize].0, h);
+            let mut back = self.path_to_hub(targets[tgt as usize].0, h);
+            back.pop(); // the hub, already at the end of `path`
+            path.extend(back.into_iter().rev());
+            Some((c, path))
+        })
+    }
+
+    /// The nodes from `v` to the node of hub `h`, following the predecessors the labels keep.
+    fn path_to_hub(&self, v: u32, h: u32) -> Vec<u32> {
+        let mut path = vec![v];
+        let mut x = v;
+        for _ in 0..self.node_of_rank.len() {
+            let r = self.range(x);
+            let Ok(i) = self.hub[r.clone()].binary_search(&h) else { break };
+            let p = self.parent[r.start + i];
+            if p == NONE {
+                break;
+            }
+            path.push(p);
+            x = p;
+        }
+        path
+    }
+}
+
+/// Trees sampled for the hub order.
+const SAMPLES: usize = 160;
+
+/// Nodes by how many shortest paths pass through them, estimated on the shortest-path trees of
+/// a few evenly spread roots (each node scores the size of its subtree in each tree; ties go to
+/// the higher degree, then the smaller index): central nodes first make small labels, a known
+/// gain over ordering by degree alone. Deterministic.
+fn hub_order(adj: &[Vec<(u32, f64)>]) -> Vec<u32> {
+    use rayon::prelude::*;
+    let n = adj.len();
+    let roots: Vec<u32> = (0..SAMPLES.min(n)).map(|i| (i * n / SAMPLES.min(n).max(1)) as u32).collect();
+    let scores: Vec<Vec<u32>> = roots
+        .par_iter()
+        .map(|&root| {
+            let (mut d, mut parent) = (vec![f64::INFINITY; n], vec![NONE; n]);
+            let mut settled: Vec<u32> = Vec::new();
+            let mut heap = BinaryHeap::new();
+            d[root as usize] = 0.0;
+            heap.push(Item(0.0, root));
+            while let Some(Item(c, v)) = heap.pop() {
+                if c > d[v as usize] {
+                    continue;
+                }
+                settled.push(v);
+                for &(w, wc) in &adj[v as usize] {
+                    if c + wc < d[w as usize] {
+                        d[w as usize] = c + wc;
+                        parent[w as usize] = v;
+                        heap.push(Item(c + wc, w));
+                    }
+                }
+            }
+            // Subtree sizes, leaves first (reverse settle order).
+            let mut size = vec![0u32; n];
+            for &v in settled.iter().rev() {
+                size[v as usize] += 1;
+                if parent[v as usize] != NONE {
+                    size[parent[v as usize] as usize] += size[v as usize];
+                }
+            }
+            size
+        })
+        .collect();
+    let mut score = vec![0u64; n];
+    for s in &scores {
+        for (x, &y) in score.iter_mut().zip(s) {
+            *x += u64::from(y);
+        }
+    }
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_by(|&a, &b| {
+        score[b as usize]
+            .cmp(&score[a as usize])
+            .then(adj[b as usize].len().cmp(&adj[a as usize].len()))
+            .then(a.cmp(&b))
+    });
+    order
+}
