@@ -46,8 +46,8 @@ pub struct HubLabels {
 impl HubLabels {
     /// Labels `graph` (undirected: every edge listed both ways, as petgraph's undirected graphs
     /// and viaplan's visibility graphs do) with edge costs `cost`, the most central nodes
-    /// first (see [`hub_order`]). `None` as soon as the labels would take more than
-    /// `max_bytes`.
+    /// first (summed subtree sizes in sampled shortest-path trees). `None` as soon as the
+    /// labels would take more than `max_bytes`.
     ///
     /// # Complexity
     /// One pruned Dijkstra per node; on graphs with small labels (road networks, visibility
