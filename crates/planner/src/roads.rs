@@ -702,7 +702,7 @@ impl Planner for RoadsPlanner {
         let t0 = Instant::now();
         let (s, g) = (query.start, query.goal);
         let fs = &self.cspace.free;
-        let (cs, cg) = match free_ends(fs, s, g) {
+        let (cs, cg) = match free_ends(fs, self.mesh.as_ref(), s, g) {
             Ok(cones) => cones,
             Err(status) => return PlanResult::failed(status, 0, t0.elapsed().as_secs_f64()),
         };

@@ -7,15 +7,23 @@ use crate::{LegKind, PlanResult, Status};
 use geo::Coord;
 use std::time::Instant;
 use viaplan_geom::{Cone, FreeSpace};
+use viaplan_mesh::FreeMesh;
 use viaplan_search::{EdgeFilter, astar_filtered};
 
-/// The cones at the start and the goal, or the status saying which of them is not free.
-pub(crate) fn free_ends(fs: &FreeSpace, s: Coord<f64>, g: Coord<f64>) -> Result<(Cone, Cone), Status> {
-    let cs = fs.cone_at(s);
+/// The cones at the start and the goal (open where the triangulation shows the point inside a
+/// free face, else exact), or the status saying which of them is not free.
+pub(crate) fn free_ends(
+    fs: &FreeSpace,
+    mesh: Option<&FreeMesh>,
+    s: Coord<f64>,
+    g: Coord<f64>,
+) -> Result<(Cone, Cone), Status> {
+    let cone = |x: Coord<f64>| mesh.map_or_else(|| fs.cone_at(x), |m| m.cone_at(fs, x));
+    let cs = cone(s);
     if !cs.is_free() {
         return Err(Status::StartNotFree);
     }
-    let cg = fs.cone_at(g);
+    let cg = cone(g);
     if !cg.is_free() {
         return Err(Status::GoalNotFree);
     }
