@@ -171,8 +171,9 @@ impl HubLabels {
                 if u as usize >= n {
                     continue;
                 }
-                for i in self.range(u) {
-                    let (h, c) = (self.hub[i] as usize, cu + self.cost[i]);
+                let r = self.range(u);
+                for (&h, &hc) in self.hub[r.clone()].iter().zip(&self.cost[r]) {
+                    let (h, c) = (h as usize, cu + hc);
                     if c < best[h].0 {
                         if best[h].0.is_infinite() {
                             touched.push(h as u32);
@@ -181,18 +182,24 @@ impl HubLabels {
                     }
                 }
             }
-            // (cost, hub, source, target)
+            // The cheapest (cost, hub, source, target), in that order of ties.
             let mut found: Option<(f64, u32, u32, u32)> = None;
+            let mut bound = f64::INFINITY;
             for (k, &(v, cv)) in targets.iter().enumerate() {
                 if v as usize >= n {
                     continue;
                 }
-                for i in self.range(v) {
-                    let h = self.hub[i];
+                let r = self.range(v);
+                for (&h, &hc) in self.hub[r.clone()].iter().zip(&self.cost[r]) {
                     let (b, src) = best[h as usize];
-                    let c = b + self.cost[i] + cv;
-                    if c.is_finite() && found.is_none_or(|(fc, fh, fs, ft)| (c, h, src, k as u32) < (fc, fh, fs, ft)) {
+                    let c = b + hc + cv;
+                    // Most entries lose on cost alone; ties are ordered exactly.
+                    if c > bound || !c.is_finite() {
+                        continue;
+                    }
+                    if found.is_none_or(|(fc, fh, fs, ft)| c < fc || (c == fc && (h, src, k as u32) < (fh, fs, ft))) {
                         found = Some((c, h, src, k as u32));
+                        bound = c;
                     }
                 }
             }
