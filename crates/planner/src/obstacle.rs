@@ -252,9 +252,10 @@ impl ObstaclePlanner {
                 });
             }
             (Some(g), true) => {
-                options.progress.report("index", 0, 1);
                 let budget = options.index_memory.or(limit).unwrap_or(usize::MAX);
-                match HubLabels::build(QueryView { source: &GraphOnly(g) }, |e: ViewEdge| e.weight, budget) {
+                let report = |done: usize, total: usize| options.progress.report("index", done as u64, total as u64);
+                let view = QueryView { source: &GraphOnly(g) };
+                match HubLabels::build_with_progress(view, |e: ViewEdge| e.weight, budget, &report) {
                     Some(ch) => Some(ch),
                     None => {
                         return Err(PlanError::Unsupported {

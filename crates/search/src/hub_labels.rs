@@ -52,7 +52,21 @@ impl HubLabels {
     /// # Complexity
     /// One pruned Dijkstra per node; on graphs with small labels (road networks, visibility
     /// graphs of game maps), near-linear in the labels' total size times the degree.
-    pub fn build<G, F>(graph: G, mut cost: F, max_bytes: usize) -> Option<Self>
+    pub fn build<G, F>(graph: G, cost: F, max_bytes: usize) -> Option<Self>
+    where
+        G: IntoEdges + NodeIndexable,
+        F: FnMut(G::EdgeRef) -> f64,
+    {
+        Self::build_with_progress(graph, cost, max_bytes, &|_, _| {})
+    }
+
+    /// As [`HubLabels::build`], calling `progress(hubs done, hubs in all)` every 256 hubs.
+    pub fn build_with_progress<G, F>(
+        graph: G,
+        mut cost: F,
+        max_bytes: usize,
+        progress: &dyn Fn(usize, usize),
+    ) -> Option<Self>
     where
         G: IntoEdges + NodeIndexable,
         F: FnMut(G::EdgeRef) -> f64,
@@ -73,6 +87,9 @@ impl HubLabels {
         let mut touched = Vec::new();
         let mut heap = BinaryHeap::new();
         for (rank, &root) in order.iter().enumerate() {
+            if rank % 256 == 0 {
+                progress(rank, n);
+            }
             let rank = rank as u32;
             for &(h, c, _) in &labels[root as usize] {
                 root_cost[h as usize] = c;
@@ -116,6 +133,7 @@ impl HubLabels {
                 root_cost[h as usize] = f64::INFINITY;
             }
         }
+        progress(n, n);
         let mut out = HubLabels {
             off: Vec::with_capacity(n + 1),
             hub: Vec::with_capacity(total),
