@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use rayon::prelude::*;
 use viaplan_map::{Direction, Map as RustMap, Query};
-use viaplan_planner::{Gear, PlanResult, Planner as RustPlanner, PlannerOptions, Visibility, planner_by_name};
+use viaplan_planner::{Gear, PlanResult, Planner as RustPlanner, PlannerOptions, Prepared, Visibility};
 
 pyo3::create_exception!(
     _viaplan,
@@ -239,7 +239,7 @@ fn gear(g: Gear) -> &'static str {
 /// A planner prepared once for a map; plans from any thread.
 #[pyclass(name = "Planner", module = "viaplan", frozen)]
 struct PyPlanner {
-    inner: Box<dyn RustPlanner>,
+    inner: Prepared,
 }
 
 /// A `(x, y)` point from a tuple, list or array of two numbers.
@@ -290,6 +290,13 @@ impl PyPlanner {
                     "critical_angle" => o.obstacle.critical_angle = v.extract()?,
                     "leave_obstacles" => o.obstacle.leave_obstacles = v.extract()?,
                     "memory_limit" => o.obstacle.memory_limit = v.extract()?,
+                    "index" => {
+                        o.obstacle.index = v.extract()?;
+                        if o.obstacle.index {
+                            o.obstacle.visibility = Visibility::Precomputed;
+                        }
+                    }
+                    "index_memory" => o.obstacle.index_memory = v.extract()?,
                     "visibility" => {
                         o.obstacle.visibility = match v.extract::<String>()?.as_str() {
                             "auto" => Visibility::Auto,
@@ -322,20 +329,20 @@ impl PyPlanner {
                 "merged".into()
             }
         });
-        let inner = py.detach(|| planner_by_name(&name, m, &o)).map_err(|e| MapError::new_err(e.to_string()))?;
+        let inner = py.detach(|| Prepared::new(m.clone(), &name, &o)).map_err(|e| MapError::new_err(e.to_string()))?;
         Ok(PyPlanner { inner })
     }
 
     /// The planner's name.
     #[getter]
     fn name(&self) -> &'static str {
-        self.inner.name()
+        self.inner.planner.name()
     }
 
     /// Seconds the preparation took.
     #[getter]
     fn prepare_seconds(&self) -> f64 {
-        self.inner.scene().prepare_seconds
+        self.inner.planner.scene().prepare_seconds
     }
 
     /// Plans one query. Never raises for a path that does not exist: see `Result.status`.
@@ -350,7 +357,7 @@ impl PyPlanner {
     ) -> PyResult<PyResult_> {
         let (s, g) = (point(start, "start")?, point(goal, "goal")?);
         let q = Query { start: s, goal: g, start_heading, goal_heading, direction: self::direction(direction)? };
-        Ok(PyResult_ { inner: self.inner.plan(&q) })
+        Ok(PyResult_ { inner: self.inner.planner.plan(&q) })
     }
 
     /// Plans every `starts[i]` to `goals[i]` in parallel (all cores, the GIL released), in order.
@@ -375,7 +382,7 @@ impl PyPlanner {
             q.direction = d;
             queries.push(q);
         }
-        let planner = &self.inner;
+        let planner = &self.inner.planner;
         let results: Vec<PlanResult> = py.detach(|| queries.par_iter().map(|q| planner.plan(q)).collect());
         Ok(results.into_iter().map(|inner| PyResult_ { inner }).collect())
     }
@@ -399,15 +406,39 @@ impl PyPlanner {
                 .collect()
         };
         let (s, t) = (pts(&sources, "source")?, pts(&targets, "target")?);
-        let planner = &self.inner;
+        let planner = &self.inner.planner;
         let m = py.detach(|| planner.matrix(&s, &t));
         let lengths = m.iter().map(|r| r.iter().map(|e| e.map(|x| x.0)).collect()).collect();
         let costs = m.iter().map(|r| r.iter().map(|e| e.map(|x| x.1)).collect()).collect();
         Ok((lengths, costs))
     }
 
+    /// Saves the prepared planner and its map to `path` (a `.vpp` file, versioned and
+    /// checksummed), for `Planner.load`.
+    fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.write(&path)).map_err(|e| MapError::new_err(e.to_string()))
+    }
+
+    /// Loads a planner saved by `Planner.save` or `viaplan prepare`, without preparing again.
+    /// A truncated, damaged, foreign or other-version file raises `MapError` saying which.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let inner = py.detach(|| Prepared::read(&path)).map_err(|e| MapError::new_err(e.to_string()))?;
+        Ok(PyPlanner { inner })
+    }
+
+    /// The map the planner was prepared for.
+    #[getter]
+    fn map(&self) -> PyMap {
+        PyMap { inner: self.inner.map.clone() }
+    }
+
     fn __repr__(&self) -> String {
-        format!("Planner('{}', prepared in {:.3} s)", self.inner.name(), self.inner.scene().prepare_seconds)
+        format!(
+            "Planner('{}', prepared in {:.3} s)",
+            self.inner.planner.name(),
+            self.inner.planner.scene().prepare_seconds
+        )
     }
 }
 

@@ -179,3 +179,36 @@ def test_matrix_equals_single_plans():
             else:
                 assert math.isclose(lengths[i][j], one.length, rel_tol=1e-9)
                 assert math.isclose(costs[i][j], one.cost, rel_tol=1e-9)
+
+
+def test_a_saved_planner_loads_and_answers_the_same(tmp_path):
+    m, p = v1000()
+    path = tmp_path / "v1000.vpp"
+    p.save(str(path))
+    q = viaplan.Planner.load(path)
+    assert q.name == "obstacle" and len(q.map.queries) == len(m.queries)
+    for s, g in m.queries[:20]:
+        a, b = p.plan(s, g), q.plan(s, g)
+        assert (a.status, a.length) == (b.status, b.length)
+        assert np.array_equal(a.via_points, b.via_points)
+    data = path.read_bytes()
+    (tmp_path / "cut.vpp").write_bytes(data[: len(data) // 2])
+    with pytest.raises(viaplan.MapError, match="truncated"):
+        viaplan.Planner.load(tmp_path / "cut.vpp")
+    bad = bytearray(data)
+    bad[len(bad) // 2] ^= 0x40
+    (tmp_path / "bad.vpp").write_bytes(bytes(bad))
+    with pytest.raises(viaplan.MapError, match="damaged"):
+        viaplan.Planner.load(tmp_path / "bad.vpp")
+    with pytest.raises(viaplan.MapError, match="not a viaplan prepared file"):
+        viaplan.Planner.load(os.path.join(FIXTURES, "bench", "v1000.json"))
+
+
+def test_the_index_answers_as_the_search():
+    m, p = v1000()
+    q = viaplan.Planner(m, "obstacle", index=True)
+    for s, g in m.queries[:30]:
+        a, b = p.plan(s, g), q.plan(s, g)
+        assert a.status == b.status
+        if a.length is not None:
+            assert math.isclose(a.length, b.length, rel_tol=1e-9)

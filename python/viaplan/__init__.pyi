@@ -1,3 +1,4 @@
+import os
 """Type stubs of viaplan (the Rust extension `viaplan._viaplan`)."""
 
 from os import PathLike
@@ -91,7 +92,16 @@ class Planner:
         pose_step: float = ...,
         cusp_cost: float = ...,
         reverse_factor: float = ...,
+        index: bool = ...,
+        index_memory: Optional[int] = ...,
     ) -> None: ...
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Saves the prepared planner and its map (a versioned, checksummed `.vpp` file)."""
+    @staticmethod
+    def load(path: str | os.PathLike[str]) -> "Planner":
+        """Loads a saved planner without preparing again; MapError says what is wrong with a bad file."""
+    @property
+    def map(self) -> Map: ...
     @property
     def name(self) -> str: ...
     @property
