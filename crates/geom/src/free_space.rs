@@ -244,7 +244,11 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
         let st = Stored::deserialize(d)?;
         let n = st.vertices.len();
         let ids_ok = st.edges.iter().all(|e| (e.a_id as usize) < n && (e.b_id as usize) < n && e.region < st.regions);
-        if st.corner_wedges.len() != n || !ids_ok {
+        // Every region has edges: a count beyond them is damage (and must not size a buffer);
+        // coordinates are finite (the R-trees are built from them).
+        let finite = |c: &Coord<f64>| c.x.is_finite() && c.y.is_finite();
+        let coords_ok = st.vertices.iter().all(finite) && st.edges.iter().all(|e| finite(&e.a) && finite(&e.b));
+        if st.corner_wedges.len() != n || !ids_ok || !coords_ok || st.regions as usize > st.edges.len() + 1 {
             return Err(D::Error::custom("the free space's edges and corners do not match its vertices"));
         }
         let (trees, cones) = rayon::join(|| trees(&st.edges, st.regions), || st.cones.cones());

@@ -17,6 +17,7 @@ pub struct Map {
     /// Start/goal pairs to plan.
     pub queries: Vec<Query>,
     /// Where the data came from, printed on every picture of the map.
+    #[serde(with = "viaplan_store::optional_text")]
     pub attribution: Option<String>,
     /// Draw with y growing downward (grid maps); planning does not depend on it.
     pub y_down: bool,
@@ -161,6 +162,7 @@ pub struct Road {
     /// Traversable only from the first point towards the last.
     pub oneway: bool,
     /// A name for pictures and legs, if the source had one.
+    #[serde(with = "viaplan_store::optional_text")]
     pub name: Option<String>,
     /// The road runs on a bridge.
     pub bridge: bool,

@@ -240,19 +240,15 @@ impl Prepared {
             return Err(bad("damaged: the header's reserved bytes (byte offsets 56 to 59) are not zero"));
         }
         let payload = &bytes[HEADER..];
-        // The checksum is found while the contents decode (decoding any bytes is safe: it
-        // fails or gives a planner); nothing decoded is used unless the checksum matches.
-        let (computed, decoded) = rayon::join(
-            || checksum(&bytes[..52], payload),
-            || bincode::serde::decode_from_slice::<Payload, _>(payload, config()),
-        );
-        let stored = u32_at(52);
+        // Nothing is decoded unless the checksum matches.
+        let (stored, computed) = (u32_at(52), checksum(&bytes[..52], payload));
         if stored != computed {
             return Err(bad(format!(
                 "damaged: the contents' checksum is {computed:08x}, the header says {stored:08x}"
             )));
         }
-        let (p, used) = decoded.map_err(|e| bad(format!("damaged: the {name} planner does not decode: {e}")))?;
+        let (p, used): (Payload, usize) = bincode::serde::decode_from_slice(payload, config())
+            .map_err(|e| bad(format!("damaged: the {name} planner does not decode: {e}")))?;
         if used != payload.len() || p.planner.name() != name {
             return Err(bad(format!(
                 "damaged: the contents end at byte offset {} of {} or hold a {} planner where the header \

@@ -101,7 +101,7 @@ fn car_planner_round_trips() {
 
 fn small() -> Vec<u8> {
     let map = Map::from_json_str(
-        r#"{"boundary": [[0,0],[10,0],[10,10],[0,10]],
+        r#"{"boundary": [[0,0],[10,0],[10,10],[0,10]], "attribution": "a test map",
             "obstacles": [[[4,4],[6,4],[6,6],[4,6]], [[1,7],[3,7],[2,9]]],
             "roads": [[[0,1],[10,1]]]}"#,
     )
@@ -151,7 +151,7 @@ fn other_versions_and_foreign_files_say_what_they_are() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    #![proptest_config(ProptestConfig::with_cases(1000))]
 
     /// Any changed byte, anywhere, and any cut is refused with a message, never a panic.
     #[test]

@@ -270,3 +270,63 @@ pub mod polygons {
             .collect())
     }
 }
+
+/// `#[serde(with = "viaplan_store::optional_text")]` on an `Option<String>`: the text as a byte
+/// string, so that a damaged length is refused against the bytes there are (a decoder never
+/// reserves memory for a length it has not seen the bytes of).
+///
+/// ```
+/// #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
+/// struct S(#[serde(with = "viaplan_store::optional_text")] Option<String>);
+/// let cfg = bincode::config::standard();
+/// for s in [S(Some("Rue Grimaldi".into())), S(None)] {
+///     let bytes = bincode::serde::encode_to_vec(&s, cfg).unwrap();
+///     assert_eq!(bincode::serde::decode_from_slice::<S, _>(&bytes, cfg).unwrap().0, s);
+/// }
+/// ```
+pub mod optional_text {
+    use super::*;
+    use serde::{Deserialize, Serialize};
+
+    struct Out<'a>(&'a str);
+
+    impl Serialize for Out<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            s.serialize_bytes(self.0.as_bytes())
+        }
+    }
+
+    struct In(String);
+
+    impl<'de> Deserialize<'de> for In {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl Visitor<'_> for V {
+                type Value = In;
+                fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                    f.write_str("text as bytes")
+                }
+                fn visit_bytes<E: de::Error>(self, v: &[u8]) -> Result<In, E> {
+                    String::from_utf8(v.to_vec()).map(In).map_err(|_| E::custom("text that is not UTF-8"))
+                }
+            }
+            d.deserialize_bytes(V)
+        }
+    }
+
+    /// Writes the text, if any.
+    ///
+    /// # Errors
+    /// The serializer's.
+    pub fn serialize<S: Serializer>(v: &Option<String>, s: S) -> Result<S::Ok, S::Error> {
+        v.as_deref().map(Out).serialize(s)
+    }
+
+    /// Reads what [`serialize`] wrote.
+    ///
+    /// # Errors
+    /// Bytes that are not UTF-8, or the deserializer's.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+        Ok(Option::<In>::deserialize(d)?.map(|t| t.0))
+    }
+}

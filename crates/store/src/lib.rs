@@ -2,4 +2,4 @@
 
 mod flat_array;
 
-pub use flat_array::{Flat, flat, nested, polygons};
+pub use flat_array::{Flat, flat, nested, optional_text, polygons};
