@@ -407,15 +407,8 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, RoadsQuery<'b>>> for RoadsFilter<'a, 'b> {
 
     fn verify(&mut self, e: &ViewEdge) -> bool {
         let q = self.q;
-        let fs = &q.p.cspace.free;
         let (a, b) = (q.pos(e.source), q.pos(e.target));
-        if e.source == q.n() {
-            let cb = q.p.join_cone(b);
-            cb.is_free() && fs.segment_free(a, &q.cs, b, &cb)
-        } else {
-            let ca = q.p.join_cone(a);
-            ca.is_free() && fs.segment_free(a, &ca, b, &q.cg)
-        }
+        if e.source == q.n() { q.p.leg_from_clear(a, &q.cs, b) } else { q.p.leg_to_clear(a, b, &q.cg) }
     }
 }
 
@@ -540,6 +533,18 @@ impl RoadsPlanner {
         self.mesh.as_ref().map_or_else(|| fs.cone_at(x), |m| m.cone_at(fs, x))
     }
 
+    /// Whether the off-road leg from `s` (of cone `cs`) to the join point `j` is clear.
+    pub(crate) fn leg_from_clear(&self, s: Coord<f64>, cs: &Cone, j: Coord<f64>) -> bool {
+        let cj = self.join_cone(j);
+        cj.is_free() && self.cspace.free.segment_free(s, cs, j, &cj)
+    }
+
+    /// Whether the off-road leg from the join point `j` to `g` (of cone `cg`) is clear.
+    pub(crate) fn leg_to_clear(&self, j: Coord<f64>, g: Coord<f64>, cg: &Cone) -> bool {
+        let cj = self.join_cone(j);
+        cj.is_free() && self.cspace.free.segment_free(j, &cj, g, cg)
+    }
+
     /// One query on the contraction hierarchy: the start's joins seed the upward search
     /// forward (their off-road cost plus the way along the stretch to its nodes), the goal's
     /// joins seed it backward, and a join on the same stretch as the start's is tried
@@ -558,7 +563,7 @@ impl RoadsPlanner {
         (starts, goals): (&[usize], &[usize]),
         t0: Instant,
     ) -> PlanResult {
-        let (net, f, fs) = (&self.net, self.factor, &self.cspace.free);
+        let (net, f) = (&self.net, self.factor);
         let n = net.node_count() as u32;
         let node = |v: u32| net.nodes()[v as usize];
         let mut start_ok: Vec<Option<bool>> = vec![None; net.road_count()];
@@ -638,12 +643,10 @@ impl RoadsPlanner {
                 return PlanResult::failed(Status::NoPath, settled, t0.elapsed().as_secs_f64());
             };
             if start_ok[rs].is_none() {
-                let cb = self.join_cone(js);
-                start_ok[rs] = Some(cb.is_free() && fs.segment_free(s, cs, js, &cb));
+                start_ok[rs] = Some(self.leg_from_clear(s, cs, js));
             }
             if goal_ok[rg].is_none() {
-                let ca = self.join_cone(jg);
-                goal_ok[rg] = Some(ca.is_free() && fs.segment_free(jg, &ca, g, cg));
+                goal_ok[rg] = Some(self.leg_to_clear(jg, g, cg));
             }
             if start_ok[rs] != Some(true) || goal_ok[rg] != Some(true) {
                 // Walled in: check the cheapest legs of that end up to the one that failed now,
@@ -664,11 +667,7 @@ impl RoadsPlanner {
                     for &(_, r) in open.iter().take(upto) {
                         let j = if start { joins.starts[r] } else { joins.goals[r] }.map(|j| j.p);
                         let Some(j) = j else { continue };
-                        let cj = self.join_cone(j);
-                        ok[r] = Some(
-                            cj.is_free()
-                                && if start { fs.segment_free(s, cs, j, &cj) } else { fs.segment_free(j, &cj, g, cg) },
-                        );
+                        ok[r] = Some(if start { self.leg_from_clear(s, cs, j) } else { self.leg_to_clear(j, g, cg) });
                     }
                 };
                 if start_ok[rs] != Some(true) {

@@ -141,8 +141,7 @@ impl RoadsPlanner {
         let mut start_leg = vec![UNKNOWN; net.road_count()];
         let mut leg_clear = |r: usize, j: Join| -> bool {
             if start_leg[r] == UNKNOWN {
-                let cj = self.join_cone(j.p);
-                start_leg[r] = if cj.is_free() && fs.segment_free(s, &cs, j.p, &cj) { CLEAR } else { BLOCKED };
+                start_leg[r] = if self.leg_from_clear(s, &cs, j.p) { CLEAR } else { BLOCKED };
             }
             start_leg[r] == CLEAR
         };
@@ -240,8 +239,7 @@ impl RoadsPlanner {
             return state == CLEAR;
         }
         let (Some(cg), (_, j, _)) = (t.cone.as_ref(), t.joins[k]) else { return false };
-        let cj = self.join_cone(j.p);
-        let clear = cj.is_free() && self.cspace.free.segment_free(j.p, &cj, t.point, cg);
+        let clear = self.leg_to_clear(j.p, t.point, cg);
         t.legs[k].store(if clear { CLEAR } else { BLOCKED }, Ordering::Relaxed);
         clear
     }
