@@ -36,6 +36,21 @@ pub enum PreparedPlanner {
 }
 
 impl PreparedPlanner {
+    /// Prepares the planner called `name` (see [`PLANNERS`]) for `map`.
+    ///
+    /// # Errors
+    /// [`PlanError::UnknownPlanner`] for a name not in [`PLANNERS`]; whatever preparing that
+    /// planner can fail with.
+    pub fn new(name: &str, map: &Map, options: &PlannerOptions) -> Result<Self, PlanError> {
+        Ok(match name {
+            "obstacle" => ObstaclePlanner::new(map, &options.obstacle)?.into(),
+            "roads" => RoadsPlanner::new(map, &options.roads)?.into(),
+            "merged" => MergedPlanner::new(map, &options.obstacle, &options.roads)?.into(),
+            "car" => CarPlanner::with_options(map, &options.obstacle, options.car)?.into(),
+            _ => return Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") }),
+        })
+    }
+
     fn get(&self) -> &dyn Planner {
         match self {
             PreparedPlanner::Obstacle(p) => p.as_ref(),
@@ -157,15 +172,7 @@ impl Prepared {
     /// # Errors
     /// As [`crate::planner_by_name`].
     pub fn new(map: Map, name: &str, options: &PlannerOptions) -> Result<Self, PlanError> {
-        let planner = match name {
-            "obstacle" => ObstaclePlanner::new(&map, &options.obstacle)?.into(),
-            "roads" => RoadsPlanner::new(&map, &options.roads)?.into(),
-            "merged" => MergedPlanner::new(&map, &options.obstacle, &options.roads)?.into(),
-            "car" => CarPlanner::with_options(&map, &options.obstacle, options.car)?.into(),
-            _ => {
-                return Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") });
-            }
-        };
+        let planner = PreparedPlanner::new(name, &map, options)?;
         Ok(Prepared { map, planner })
     }
 

@@ -1,7 +1,4 @@
-use crate::{
-    CarOptions, CarPlanner, MergedPlanner, ObstacleOptions, ObstaclePlanner, PlanError, Planner, RoadsOptions,
-    RoadsPlanner,
-};
+use crate::{CarOptions, ObstacleOptions, PlanError, Planner, PreparedPlanner, RoadsOptions};
 use viaplan_map::Map;
 
 /// The planners this build knows, by the names the command line uses.
@@ -31,11 +28,5 @@ pub struct PlannerOptions {
 /// assert!(viaplan_planner::planner_by_name("teleport", &map, &Default::default()).is_err());
 /// ```
 pub fn planner_by_name(name: &str, map: &Map, options: &PlannerOptions) -> Result<Box<dyn Planner>, PlanError> {
-    match name {
-        "obstacle" => Ok(Box::new(ObstaclePlanner::new(map, &options.obstacle)?)),
-        "roads" => Ok(Box::new(RoadsPlanner::new(map, &options.roads)?)),
-        "merged" => Ok(Box::new(MergedPlanner::new(map, &options.obstacle, &options.roads)?)),
-        "car" => Ok(Box::new(CarPlanner::with_options(map, &options.obstacle, options.car)?)),
-        _ => Err(PlanError::UnknownPlanner { name: name.to_owned(), available: PLANNERS.join(", ") }),
-    }
+    Ok(Box::new(PreparedPlanner::new(name, map, options)?))
 }
