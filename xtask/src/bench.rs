@@ -543,25 +543,34 @@ fn obstacle_table(
             _ => "-".into(),
         };
         let mb = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.0} MB"));
-        table += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} nodes, {} edges, {} of {} ok, {} expanded (median) |\n",
+        // One row: viaplan's figures `x` beside polyanya's, then the notes.
+        let row = |label: &str, x: &Value, note: String| {
+            format!(
+                "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {note} |\n",
+                num(x, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
+                secs(num(x, "preprocess_s")),
+                secs(pp),
+                ratio(num(x, "preprocess_s"), pp),
+                secs(num(x, "query_median_s")),
+                secs(num(x, "query_p95_s")),
+                secs(pm),
+                secs(p95),
+                ratio(num(x, "query_median_s"), pm),
+                mb(num(x, "peak_rss_mb")),
+                mb(p.as_ref().and_then(|p| num(p, "peak_rss_mb"))),
+            )
+        };
+        table += &row(
             name,
-            num(&v, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
-            secs(num(&v, "preprocess_s")),
-            secs(pp),
-            ratio(num(&v, "preprocess_s"), pp),
-            secs(num(&v, "query_median_s")),
-            secs(num(&v, "query_p95_s")),
-            secs(pm),
-            secs(p95),
-            ratio(num(&v, "query_median_s"), pm),
-            mb(num(&v, "peak_rss_mb")),
-            mb(p.as_ref().and_then(|p| num(p, "peak_rss_mb"))),
-            num(&v, "nodes").unwrap_or(0.0),
-            num(&v, "edges").map_or("on demand".into(), |e| format!("{e:.0}")),
-            num(&v, "ok").unwrap_or(0.0),
-            num(&v, "queries").unwrap_or(0.0),
-            num(&v, "expanded_median").unwrap_or(0.0),
+            &v,
+            format!(
+                "{} nodes, {} edges, {} of {} ok, {} expanded (median)",
+                num(&v, "nodes").unwrap_or(0.0),
+                num(&v, "edges").map_or("on demand".into(), |e| format!("{e:.0}")),
+                num(&v, "ok").unwrap_or(0.0),
+                num(&v, "queries").unwrap_or(0.0),
+                num(&v, "expanded_median").unwrap_or(0.0),
+            ),
         );
         // The index (hub labels), where it builds in seconds: on the random-polygon maps
         // v50000 and above its labels grow too large (see the README).
@@ -569,21 +578,9 @@ fn obstacle_table(
             let mut cmd = Command::new(bin.join("viaplan-bench"));
             cmd.arg(path).args(["--spread", "40", "--repeat", "1", "--query-repeat", "5", "--index"]);
             if let Some(x) = viaplan_bench(cmd)? {
-                table += &format!(
-                    "| {name} + index | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | index {:.1} MiB (hub labels; its build is most of the preparation) |\n",
-                    num(&x, "vertices").map_or("-".into(), |x| format!("{x:.0}")),
-                    secs(num(&x, "preprocess_s")),
-                    secs(pp),
-                    ratio(num(&x, "preprocess_s"), pp),
-                    secs(num(&x, "query_median_s")),
-                    secs(num(&x, "query_p95_s")),
-                    secs(pm),
-                    secs(p95),
-                    ratio(num(&x, "query_median_s"), pm),
-                    mb(num(&x, "peak_rss_mb")),
-                    mb(p.as_ref().and_then(|p| num(p, "peak_rss_mb"))),
-                    num(&x, "index_bytes").unwrap_or(0.0) / (1024.0 * 1024.0),
-                );
+                let mib = num(&x, "index_bytes").unwrap_or(0.0) / (1024.0 * 1024.0);
+                let note = format!("index {mib:.1} MiB (hub labels; its build is most of the preparation)");
+                table += &row(&format!("{name} + index"), &x, note);
             }
         }
     }
