@@ -2,6 +2,7 @@
 //! with off-road legs from the start and to the goal.
 
 use crate::parts::{Part, decode2};
+use crate::roads_seeds::{ReverseNetwork, Seed, undominated};
 use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{Leg, LegKind, MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
@@ -13,7 +14,7 @@ use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
 use viaplan_graph::{RoadNetwork, dist};
 use viaplan_map::{Map, Query};
-use viaplan_search::{ContractionHierarchy, EdgeFilter, Landmarks};
+use viaplan_search::{ContractionHierarchy, EdgeFilter, Landmarks, Sweep};
 
 /// Settings of the roads planner.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,6 +68,10 @@ pub struct RoadsPlanner {
     landmarks: Landmarks,
     /// The contraction hierarchy of the network, when queries use it.
     ch: Option<ContractionHierarchy>,
+    /// The network's edges reversed, for the goal side's seeds and the matrix.
+    pub(crate) reversed: ReverseNetwork,
+    /// The hierarchy's one-to-all order, for the bounds on a query's seeds.
+    sweep: Option<Sweep>,
     pub(crate) factor: f64,
     prepare_seconds: f64,
 }
@@ -118,7 +123,8 @@ impl<'de> serde::Deserialize<'de> for RoadsPlanner {
         );
         let (cspace, (mesh, rest)) = (cspace.map_err(D::Error::custom)?, others.map_err(D::Error::custom)?);
         let (net, stretches, landmarks, ch, factor, prepare_seconds) = rest;
-        Ok(RoadsPlanner { cspace, net, mesh, stretches, landmarks, ch, factor, prepare_seconds })
+        let (reversed, sweep) = (ReverseNetwork::new(&net), ch.as_ref().map(Sweep::new));
+        Ok(RoadsPlanner { cspace, net, mesh, stretches, landmarks, ch, reversed, sweep, factor, prepare_seconds })
     }
 }
 
@@ -154,6 +160,8 @@ impl RoadsPlanner {
             .then(|| ContractionHierarchy::build(QueryView { source: &RoadsOnly(&net) }, |e: ViewEdge| e.weight));
         Ok(RoadsPlanner {
             cspace,
+            reversed: ReverseNetwork::new(&net),
+            sweep: ch.as_ref().map(Sweep::new),
             net,
             mesh,
             stretches,
@@ -445,34 +453,34 @@ impl RoadsPlanner {
 
     /// The roads whose join to `p` could be on a route from `p` to `q` (or back) cheaper than
     /// `best`: a route through the join `j` of road `r` costs at least `factor |p j|` off road
-    /// plus the cheapest cost per unit (`min(factor, 1)`) times `|j q|`. Found nearest first; the
-    /// search stops at `best / factor`. Sorted by index.
+    /// plus the cheapest cost per unit (`m = min(factor, 1)`) times `|j q|`. As `|j q|` is at
+    /// least `|p q| - |p j|`, no road farther from `p` than `best / factor` or than
+    /// `(best - m |p q|) / (factor - m)` can pass, so only the stretches within that radius are
+    /// looked at. Sorted by index.
     fn roads_that_may_help(&self, p: Coord<f64>, q: Coord<f64>, best: f64) -> Vec<usize> {
         if !best.is_finite() {
             return (0..self.net.road_count()).collect();
         }
         let (f, m) = (self.factor, self.factor.min(1.0));
         let pad = 1.0 + 1e-9;
-        let r2 = (best / f * pad + 1e-9).powi(2);
-        let mut seen = vec![false; self.net.road_count()];
-        let mut out = Vec::new();
-        for (item, d2) in self.stretches.nearest_neighbor_iter_with_distance_2(&[p.x, p.y]) {
-            if d2 > r2 {
-                break;
-            }
-            let r = item.data as usize;
-            if std::mem::replace(&mut seen[r], true) {
-                continue;
-            }
-            // The first stretch of a road met is its nearest: the join is on it.
-            let (a, b) = (item.geom().from, item.geom().to);
-            let (_, j) = viaplan_geom::closest_on_segment(Coord { x: a[0], y: a[1] }, Coord { x: b[0], y: b[1] }, p);
-            if (f * d2.sqrt() + m * dist(j, q)) < best * pad + 1e-9 {
-                out.push(r);
-            }
+        let mut radius = best / f;
+        if f > m {
+            radius = radius.min((best - m * dist(p, q)).max(0.0) / (f - m));
         }
-        out.sort_unstable();
-        out
+        // Generous: the radius only narrows the stretches looked at; the test below is exact.
+        let radius = radius * (1.0 + 1e-6) + 1e-6;
+        let mut near = vec![false; self.net.road_count()];
+        for item in self.stretches.locate_within_distance([p.x, p.y], radius * radius) {
+            near[item.data as usize] = true;
+        }
+        (0..self.net.road_count())
+            .filter(|&r| near[r])
+            .filter(|&r| {
+                self.net
+                    .closest_on_road(r, p)
+                    .is_some_and(|(_, _, j)| f * dist(p, j) + m * dist(j, q) < best * pad + 1e-9)
+            })
+            .collect()
     }
 
     /// One search with the start joined to the roads `starts` and the goal to `goals`.
@@ -485,13 +493,14 @@ impl RoadsPlanner {
         cg: Cone,
         starts: &[usize],
         goals: &[usize],
+        bound: f64,
         t0: Instant,
     ) -> PlanResult {
         let net = &self.net;
         let n = net.node_count() as u32;
         let joins = Joins::some(net, s, g, n + 2, Some((starts, goals)));
         if let Some(ch) = &self.ch {
-            return self.plan_on_hierarchy(ch, s, g, &cs, &cg, &joins, (starts, goals), t0);
+            return self.plan_on_hierarchy(ch, s, g, &cs, &cg, &joins, (starts, goals), bound, t0);
         }
         let q = RoadsQuery { p: self, s, g, cs, cg, joins };
         let mut filter = RoadsFilter { q: &q };
@@ -548,9 +557,13 @@ impl RoadsPlanner {
     /// One query on the contraction hierarchy: the start's joins seed the upward search
     /// forward (their off-road cost plus the way along the stretch to its nodes), the goal's
     /// joins seed it backward, and a join on the same stretch as the start's is tried
-    /// directly. The off-road legs of the best route are then checked; a blocked one is
-    /// dropped and the query repeated (so only the legs a best route would use are checked,
-    /// as the A* checks its lazy edges).
+    /// directly. Before the searches, the seeds are thinned, exactly: with a `bound` (the cost
+    /// of a route already found), one-to-all sweeps of the hierarchy give every node's cost
+    /// from all start seeds and to all goal seeds, and a seed that cannot be on a route within
+    /// the bound is dropped; then a seed another clear seed matches over the network is dropped
+    /// too ([`undominated`]), which checks the off-road legs of the seeds kept and of no other.
+    /// A join tried along one stretch is checked when it is the best, and the query repeated if
+    /// its leg is blocked.
     #[allow(clippy::too_many_arguments)]
     fn plan_on_hierarchy(
         &self,
@@ -561,6 +574,7 @@ impl RoadsPlanner {
         cg: &Cone,
         joins: &Joins,
         (starts, goals): (&[usize], &[usize]),
+        bound: f64,
         t0: Instant,
     ) -> PlanResult {
         let (net, f) = (&self.net, self.factor);
@@ -573,31 +587,57 @@ impl RoadsPlanner {
             (None, None);
         // Seeds, with the connector (road) each came from; rebuilt for a side only when one of
         // its legs was found blocked.
-        let mut sources: Vec<(u32, f64, usize)> = Vec::new();
-        let mut targets: Vec<(u32, f64, usize)> = Vec::new();
+        let mut sources: Vec<Seed> = Vec::new();
+        let mut targets: Vec<Seed> = Vec::new();
+        // A seed whose cost plus the least the rest could cost exceeds `bound` cannot help.
+        let m = f.min(1.0);
+        let limit = bound * (1.0 + 1e-9) + 1e-9;
+        let seeds = |list: &[Seed]| list.iter().map(|x| (x.0, x.1)).collect::<Vec<_>>();
         let mut out = Vec::new();
         loop {
-            if fwd.is_none() {
-                // The start connectors' ways onto the network, after their off-road legs.
-                sources.clear();
+            if fwd.is_none() || bwd.is_none() {
+                // The start connectors' ways onto the network, after their off-road legs, and
+                // the ways off the network onto the goal connectors, then their off-road legs.
+                let mut from: Vec<Seed> = Vec::new();
                 for &r in starts.iter().filter(|&&r| start_ok[r] != Some(false)) {
                     let Some(j) = joins.starts[r] else { continue };
                     let c = f * dist(s, j.p);
                     out.clear();
                     joins.connector_edges(net, joins.first + r as u32, (NONE, g), f, &mut out);
-                    sources.extend(out.iter().filter(|e| e.target < n).map(|e| (e.target, c + e.weight, r)));
+                    from.extend(out.iter().filter(|e| e.target < n).map(|e| (e.target, c + e.weight, r)));
                 }
-            }
-            if bwd.is_none() {
-                // The ways off the network onto the goal connectors, then their off-road legs.
-                targets.clear();
+                from.retain(|x| x.1 + m * dist(node(x.0), g) <= limit);
+                let mut to: Vec<Seed> = Vec::new();
                 for (x, conn, w) in joins.goal_exits(net) {
                     let r = joins.goal_road(conn);
                     if goal_ok[r] != Some(false)
                         && let Some(j) = joins.goals[r]
                     {
-                        targets.push((x, w + f * dist(j.p, g), r));
+                        to.push((x, w + f * dist(j.p, g), r));
                     }
+                }
+                to.retain(|x| x.1 + m * dist(s, node(x.0)) <= limit);
+                // With a bound, the exact costs over the network to every node from all the
+                // start's seeds and to all the goal's (legs not checked: lower bounds) rule out
+                // every seed that cannot be on a route within it.
+                if let Some(sweep) = self.sweep.as_ref().filter(|_| bound.is_finite()) {
+                    let to_goal = sweep.costs_to(ch, &seeds(&to));
+                    from.retain(|x| x.1 + to_goal[x.0 as usize] <= limit);
+                    let from_start = sweep.costs_from(ch, &seeds(&from));
+                    to.retain(|x| from_start[x.0 as usize] + x.1 <= limit);
+                }
+                if fwd.is_none() {
+                    let clear = |r: usize| {
+                        *start_ok[r]
+                            .get_or_insert_with(|| joins.starts[r].is_some_and(|j| self.leg_from_clear(s, cs, j.p)))
+                    };
+                    sources = undominated(net, &self.reversed, &from, false, clear);
+                }
+                if bwd.is_none() {
+                    let clear = |r: usize| {
+                        *goal_ok[r].get_or_insert_with(|| joins.goals[r].is_some_and(|j| self.leg_to_clear(j.p, g, cg)))
+                    };
+                    targets = undominated(net, &self.reversed, &to, true, clear);
                 }
             }
             // Along one stretch from the start's join to the goal's.
@@ -610,7 +650,6 @@ impl RoadsPlanner {
                     }
                 }
             }
-            let seeds = |list: &[(u32, f64, usize)]| list.iter().map(|x| (x.0, x.1)).collect::<Vec<_>>();
             // Only the side whose legs changed is searched again.
             let f_search = fwd.get_or_insert_with(|| {
                 let x = ch.forward(&seeds(&sources));
@@ -711,14 +750,14 @@ impl Planner for RoadsPlanner {
         // search is repeated with them only if there are any new ones. Exact: any other join
         // costs at least the cost already found.
         let (mut js, mut jg) = (self.roads_near(s, NEAR_ROADS), self.roads_near(g, NEAR_ROADS));
-        let mut result = self.plan_joined(s, g, cs.clone(), cg.clone(), &js, &jg, t0);
+        let mut result = self.plan_joined(s, g, cs.clone(), cg.clone(), &js, &jg, f64::INFINITY, t0);
         let best = result.cost.unwrap_or(f64::INFINITY);
         let (ws, wg) = (self.roads_that_may_help(s, g, best), self.roads_that_may_help(g, s, best));
         if ws.iter().any(|r| js.binary_search(r).is_err()) || wg.iter().any(|r| jg.binary_search(r).is_err()) {
             js = union(&js, &ws);
             jg = union(&jg, &wg);
             let expanded = result.expanded;
-            result = self.plan_joined(s, g, cs, cg, &js, &jg, t0);
+            result = self.plan_joined(s, g, cs, cg, &js, &jg, best, t0);
             result.expanded += expanded;
         }
         result

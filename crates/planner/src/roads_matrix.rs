@@ -36,37 +36,14 @@ pub(crate) struct RoadTarget {
 /// How many of a target's nearest clear joins rule out the exits they beat.
 const DOMINATORS: usize = 8;
 
-/// The network's edges reversed (CSR): `(offsets, (tail, length))`.
-type Reversed = (Vec<u32>, Vec<(u32, f64)>);
-
 impl RoadsPlanner {
     /// Every target's joins and the exits that may end a route (see [`RoadTarget`]).
     pub(crate) fn road_targets(&self, targets: &[Coord<f64>]) -> Vec<RoadTarget> {
         use rayon::prelude::*;
-        let net = &self.net;
-        let n = net.node_count();
-        let mut offsets = vec![0u32; n + 1];
-        for v in 0..n {
-            for (w, _) in net.out_edges(v) {
-                offsets[w as usize + 1] += 1;
-            }
-        }
-        for v in 0..n {
-            offsets[v + 1] += offsets[v];
-        }
-        let mut fill = offsets.clone();
-        let mut tails = vec![(0u32, 0.0); offsets[n] as usize];
-        for v in 0..n {
-            for (w, len) in net.out_edges(v) {
-                tails[fill[w as usize] as usize] = (v as u32, len);
-                fill[w as usize] += 1;
-            }
-        }
-        let reversed = (offsets, tails);
-        targets.par_iter().map(|&t| self.road_target(t, &reversed)).collect()
+        targets.par_iter().map(|&t| self.road_target(t)).collect()
     }
 
-    fn road_target(&self, t: Coord<f64>, (offsets, tails): &Reversed) -> RoadTarget {
+    fn road_target(&self, t: Coord<f64>) -> RoadTarget {
         let (net, f) = (&self.net, self.factor);
         let cone = Some(self.cspace.free.cone_at(t)).filter(Cone::is_free);
         if cone.is_none() {
@@ -109,7 +86,7 @@ impl RoadsPlanner {
                 continue;
             }
             to_target[v as usize] = c;
-            for &(u, len) in &tails[offsets[v as usize] as usize..offsets[v as usize + 1] as usize] {
+            for &(u, len) in self.reversed.in_edges(v as usize) {
                 if c + len < to_target[u as usize] {
                     heap.push(Reverse((OrdF64(c + len), u)));
                 }

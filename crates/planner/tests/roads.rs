@@ -235,3 +235,68 @@ proptest! {
         }
     }
 }
+
+fn many_roads() -> impl Strategy<Value = Vec<Road>> {
+    prop::collection::vec((prop::collection::vec((0i32..24, 0i32..24), 2..4), any::<bool>()), 12..24).prop_map(|v| {
+        v.into_iter()
+            .filter_map(|(pts, oneway)| {
+                let mut points: Vec<Coord<f64>> = pts.into_iter().map(|(x, y)| c(x as f64, y as f64)).collect();
+                points.dedup();
+                (points.len() >= 2 && !retraces(&points)).then_some(Road { points, oneway, ..Road::default() })
+            })
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// More roads than the first search joins (8 per end), so the bounded second search, the
+    /// seeds other seeds beat and the legs checked only when needed all take part: costs equal
+    /// the oracle without obstacles, and equal the matrix (which joins every road) with them.
+    #[test]
+    fn bounded_joins_with_many_roads_are_exact(
+        roads in many_roads(),
+        blocks in prop::collection::vec((0i32..23, 0i32..23), 0..12),
+        s in (0i32..48, 0i32..48),
+        g in (0i32..48, 0i32..48),
+        factor in 0.5..4.0f64,
+        hierarchy in any::<bool>(),
+    ) {
+        prop_assume!(roads.len() > 8);
+        let (s, g) = (c(f64::from(s.0) * 0.5, f64::from(s.1) * 0.5), c(f64::from(g.0) * 0.5, f64::from(g.1) * 0.5));
+        let options = RoadsOptions { off_road_factor: factor, contraction_hierarchy: hierarchy, ..Default::default() };
+        if blocks.is_empty() || factor < 1.0 {
+            let map = Map { roads: roads.clone(), ..Map::default() };
+            let p = RoadsPlanner::new(&map, &options).expect("prepare");
+            let r = p.plan(&Query::new([s.x, s.y], [g.x, g.y]));
+            let want = oracle(&roads, s, g, factor);
+            match (r.cost, want) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * b.max(1.0), "planner {a}, oracle {b}"),
+                (None, None) => {}
+                (a, b) => prop_assert!(false, "planner {:?}, oracle {:?}", a, b),
+            }
+        }
+        let obstacles = blocks
+            .iter()
+            .map(|&(x, y)| {
+                let (x, y) = (f64::from(x) + 0.25, f64::from(y) + 0.25);
+                viaplan_map::Obstacle::polygon(geo::Polygon::new(
+                    geo::LineString::from(vec![(x, y), (x + 0.5, y), (x + 0.5, y + 0.5), (x, y + 0.5)]),
+                    vec![],
+                ))
+            })
+            .collect();
+        let map = Map { roads, obstacles, ..Map::default() };
+        let p = RoadsPlanner::new(&map, &options).expect("prepare");
+        let r = p.plan(&Query::new([s.x, s.y], [g.x, g.y]));
+        let m = p.matrix(&[s], &[g]);
+        match (m[0][0], r.length.zip(r.cost)) {
+            (Some((ml, mc)), Some((l, cost))) => {
+                prop_assert!((mc - cost).abs() <= 1e-9 * cost.max(1.0), "matrix cost {mc}, plan {cost}");
+                prop_assert!((ml - l).abs() <= 1e-9 * l.max(1.0), "matrix length {ml}, plan {l}");
+            }
+            (None, None) => {}
+            (a, b) => prop_assert!(false, "matrix {:?}, plan {:?}", a, b),
+        }
+    }
+}

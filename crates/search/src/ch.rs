@@ -14,10 +14,10 @@ const ARC_BYTES: usize = std::mem::size_of::<Arc>() + 4;
 
 /// An edge of the hierarchy: an original edge or a shortcut over `mid` made of two edges.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-struct Arc {
-    from: u32,
-    to: u32,
-    weight: f64,
+pub(crate) struct Arc {
+    pub(crate) from: u32,
+    pub(crate) to: u32,
+    pub(crate) weight: f64,
     /// The two edges a shortcut stands for (`NONE` for an original edge).
     first: u32,
     second: u32,
@@ -38,13 +38,13 @@ struct Arc {
 /// ```
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContractionHierarchy {
-    arcs: Vec<Arc>,
+    pub(crate) arcs: Vec<Arc>,
     /// Per node, the arcs leaving it upward (to a node contracted later).
-    up_off: Vec<u32>,
-    up: Vec<u32>,
+    pub(crate) up_off: Vec<u32>,
+    pub(crate) up: Vec<u32>,
     /// Per node, the arcs entering it from a node contracted later (for the backward search).
-    down_off: Vec<u32>,
-    down: Vec<u32>,
+    pub(crate) down_off: Vec<u32>,
+    pub(crate) down: Vec<u32>,
     shortcuts: usize,
 }
 
@@ -327,6 +327,11 @@ pub struct UpwardSearch {
 }
 
 impl UpwardSearch {
+    /// What the search settled: (node, cost, the arc it was reached by).
+    pub(crate) fn reached(&self) -> &[(u32, f64, u32)] {
+        &self.reached
+    }
+
     /// Nodes settled.
     pub fn settled(&self) -> usize {
         self.reached.len()

@@ -6,9 +6,11 @@ mod filter;
 mod heap;
 mod hub_labels;
 mod landmarks;
+mod sweep;
 
 pub use astar::{SearchOutcome, astar, astar_filtered};
 pub use ch::{ContractionHierarchy, UpwardSearch};
 pub use filter::{EdgeFilter, NoFilter};
 pub use hub_labels::HubLabels;
 pub use landmarks::{Landmarks, costs_from};
+pub use sweep::Sweep;

@@ -58,3 +58,35 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    /// One-to-all sweeps (both ways, several seeds) equal Dijkstra from every seed.
+    #[test]
+    fn sweep_costs_equal_dijkstra(
+        (n, edges) in graph(),
+        seeds in prop::collection::vec((0usize..40, 0u8..5), 1..4),
+    ) {
+        let mut g = DiGraph::<(), f64>::new();
+        for _ in 0..n {
+            g.add_node(());
+        }
+        for &(a, b, w) in &edges {
+            g.add_edge(NodeIndex::new(a), NodeIndex::new(b), f64::from(w));
+        }
+        let ch = ContractionHierarchy::build(&g, |e| *e.weight());
+        let sweep = viaplan_search::Sweep::new(&ch);
+        let seeds: Vec<(u32, f64)> = seeds.iter().map(|&(v, c)| ((v % n) as u32, f64::from(c))).collect();
+        let mut reversed = g.clone();
+        reversed.reverse();
+        for (graph, got) in [(&g, sweep.costs_from(&ch, &seeds)), (&reversed, sweep.costs_to(&ch, &seeds))] {
+            let mut want = vec![f64::INFINITY; n];
+            for &(a, ca) in &seeds {
+                for (v, d) in petgraph::algo::dijkstra(graph, NodeIndex::new(a as usize), None, |e| *e.weight()) {
+                    want[v.index()] = want[v.index()].min(ca + d);
+                }
+            }
+            prop_assert_eq!(got, want);
+        }
+    }
+}
