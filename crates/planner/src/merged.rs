@@ -25,7 +25,29 @@ pub struct MergedPlanner {
     road_cones: Vec<Cone>,
     factor: f64,
     max_leg: f64,
+    /// With a longest inner leg and a precomputed visibility graph: every prepared node's
+    /// off-road candidates that involve a road node, found once at preparation.
+    legs: Option<LegTable>,
     prepare_seconds: f64,
+}
+
+/// Per prepared node (road nodes, then obstacle corners), the nodes its off-road legs to or
+/// from road nodes may reach within the longest inner leg: a road node's candidates as the
+/// shadow sweep finds them, and each corner's road nodes (the road nodes that list it: the
+/// sweep only ever adds candidates, and the legs are checked when the search uses them, so
+/// the edges that survive are those that are clear either way). CSR.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct LegTable {
+    #[serde(with = "viaplan_store::flat")]
+    offsets: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
+    targets: Vec<u32>,
+}
+
+impl LegTable {
+    fn of(&self, v: u32) -> &[u32] {
+        &self.targets[self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize]
+    }
 }
 
 impl MergedPlanner {
@@ -42,15 +64,108 @@ impl MergedPlanner {
         let net = crate::search::road_network(map);
         let road_tree = NodeTree::from_points(net.nodes());
         let road_cones = net.nodes().iter().map(|&p| obstacle.cspace.free.cone_at(p)).collect();
-        Ok(MergedPlanner {
+        let mut planner = MergedPlanner {
             obstacle,
             net,
             road_tree,
             road_cones,
             factor: roads.off_road_factor,
             max_leg: roads.max_off_road_leg.unwrap_or(f64::INFINITY),
-            prepare_seconds: t0.elapsed().as_secs_f64(),
-        })
+            legs: None,
+            prepare_seconds: 0.0,
+        };
+        if planner.max_leg.is_finite() && planner.obstacle.graph.is_some() {
+            planner.legs = Some(planner.leg_table());
+        }
+        planner.prepare_seconds = t0.elapsed().as_secs_f64();
+        Ok(planner)
+    }
+
+    /// The off-road candidates of every road node, and their reverse for the corners.
+    fn leg_table(&self) -> LegTable {
+        use rayon::prelude::*;
+        let (r, total) = (self.net.node_count(), self.net.node_count() + self.obstacle.nodes.len());
+        let lists: Vec<Vec<u32>> = (0..r as u32)
+            .into_par_iter()
+            .map(|v| {
+                let mut out = Vec::new();
+                self.off_road_from(v, self.net.nodes()[v as usize], &[], true, self.max_leg, &mut out);
+                out.into_iter().map(|e| e.target).collect()
+            })
+            .collect();
+        let mut counts = vec![0u32; total + 1];
+        for (v, list) in lists.iter().enumerate() {
+            counts[v + 1] += list.len() as u32;
+            for &t in list.iter().filter(|&&t| t as usize >= r) {
+                counts[t as usize + 1] += 1;
+            }
+        }
+        for v in 0..total {
+            counts[v + 1] += counts[v];
+        }
+        let mut fill = counts.clone();
+        let mut targets = vec![0u32; counts[total] as usize];
+        for (v, list) in lists.iter().enumerate() {
+            for &t in list {
+                targets[fill[v] as usize] = t;
+                fill[v] += 1;
+            }
+        }
+        // A corner's road nodes, by road node.
+        for (v, list) in lists.iter().enumerate() {
+            for &t in list.iter().filter(|&&t| t as usize >= r) {
+                targets[fill[t as usize] as usize] = v as u32;
+                fill[t as usize] += 1;
+            }
+        }
+        LegTable { offsets: counts, targets }
+    }
+
+    fn r(&self) -> u32 {
+        self.net.node_count() as u32
+    }
+
+    fn corner(&self, v: u32) -> Option<&viaplan_graph::PathNode> {
+        v.checked_sub(self.r()).and_then(|i| self.obstacle.nodes.get(i as usize))
+    }
+
+    /// Off-road candidate edges from point `x` (node `v`): obstacle corners that `x` reaches on
+    /// a tangent (when `corners`), and, from the start and from corners, road nodes; legs at
+    /// most `radius` long.
+    fn off_road_from(
+        &self,
+        v: u32,
+        x: Coord<f64>,
+        blocked: &[(Coord<f64>, Coord<f64>)],
+        corners: bool,
+        radius: f64,
+        out: &mut Vec<ViewEdge>,
+    ) {
+        let (r, f) = (self.r(), self.factor);
+        if !corners && v < r {
+            return;
+        }
+        let o = &self.obstacle;
+        let corner = self.corner(v).copied();
+        let fs = &o.cspace.free;
+        // One set of shadows for both kinds of target.
+        let shadows = Shadows::around(fs, x, blocked, radius);
+        if corners {
+            shadows.candidates(&o.node_pos, &o.node_tree, corner.map(|_| v - r), |j| {
+                let b = &o.nodes[j as usize];
+                if b.tangent(x) && corner.is_none_or(|a| a.tangent(b.pos)) {
+                    out.push(ViewEdge { source: v, target: r + j, weight: f * dist(x, b.pos) });
+                }
+            });
+        }
+        if v >= r {
+            shadows.candidates(self.net.nodes(), &self.road_tree, None, |j| {
+                let p = self.net.nodes()[j as usize];
+                if corner.is_none_or(|a| a.tangent(p)) {
+                    out.push(ViewEdge { source: v, target: j, weight: f * dist(x, p) });
+                }
+            });
+        }
     }
 }
 
@@ -77,8 +192,26 @@ impl MergedQuery<'_> {
         self.start() + 1
     }
     fn corner(&self, v: u32) -> Option<&viaplan_graph::PathNode> {
-        v.checked_sub(self.r()).and_then(|i| self.p.obstacle.nodes.get(i as usize))
+        self.p.corner(v)
     }
+    /// The off-road candidates of prepared node `v` that involve a road node: from the table
+    /// when there is one, else by a sweep (road nodes only; a corner without the table sweeps
+    /// for corners and road nodes together, see `edges_from`).
+    fn prepared_legs(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        let f = self.p.factor;
+        match &self.p.legs {
+            Some(t) => {
+                let x = self.pos(v);
+                out.extend(t.of(v).iter().map(|&w| ViewEdge {
+                    source: v,
+                    target: w,
+                    weight: f * dist(x, self.pos(w)),
+                }));
+            }
+            None => self.p.off_road_from(v, self.pos(v), &[], true, self.p.max_leg, out),
+        }
+    }
+
     fn pos(&self, v: u32) -> Coord<f64> {
         let r = self.r();
         if v < r {
@@ -91,45 +224,6 @@ impl MergedQuery<'_> {
             self.g
         } else {
             self.joins.pos(v).unwrap_or(self.s)
-        }
-    }
-
-    /// Off-road candidate edges from point `x` (node `v`): obstacle corners that `x` reaches on
-    /// a tangent, and, from the start and from corners, road nodes. Between prepared nodes the
-    /// legs are at most `max_leg` long.
-    fn off_road_from(
-        &self,
-        v: u32,
-        x: Coord<f64>,
-        blocked: &[(Coord<f64>, Coord<f64>)],
-        corners: bool,
-        out: &mut Vec<ViewEdge>,
-    ) {
-        let (r, f) = (self.r(), self.p.factor);
-        if !corners && v < r {
-            return;
-        }
-        let o = &self.p.obstacle;
-        let corner = self.corner(v).copied();
-        let fs = &o.cspace.free;
-        let radius = if v == self.start() { f64::INFINITY } else { self.p.max_leg };
-        // One set of shadows for both kinds of target.
-        let shadows = Shadows::around(fs, x, blocked, radius);
-        if corners {
-            shadows.candidates(&o.node_pos, &o.node_tree, corner.map(|_| v - r), |j| {
-                let b = &o.nodes[j as usize];
-                if b.tangent(x) && corner.is_none_or(|a| a.tangent(b.pos)) {
-                    out.push(ViewEdge { source: v, target: r + j, weight: f * dist(x, b.pos) });
-                }
-            });
-        }
-        if v >= r {
-            shadows.candidates(self.p.net.nodes(), &self.p.road_tree, None, |j| {
-                let p = self.p.net.nodes()[j as usize];
-                if corner.is_none_or(|a| a.tangent(p)) {
-                    out.push(ViewEdge { source: v, target: j, weight: f * dist(x, p) });
-                }
-            });
         }
     }
 }
@@ -150,7 +244,7 @@ impl EdgeSource for MergedQuery<'_> {
             if self.road_sees_goal[v as usize] {
                 out.push(ViewEdge { source: v, target: g, weight: f * dist(self.pos(v), self.g) });
             }
-            self.off_road_from(v, self.pos(v), &[], true, out);
+            self.prepared_legs(v, out);
         } else if let Some(a) = self.corner(v).copied() {
             // Corner to corner from the precomputed graph if there is one, else by a sweep.
             let graph = self.p.obstacle.graph.as_ref();
@@ -163,14 +257,18 @@ impl EdgeSource for MergedQuery<'_> {
                     }),
                 );
             }
-            self.off_road_from(v, a.pos, &[(a.last, a.first)], graph.is_none(), out);
+            if graph.is_some() && self.p.legs.is_some() {
+                self.prepared_legs(v, out);
+            } else {
+                self.p.off_road_from(v, a.pos, &[(a.last, a.first)], graph.is_none(), self.p.max_leg, out);
+            }
             if a.tangent(self.g) {
                 out.push(ViewEdge { source: v, target: g, weight: f * dist(a.pos, self.g) });
             }
         } else if v == self.start() {
             out.push(ViewEdge { source: v, target: g, weight: f * dist(self.s, self.g) });
             self.joins.start_edges(v, self.s, f, out);
-            self.off_road_from(v, self.s, &[], true, out);
+            self.p.off_road_from(v, self.s, &[], true, f64::INFINITY, out);
         } else if v > g {
             self.joins.connector_edges(net, v, (g, self.g), f, out);
         }
@@ -273,5 +371,71 @@ impl Planner for MergedPlanner {
         let mut s = self.obstacle.scene();
         s.prepare_seconds = self.prepare_seconds;
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geo::{LineString, Polygon};
+    use proptest::prelude::*;
+    use viaplan_map::{Obstacle, Road};
+
+    fn scene() -> impl Strategy<Value = (Map, Vec<Query>, f64, f64)> {
+        let rects = prop::collection::vec((0i32..16, 0i32..16, 1i32..4, 1i32..4), 0..8);
+        let roads = prop::collection::vec((prop::collection::vec((0i32..20, 0i32..20), 2..4), any::<bool>()), 1..6);
+        let ends = prop::collection::vec((0i32..20, 0i32..20, 0i32..20, 0i32..20), 1..6);
+        (rects, roads, ends, 1.0..2.0f64, 1.0..12.0f64).prop_map(|(rects, roads, ends, f, leg)| {
+            let obstacles = rects
+                .into_iter()
+                .map(|(x, y, w, h)| {
+                    let (x, y, w, h) = (f64::from(x), f64::from(y), f64::from(w), f64::from(h));
+                    let ring = vec![(x, y), (x + w, y), (x + w, y + h), (x, y + h)];
+                    Obstacle::polygon(Polygon::new(LineString::from(ring), vec![]))
+                })
+                .collect();
+            let roads = roads
+                .into_iter()
+                .filter_map(|(pts, oneway)| {
+                    let mut points: Vec<Coord<f64>> =
+                        pts.into_iter().map(|(x, y)| Coord { x: f64::from(x) + 0.5, y: f64::from(y) + 0.5 }).collect();
+                    points.dedup();
+                    (points.len() >= 2).then_some(Road { points, oneway, ..Road::default() })
+                })
+                .collect();
+            let queries = ends
+                .into_iter()
+                .map(|(a, b, c, d)| {
+                    let p = |v: i32| f64::from(v) + 0.25;
+                    Query::new([p(a), p(b)], [p(c), p(d)])
+                })
+                .collect();
+            (Map { obstacles, roads, ..Map::default() }, queries, f, leg)
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+        /// The table of legs to and from road nodes gives the costs the sweeps at each
+        /// expansion give.
+        #[test]
+        fn the_leg_table_changes_no_cost((map, queries, f, leg) in scene()) {
+            prop_assume!(!map.roads.is_empty());
+            let roads = RoadsOptions { off_road_factor: f, max_off_road_leg: Some(leg), ..RoadsOptions::default() };
+            let obstacle = ObstacleOptions { visibility: crate::Visibility::Precomputed, ..ObstacleOptions::default() };
+            let with = MergedPlanner::new(&map, &obstacle, &roads).expect("prepare");
+            prop_assert!(with.legs.is_some());
+            let mut without = with.clone();
+            without.legs = None;
+            for q in &queries {
+                let (a, b) = (with.plan(q), without.plan(q));
+                prop_assert_eq!(a.status, b.status);
+                match (a.cost, b.cost) {
+                    (Some(x), Some(y)) => prop_assert!((x - y).abs() <= 1e-9 * y.max(1.0), "table {x}, sweeps {y}"),
+                    (None, None) => {}
+                    (x, y) => prop_assert!(false, "table {:?}, sweeps {:?}", x, y),
+                }
+            }
+        }
     }
 }

@@ -87,6 +87,10 @@ fn roads_and_merged_planners_round_trip_with_their_hierarchy_and_restrictions() 
     let mut options = PlannerOptions::default();
     round_trip(map.clone(), "roads", &options, &queries);
     round_trip(map.clone(), "merged", &options, &queries);
+    // With a longest inner leg: the merged planner's table of legs to and from road nodes.
+    options.roads.max_off_road_leg = Some(60.0);
+    round_trip(map.clone(), "merged", &options, &queries);
+    options.roads.max_off_road_leg = None;
     options.roads.contraction_hierarchy = false;
     round_trip(map, "roads", &options, &queries);
 }
