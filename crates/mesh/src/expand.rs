@@ -71,10 +71,20 @@ struct Expansion<'m, F> {
     rays: Vec<(u32, bool)>,
     /// Rays walked, and whether the walk knew its start was clear.
     walked: HashMap<u32, bool>,
+    /// Every face walked, when asked for (with repeats).
+    faces: Option<Vec<u32>>,
     emit: F,
 }
 
 impl<F: FnMut(u32, bool)> Expansion<'_, F> {
+    /// Face `f` is walked: some of it may be seen.
+    #[inline]
+    fn walk_face(&mut self, f: u32) {
+        if let Some(faces) = &mut self.faces {
+            faces.push(f);
+        }
+    }
+
     #[inline]
     fn report(&mut self, v: u32, certain: bool) {
         if v < self.mesh.n_free {
@@ -134,6 +144,8 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     let other = m.nbr[f as usize][k];
                     let free_side = m.kind[f as usize] == FaceKind::Free
                         || (other != NONE && m.kind[other as usize] == FaceKind::Free);
+                    // The edge bounds `f`: every point along it is in that face's closure.
+                    self.walk_face(f);
                     clear = clear && free_side;
                     self.report(next, clear);
                     o = next;
@@ -144,6 +156,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     FaceKind::Mixed => clear = false,
                     FaceKind::Free => {}
                 }
+                self.walk_face(f);
                 // Strictly inside the face: cross its far edge and walk on through faces.
                 let (mut face, mut k, mut x, mut y) = (f, j, a, b);
                 loop {
@@ -159,6 +172,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                         FaceKind::Mixed => clear = false,
                         FaceKind::Free => {}
                     }
+                    self.walk_face(g);
                     let tg = m.tri[g as usize];
                     let (mut ix, mut iy, mut iw) = (0, 0, 0);
                     for (i, &v) in tg.iter().enumerate() {
@@ -239,6 +253,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     None => return,
                 }
             };
+            self.walk_face(s.face);
             let t = m.tri[s.face as usize];
             let (mut ia, mut ib, mut io) = (0, 0, 0);
             for (i, &v) in t.iter().enumerate() {
@@ -299,6 +314,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
             if kind == FaceKind::Blocked {
                 continue;
             }
+            self.walk_face(f);
             let t = m.tri[f as usize];
             let j = t.iter().position(|&x| x == v).unwrap_or(0);
             let (a, b) = (t[(j + 1) % 3], t[(j + 2) % 3]);
@@ -318,6 +334,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         if kind == FaceKind::Blocked {
             return;
         }
+        self.walk_face(f);
         let free = kind == FaceKind::Free;
         let t = m.tri[f as usize];
         for k in 0..3 {
@@ -359,6 +376,7 @@ impl FreeMesh {
             stack: Vec::new(),
             rays: Vec::new(),
             walked: HashMap::new(),
+            faces: None,
             emit,
         };
         e.start_at_vertex(v);
@@ -369,7 +387,61 @@ impl FreeMesh {
     /// [`FreeMesh::visible_from_vertex`]. Returns `false` (and reports nothing) when `p` lies
     /// outside the mesh's frame, where the caller needs another way.
     pub fn visible_from_point(&self, fs: &FreeSpace, p: Coord<f64>, emit: impl FnMut(u32, bool)) -> bool {
-        let Some(at) = self.locate(p) else { return false };
+        self.expand_from_point(fs, p, false, emit).is_some()
+    }
+
+    /// As [`FreeMesh::visible_from_point`], and every face the expansion walks, sorted, each
+    /// once: every point of the closed free space inside the frame seen from `p` lies in the
+    /// closure of one of them (see [`FreeMesh::faces_at`]; a point outside the frame has no
+    /// face and is not culled), so points prepared with their faces (road nodes, say) are
+    /// culled at the cost of the expansion, not of the map. `None` when `p` is outside.
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_mesh::FreeMesh;
+    /// let wall = polygon![(x: 2., y: -10.), (x: 3., y: -10.), (x: 3., y: 10.), (x: 2., y: 10.)];
+    /// let bound = polygon![(x: -10., y: -10.), (x: 10., y: -10.), (x: 10., y: 10.), (x: -10., y: 10.)];
+    /// let fs = FreeSpace::new(&[wall], Some(std::slice::from_ref(&bound)));
+    /// let mesh = FreeMesh::new(&fs).unwrap();
+    /// let walked = mesh.faces_seen_from_point(&fs, coord! { x: 0., y: 0. }, |_, _| {}).unwrap();
+    /// let holds = |p| mesh.faces_at(p).iter().any(|f| walked.binary_search(f).is_ok());
+    /// assert!(holds(coord! { x: -9., y: 9. })); // in the same room
+    /// assert!(!holds(coord! { x: 6., y: 0. })); // behind the wall
+    /// ```
+    pub fn faces_seen_from_point(
+        &self,
+        fs: &FreeSpace,
+        p: Coord<f64>,
+        emit: impl FnMut(u32, bool),
+    ) -> Option<Vec<u32>> {
+        let mut faces = self.expand_from_point(fs, p, true, emit)?.unwrap_or_default();
+        faces.sort_unstable();
+        faces.dedup();
+        Some(faces)
+    }
+
+    /// The faces whose closure holds `p`: one inside a face, two on an edge, the fan around a
+    /// vertex; none outside the frame.
+    pub fn faces_at(&self, p: Coord<f64>) -> Vec<u32> {
+        match self.locate(p) {
+            Some(Located::Face(f)) => vec![f],
+            Some(Located::Edge(faces)) => faces,
+            Some(Located::Vertex(v)) => self.fan(v).to_vec(),
+            None => Vec::new(),
+        }
+    }
+
+    /// The expansion from the point `p` (with the faces walked when `faces`); `None` outside
+    /// the frame.
+    fn expand_from_point(
+        &self,
+        fs: &FreeSpace,
+        p: Coord<f64>,
+        faces: bool,
+        emit: impl FnMut(u32, bool),
+    ) -> Option<Option<Vec<u32>>> {
+        let at = self.locate(p)?;
         let mut e = Expansion {
             mesh: self,
             fs,
@@ -378,6 +450,7 @@ impl FreeMesh {
             stack: Vec::new(),
             rays: Vec::new(),
             walked: HashMap::new(),
+            faces: faces.then(Vec::new),
             emit,
         };
         match at {
@@ -386,6 +459,6 @@ impl FreeMesh {
             Located::Vertex(v) => e.start_at_vertex(v),
         }
         e.run();
-        true
+        Some(e.faces)
     }
 }

@@ -185,3 +185,54 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// Every point seen from a free point (inside the mesh's frame) lies in a face the expansion
+    /// walks: lattice points,
+    /// obstacle corners, and points along obstacle sides and on the segments between corners.
+    #[test]
+    fn every_point_seen_lies_in_a_face_walked(
+        obstacles in scene(),
+        bounded in any::<bool>(),
+        from in prop::collection::vec((-2i32..44, -2i32..44), 1..4),
+        to in prop::collection::vec((-4i32..88, -4i32..88), 1..40),
+    ) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        let mut targets: Vec<Coord<f64>> = to.iter().map(|&(x, y)| Coord { x: x as f64 * 0.25, y: y as f64 * 0.25 }).collect();
+        for o in &obstacles {
+            let ring = &o.exterior().0;
+            for w in ring.windows(2) {
+                targets.push(w[0]);
+                targets.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
+            }
+        }
+        for (x, y) in from {
+            let p = Coord { x: x as f64 * 0.5, y: y as f64 * 0.5 };
+            if !fs.point_free(p) {
+                continue;
+            }
+            // Points on the lines from p through every corner, beyond it: seen along an edge.
+            let mut all = targets.clone();
+            for v in fs.vertices() {
+                all.push(Coord { x: 2.0 * v.x - p.x, y: 2.0 * v.y - p.y });
+            }
+            let Some(walked) = mesh.faces_seen_from_point(&fs, p, |_, _| {}) else { continue };
+            let cp = fs.cone_at(p);
+            for &q in &all {
+                let cq = fs.cone_at(q);
+                if q != p && cq.is_free() && fs.segment_free(p, &cp, q, &cq) {
+                    let faces = mesh.faces_at(q);
+                    if faces.is_empty() {
+                        continue; // outside the frame: not the mesh's to cull
+                    }
+                    prop_assert!(
+                        faces.iter().any(|f| walked.binary_search(f).is_ok()),
+                        "{:?} sees {:?}, in faces {:?}, none walked", p, q, faces
+                    );
+                }
+            }
+        }
+    }
+}

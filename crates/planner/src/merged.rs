@@ -28,6 +28,13 @@ pub struct MergedPlanner {
     /// With a longest inner leg and a precomputed visibility graph: every prepared node's
     /// off-road candidates that involve a road node, found once at preparation.
     legs: Option<LegTable>,
+    /// The faces of the obstacle planner's triangulation that hold each road node, as (face,
+    /// road node) sorted, and the road nodes outside its frame: what the start and the goal
+    /// may see of the road network follows from the faces their expansion walks.
+    #[serde(with = "viaplan_store::flat")]
+    road_faces: Vec<[u32; 2]>,
+    #[serde(with = "viaplan_store::flat")]
+    roads_outside: Vec<u32>,
     prepare_seconds: f64,
 }
 
@@ -72,8 +79,20 @@ impl MergedPlanner {
             factor: roads.off_road_factor,
             max_leg: roads.max_off_road_leg.unwrap_or(f64::INFINITY),
             legs: None,
+            road_faces: Vec::new(),
+            roads_outside: Vec::new(),
             prepare_seconds: 0.0,
         };
+        if let Some(mesh) = &planner.obstacle.mesh {
+            for (v, &p) in planner.net.nodes().iter().enumerate() {
+                let faces = mesh.faces_at(p);
+                if faces.is_empty() {
+                    planner.roads_outside.push(v as u32);
+                }
+                planner.road_faces.extend(faces.into_iter().map(|f| [f, v as u32]));
+            }
+            planner.road_faces.sort_unstable();
+        }
         if planner.max_leg.is_finite() && planner.obstacle.graph.is_some() {
             planner.legs = Some(planner.leg_table());
         }
@@ -123,6 +142,51 @@ impl MergedPlanner {
 
     fn r(&self) -> u32 {
         self.net.node_count() as u32
+    }
+
+    /// What the point `x` may see, by triangular expansion: the path nodes (obstacle corners)
+    /// and the road nodes, each sorted and once; a superset of those it sees. `None` without a
+    /// triangulation or outside its frame.
+    fn seen_from(&self, x: Coord<f64>) -> Option<(Vec<u32>, Vec<u32>)> {
+        let o = &self.obstacle;
+        let mesh = o.mesh.as_ref()?;
+        let mut corners = Vec::new();
+        let faces = mesh.faces_seen_from_point(&o.cspace.free, x, |w, _| {
+            if let Some(&j) = o.node_of.get(w as usize).filter(|&&j| j != u32::MAX) {
+                corners.push(j);
+            }
+        })?;
+        let mut roads = self.roads_outside.clone();
+        for f in faces {
+            let first = self.road_faces.partition_point(|e| e[0] < f);
+            roads.extend(self.road_faces[first..].iter().take_while(|e| e[0] == f).map(|e| e[1]));
+        }
+        for list in [&mut corners, &mut roads] {
+            list.sort_unstable();
+            list.dedup();
+        }
+        Some((corners, roads))
+    }
+
+    /// The start's off-road candidate edges (node `v`, at `x`): corners it reaches on a
+    /// tangent and road nodes, unlimited in length.
+    fn start_legs(&self, v: u32, x: Coord<f64>, out: &mut Vec<ViewEdge>) {
+        let Some((corners, roads)) = self.seen_from(x) else {
+            return self.off_road_from(v, x, &[], true, f64::INFINITY, out);
+        };
+        let (r, f, o) = (self.r(), self.factor, &self.obstacle);
+        for j in corners {
+            let b = &o.nodes[j as usize];
+            if b.pos != x && b.tangent(x) {
+                out.push(ViewEdge { source: v, target: r + j, weight: f * dist(x, b.pos) });
+            }
+        }
+        for j in roads {
+            let p = self.net.nodes()[j as usize];
+            if p != x {
+                out.push(ViewEdge { source: v, target: j, weight: f * dist(x, p) });
+            }
+        }
     }
 
     fn corner(&self, v: u32) -> Option<&viaplan_graph::PathNode> {
@@ -268,7 +332,7 @@ impl EdgeSource for MergedQuery<'_> {
         } else if v == self.start() {
             out.push(ViewEdge { source: v, target: g, weight: f * dist(self.s, self.g) });
             self.joins.start_edges(v, self.s, f, out);
-            self.p.off_road_from(v, self.s, &[], true, f64::INFINITY, out);
+            self.p.start_legs(v, self.s, out);
         } else if v > g {
             self.joins.connector_edges(net, v, (g, self.g), f, out);
         }
@@ -351,7 +415,12 @@ impl Planner for MergedPlanner {
         let r = self.net.node_count() as u32;
         let start = r + self.obstacle.nodes.len() as u32;
         let mut road_sees_goal = vec![false; self.net.node_count()];
-        visible_candidates(fs, self.net.nodes(), &self.road_tree, g, &[], None, |j| road_sees_goal[j as usize] = true);
+        match self.seen_from(g) {
+            Some((_, roads)) => roads.into_iter().for_each(|j| road_sees_goal[j as usize] = true),
+            None => visible_candidates(fs, self.net.nodes(), &self.road_tree, g, &[], None, |j| {
+                road_sees_goal[j as usize] = true
+            }),
+        }
         let joins = Joins::new(&self.net, s, g, start + 2);
         let q = MergedQuery { p: self, s, g, cs, cg, joins, road_sees_goal };
         let mut filter = MergedFilter { q: &q };
@@ -416,8 +485,8 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
-        /// The table of legs to and from road nodes gives the costs the sweeps at each
-        /// expansion give.
+        /// The table of legs to and from road nodes, and the start's and the goal's legs from
+        /// the triangulation, give the costs the sweeps give.
         #[test]
         fn the_leg_table_changes_no_cost((map, queries, f, leg) in scene()) {
             prop_assume!(!map.roads.is_empty());
@@ -427,6 +496,7 @@ mod tests {
             prop_assert!(with.legs.is_some());
             let mut without = with.clone();
             without.legs = None;
+            without.obstacle.mesh = None;
             for q in &queries {
                 let (a, b) = (with.plan(q), without.plan(q));
                 prop_assert_eq!(a.status, b.status);
