@@ -3,6 +3,7 @@
 mod error;
 mod expand;
 mod mesh;
+mod walk;
 
 pub use error::MeshError;
 pub use mesh::FreeMesh;

@@ -236,3 +236,37 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// The straight walk through the faces agrees with the exact segment test whenever it
+    /// decides: between lattice points, corners and side midpoints.
+    #[test]
+    fn the_straight_walk_agrees_with_the_segment_test(
+        obstacles in scene(),
+        bounded in any::<bool>(),
+        points in prop::collection::vec((-4i32..88, -4i32..88), 2..30),
+    ) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        let mut pts: Vec<Coord<f64>> = points.iter().map(|&(x, y)| Coord { x: x as f64 * 0.25, y: y as f64 * 0.25 }).collect();
+        for o in obstacles.iter().take(3) {
+            let ring = &o.exterior().0;
+            for w in ring.windows(2) {
+                pts.push(w[0]);
+                pts.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
+            }
+        }
+        let mut decided = 0;
+        for (i, &a) in pts.iter().enumerate() {
+            for &b in &pts[i + 1..] {
+                let Some(walk) = mesh.walk_segment(a, b) else { continue };
+                decided += 1;
+                let (ca, cb) = (fs.cone_at(a), fs.cone_at(b));
+                let exact = ca.is_free() && cb.is_free() && fs.segment_free(a, &ca, b, &cb);
+                prop_assert_eq!(walk, exact, "{:?} to {:?}", a, b);
+            }
+        }
+        prop_assert!(decided > 0 || pts.len() < 3);
+    }
+}

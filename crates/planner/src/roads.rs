@@ -542,14 +542,21 @@ impl RoadsPlanner {
         self.mesh.as_ref().map_or_else(|| fs.cone_at(x), |m| m.cone_at(fs, x))
     }
 
-    /// Whether the off-road leg from `s` (of cone `cs`) to the join point `j` is clear.
+    /// Whether the off-road leg from `s` (of cone `cs`) to the join point `j` is clear: the
+    /// straight walk through the triangulation where it decides, else the exact test.
     pub(crate) fn leg_from_clear(&self, s: Coord<f64>, cs: &Cone, j: Coord<f64>) -> bool {
+        if let Some(clear) = self.mesh.as_ref().and_then(|m| m.walk_segment(s, j)) {
+            return clear;
+        }
         let cj = self.join_cone(j);
         cj.is_free() && self.cspace.free.segment_free(s, cs, j, &cj)
     }
 
     /// Whether the off-road leg from the join point `j` to `g` (of cone `cg`) is clear.
     pub(crate) fn leg_to_clear(&self, j: Coord<f64>, g: Coord<f64>, cg: &Cone) -> bool {
+        if let Some(clear) = self.mesh.as_ref().and_then(|m| m.walk_segment(j, g)) {
+            return clear;
+        }
         let cj = self.join_cone(j);
         cj.is_free() && self.cspace.free.segment_free(j, &cj, g, cg)
     }

@@ -1,0 +1,72 @@
+//! A segment walked straight through the triangulation: from the face of one end, across the
+//! edges the segment crosses, to the face of the other. Crossing an obstacle or boundary edge
+//! properly (through its inside, from one side to the other) proves the segment blocked; running
+//! through free faces only, crossing every edge strictly, proves it clear. Anything in between
+//! (an end on an edge or a vertex, a vertex on the segment, a face of overlapping obstacles) is
+//! left to the exact segment test. Every decision is an exact orientation test.
+
+use crate::mesh::{FaceKind, FreeMesh, Located, NONE};
+use geo::Coord;
+use viaplan_geom::orient;
+
+impl FreeMesh {
+    /// Whether the segment from `a` to `b` lies in the closed free space, when the walk through
+    /// the faces decides it: `Some(false)` when it properly crosses an obstacle or boundary edge
+    /// (or an end lies inside a blocked face), `Some(true)` when both ends lie strictly inside
+    /// free faces and every face between is free and entered across the inside of an edge,
+    /// `None` otherwise (ask `FreeSpace::segment_free`). Its cost follows the faces crossed:
+    /// a segment that runs into a nearby wall is refused after a few.
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_mesh::FreeMesh;
+    /// let sq = polygon![(x: 0., y: 0.), (x: 2., y: 0.), (x: 2., y: 2.), (x: 0., y: 2.)];
+    /// let fs = FreeSpace::new(&[sq], None);
+    /// let mesh = FreeMesh::new(&fs).unwrap();
+    /// assert_eq!(mesh.walk_segment(coord! { x: -1., y: 1. }, coord! { x: 3., y: 1.3 }), Some(false));
+    /// assert_eq!(mesh.walk_segment(coord! { x: -1., y: -1.5 }, coord! { x: 3., y: -0.5 }), Some(true));
+    /// ```
+    pub fn walk_segment(&self, a: Coord<f64>, b: Coord<f64>) -> Option<bool> {
+        let Located::Face(mut f) = self.locate(a)? else { return None };
+        let mut all_free = true;
+        for _ in 0..self.tri.len() + 1 {
+            match self.kind[f as usize] {
+                FaceKind::Blocked => return Some(false),
+                FaceKind::Mixed => all_free = false,
+                FaceKind::Free => {}
+            }
+            let t = self.tri[f as usize];
+            let p = [self.pos[t[0] as usize], self.pos[t[1] as usize], self.pos[t[2] as usize]];
+            // The edge opposite vertex k runs from p[k + 1] to p[k + 2]; the inside is on its
+            // left. `b` beyond an edge's line: the segment leaves the face through that edge
+            // or through a vertex.
+            let beyond: [bool; 3] = std::array::from_fn(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) < 0);
+            if !beyond.iter().any(|&x| x) {
+                // `b` is in this closed face: clear only strictly inside a free face.
+                let inside = (0..3).all(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) > 0);
+                return (inside && all_free && self.kind[f as usize] == FaceKind::Free).then_some(true);
+            }
+            // The side of the line a-b each vertex lies on.
+            let side: [i8; 3] = std::array::from_fn(|k| orient(a, b, p[k]));
+            // The exit: an edge with `b` beyond it whose ends lie strictly on either side of
+            // the segment's line (right end to the right, left end to the left, seen from a).
+            let exit = (0..3).find(|&k| beyond[k] && side[(k + 1) % 3] < 0 && side[(k + 2) % 3] > 0);
+            let Some(k) = exit else {
+                // Through a vertex (or along an edge): the exact test decides.
+                return None;
+            };
+            if self.walls[f as usize] & (1 << k) != 0 {
+                // Across the inside of an obstacle or boundary edge, from this face's side to
+                // the other: into an obstacle or out of the work space.
+                return Some(false);
+            }
+            let g = self.nbr[f as usize][k];
+            if g == NONE {
+                return None;
+            }
+            f = g;
+        }
+        None
+    }
+}
