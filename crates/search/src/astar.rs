@@ -86,7 +86,7 @@ pub fn astar<G, K, FG, FC, FH>(
 ) -> SearchOutcome<G::NodeId, K>
 where
     G: IntoEdges + NodeIndexable,
-    K: Measure + Copy,
+    K: Measure + Copy + 'static,
     FG: FnMut(G::NodeId) -> bool,
     FC: FnMut(G::EdgeRef) -> K,
     FH: FnMut(G::NodeId) -> K,
@@ -111,25 +111,26 @@ pub fn astar_filtered<G, K, FG, FC, FH, F>(
 ) -> SearchOutcome<G::NodeId, K>
 where
     G: IntoEdges + NodeIndexable,
-    K: Measure + Copy,
+    K: Measure + Copy + 'static,
     FG: FnMut(G::NodeId) -> bool,
     FC: FnMut(G::EdgeRef) -> K,
     FH: FnMut(G::NodeId) -> K,
     F: EdgeFilter<G>,
 {
     let n = graph.node_bound();
-    let mut closed = FixedBitSet::with_capacity(n);
-    // Best g among queued non-lazy entries; lazy entries neither prune nor get pruned by it.
-    let mut best_g: Vec<Option<K>> = vec![None; n];
-    let mut parent: Vec<usize> = vec![usize::MAX; n];
-    let mut g_closed: Vec<K> = vec![K::default(); n];
-    let mut heap = BinaryHeap::new();
+    // The per-node state lives in a thread's scratch arrays, reused and reset over the nodes
+    // touched only: a query that expands a few nodes of a large graph does not pay for
+    // allocating and clearing arrays of the graph's size. (A nested search takes a fresh set.)
+    let mut st = Scratch::<K>::take(n);
     let s = graph.to_index(start);
-    best_g[s] = Some(K::default());
+    let mut heap = BinaryHeap::new();
+    st.touch(s);
+    st.best_g[s] = Some(K::default());
     heap.push(Entry { f: heuristic(start), g: K::default(), node: s, parent: usize::MAX, edge: None, lazy: false });
     let (mut expanded, mut verified) = (0usize, 0usize);
+    let mut found = None;
     while let Some(Entry { g, node, parent: par, edge, lazy, .. }) = heap.pop() {
-        if closed.contains(node) {
+        if st.closed.contains(node) {
             continue;
         }
         if lazy {
@@ -140,40 +141,96 @@ where
                 }
             }
         }
-        closed.insert(node);
-        parent[node] = par;
-        g_closed[node] = g;
+        st.touch(node);
+        st.closed.insert(node);
+        st.parent[node] = par;
         expanded += 1;
         let id = graph.from_index(node);
         if is_goal(id) {
             let mut path = vec![id];
             let mut cur = node;
-            while parent[cur] != usize::MAX {
-                cur = parent[cur];
+            while st.parent[cur] != usize::MAX {
+                cur = st.parent[cur];
                 path.push(graph.from_index(cur));
             }
             path.reverse();
-            return SearchOutcome { path: Some((g, path)), expanded, verified };
+            found = Some((g, path));
+            break;
         }
         let pred = (par != usize::MAX).then(|| graph.from_index(par));
         for e in graph.edges(id) {
             let t = graph.to_index(e.target());
-            if closed.contains(t) || !filter.admit(pred, &e) {
+            if st.closed.contains(t) || !filter.admit(pred, &e) {
                 continue;
             }
             let ng = g + edge_cost(e);
             let lazy = filter.is_lazy(&e);
-            if let Some(b) = best_g[t] {
+            if let Some(b) = st.best_g[t] {
                 if ng >= b {
                     continue;
                 }
             }
             if !lazy {
-                best_g[t] = Some(ng);
+                st.touch(t);
+                st.best_g[t] = Some(ng);
             }
             let f = ng + heuristic(e.target());
             heap.push(Entry { f, g: ng, node: t, parent: node, edge: Some(e), lazy });
         }
     }
-    SearchOutcome { path: None, expanded, verified }
+    st.give_back();
+    SearchOutcome { path: found, expanded, verified }
+}
+
+/// A search's per-node state: the best queued cost (non-lazy entries), the parent of each
+/// closed node, the closed set, and the nodes touched (to reset).
+struct Scratch<K> {
+    best_g: Vec<Option<K>>,
+    parent: Vec<usize>,
+    closed: FixedBitSet,
+    touched: Vec<usize>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Option<Box<dyn std::any::Any>>> = const { std::cell::RefCell::new(None) };
+}
+
+impl<K: Copy + 'static> Scratch<K> {
+    /// This thread's scratch for cost type `K`, for graphs of `n` nodes (fresh when there is
+    /// none or another search holds it).
+    fn take(n: usize) -> Self {
+        let kept = SCRATCH.with(|cell| cell.try_borrow_mut().ok().and_then(|mut c| c.take()));
+        let mut st = match kept.and_then(|b| b.downcast::<Scratch<K>>().ok()) {
+            Some(b) => *b,
+            None => Scratch { best_g: Vec::new(), parent: Vec::new(), closed: FixedBitSet::new(), touched: Vec::new() },
+        };
+        if st.best_g.len() < n {
+            st.best_g.resize(n, None);
+            st.parent.resize(n, usize::MAX);
+            st.closed.grow(n);
+        }
+        st
+    }
+
+    #[inline]
+    fn touch(&mut self, v: usize) {
+        if self.best_g[v].is_none() && !self.closed.contains(v) {
+            self.touched.push(v);
+        }
+    }
+
+    /// Resets what this search touched and keeps the arrays for the next.
+    fn give_back(mut self) {
+        for &v in &self.touched {
+            self.best_g[v] = None;
+            self.parent[v] = usize::MAX;
+            self.closed.set(v, false);
+        }
+        self.touched.clear();
+        SCRATCH.with(|cell| {
+            if let Ok(mut c) = cell.try_borrow_mut() {
+                *c = Some(Box::new(self));
+            }
+        });
+    }
 }
