@@ -16,7 +16,7 @@ use viaplan_graph::{
 };
 use viaplan_map::{Map, Query};
 use viaplan_mesh::FreeMesh;
-use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, costs_from};
+use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_within, costs_from};
 
 /// How the obstacle planner finds which nodes see each other.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -537,18 +537,37 @@ impl ObstaclePlanner {
                 }
             }
         }
-        // The ALT heuristic needs the goal's costs from the landmarks; laid-over obstacles
-        // would break its consistency, so it is used on the prepared map only.
-        let goal_costs = match &self.landmarks {
-            // At a goal where obstacles touch, paths from its sides cannot pass through it, so
-            // the triangle inequality the bound rests on fails there.
-            Some(lm) if overlay.is_empty() && cg.free_sector_count() == 1 => self.goal_costs(lm, g),
-            _ => None,
-        };
-        let q = ObstacleQuery { p: self, s, g, cs, cg, overlay, extra, pinch };
+        let q = ObstacleQuery { p: self, s, g, cs, cg, overlay, extra, pinch, start_edges: Default::default() };
         let n = self.nodes.len() as u32;
         let view = QueryView { source: &q };
         let mut filter = ObstacleFilter { q: &q };
+        // The ALT heuristic needs the goal's costs from the landmarks; laid-over obstacles
+        // would break its consistency, so it is used on the prepared map only. At a goal where
+        // obstacles touch, paths from its sides cannot pass through it, so the triangle
+        // inequality the bound rests on fails there. Finding those costs takes a visibility
+        // expansion from the goal, which is dear in open ground with long sight lines (Monaco's
+        // streets and sea: 0.6 ms median, against 57 us on aurora); there, seen from a start
+        // that sees many corners, a query is first tried with the Euclidean bound alone (as
+        // exact), and the landmarks are used only when it does not finish soon.
+        let alt = self.landmarks.as_ref().filter(|_| overlay.is_empty() && q.cg.free_sector_count() == 1);
+        let mut tried = 0;
+        if alt.is_some() && q.start_edges().len() >= EUCLID_FIRST_SEEN {
+            let euclid = |v: u32| dist(q.pos(v), g);
+            let first = astar_filtered_within(
+                view,
+                n,
+                |v| v == n + 1,
+                |e: ViewEdge| e.weight,
+                euclid,
+                &mut filter,
+                EUCLID_FIRST,
+            );
+            match first {
+                Ok(out) => return self.finish(out, &q, lead_in, t0),
+                Err(k) => tried = k,
+            }
+        }
+        let goal_costs = alt.and_then(|lm| self.goal_costs(lm, g));
         let heuristic = |v: u32| {
             let e = dist(q.pos(v), g);
             match (&goal_costs, &self.landmarks) {
@@ -556,7 +575,19 @@ impl ObstaclePlanner {
                 _ => e,
             }
         };
-        let out = astar_filtered(view, n, |v| v == n + 1, |e: ViewEdge| e.weight, heuristic, &mut filter);
+        let mut out = astar_filtered(view, n, |v| v == n + 1, |e: ViewEdge| e.weight, heuristic, &mut filter);
+        out.expanded += tried;
+        self.finish(out, &q, lead_in, t0)
+    }
+
+    /// A search's outcome as a plan (the lead-in from a start inside an obstacle first).
+    fn finish(
+        &self,
+        out: viaplan_search::SearchOutcome<u32, f64>,
+        q: &ObstacleQuery<'_>,
+        lead_in: Option<Coord<f64>>,
+        t0: Instant,
+    ) -> PlanResult {
         let seconds = t0.elapsed().as_secs_f64();
         match out.path {
             None => PlanResult::failed(Status::NoPath, out.expanded, seconds),
@@ -579,6 +610,12 @@ pub const AUTO_GRAPH_BYTES: usize = 1 << 30;
 
 /// Maps with fewer path nodes plan with the Euclidean heuristic alone, by default.
 pub const LANDMARK_MIN_NODES: usize = 2_000;
+
+/// How many nodes a query with landmarks first expands with the Euclidean heuristic alone
+/// before it finds the goal's landmark costs and starts again with them, when its start sees
+/// at least `EUCLID_FIRST_SEEN` nodes (a speed rule only: both searches are exact).
+const EUCLID_FIRST: usize = 256;
+const EUCLID_FIRST_SEEN: usize = 256;
 
 /// How many landmarks the ALT heuristic of the precomputed graph uses.
 const LANDMARKS: usize = 8;
@@ -856,9 +893,58 @@ struct ObstacleQuery<'a> {
     extra: Vec<Coord<f64>>,
     /// Points where the overlay meets the prepared obstacles, with their combined cones.
     pinch: Vec<(Coord<f64>, Cone)>,
+    /// The start's edges, found once (a query may search twice).
+    start_edges: std::cell::OnceCell<Vec<ViewEdge>>,
 }
 
 impl ObstacleQuery<'_> {
+    /// The start's or an overlay corner's edges (node `v`): straight to the goal, and to every
+    /// node it may see along a tangent there, and to the overlay's corners.
+    fn edges_seen_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        let nodes = &self.p.nodes;
+        let n = nodes.len() as u32;
+        let fs = self.p.free();
+        let edge =
+            |source: u32, target: u32, a: Coord<f64>, b: Coord<f64>| ViewEdge { source, target, weight: dist(a, b) };
+        let from = self.pos(v);
+        out.push(edge(v, n + 1, from, self.g));
+        let start = out.len();
+        let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
+            mesh.visible_from_point(fs, from, |w, _| {
+                let j = self.p.node_of[w as usize];
+                if j != u32::MAX && nodes[j as usize].tangent(from) {
+                    out.push(edge(v, j, from, nodes[j as usize].pos));
+                }
+            })
+        });
+        if on_mesh {
+            dedup_targets(out, start);
+        } else {
+            visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, from, &[], None, |j| {
+                let node = &nodes[j as usize];
+                if node.tangent(from) {
+                    out.push(edge(v, j, from, node.pos));
+                }
+            });
+        }
+        for (k, &x) in self.extra.iter().enumerate() {
+            let t = n + 2 + k as u32;
+            if t != v && x != from {
+                out.push(edge(v, t, from, x));
+            }
+        }
+    }
+
+    /// The start's edges: everything it may see (found once per query).
+    fn start_edges(&self) -> &[ViewEdge] {
+        let n = self.p.nodes.len() as u32;
+        self.start_edges.get_or_init(|| {
+            let mut out = Vec::new();
+            self.edges_seen_from(n, &mut out);
+            out
+        })
+    }
+
     #[inline]
     fn pos(&self, v: u32) -> Coord<f64> {
         let n = self.p.nodes.len() as u32;
@@ -895,30 +981,12 @@ impl EdgeSource for ObstacleQuery<'_> {
                 }
             }
         };
-        if v == n || v > n + 1 {
-            // The start, or a corner of the overlay: everything it may see.
-            let from = self.pos(v);
-            out.push(edge(v, n + 1, from, self.g));
-            let start = out.len();
-            let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
-                mesh.visible_from_point(fs, from, |w, _| {
-                    let j = self.p.node_of[w as usize];
-                    if j != u32::MAX && nodes[j as usize].tangent(from) {
-                        out.push(edge(v, j, from, nodes[j as usize].pos));
-                    }
-                })
-            });
-            if on_mesh {
-                dedup_targets(out, start);
-            } else {
-                visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, from, &[], None, |j| {
-                    let node = &nodes[j as usize];
-                    if node.tangent(from) {
-                        out.push(edge(v, j, from, node.pos));
-                    }
-                });
-            }
-            to_extra(out, from);
+        if v == n {
+            out.extend_from_slice(self.start_edges());
+            return;
+        }
+        if v > n + 1 {
+            self.edges_seen_from(v, out);
             return;
         }
         if v == n + 1 {

@@ -63,3 +63,54 @@ fn a_vehicle_grows_the_obstacles() {
     let want = 2.0 * (1.5f64 * 1.5 + 2.0 * 2.0).sqrt() + 4.0;
     assert!((r.length.expect("length") - want).abs() < 1e-6, "{r:?}");
 }
+
+/// A start that sees many corners tries the Euclidean bound first when the planner has
+/// landmarks (and starts again with them when that search runs long): the lengths are the same
+/// as without landmarks, whichever search answered.
+#[test]
+fn landmarks_and_the_euclidean_first_try_give_the_same_lengths() {
+    // A ring of 640 small squares around an open middle (2,560 corners, most of the inner ones
+    // seen from the middle).
+    let mut obstacles = Vec::new();
+    for k in 0..640 {
+        let a = k as f64 * std::f64::consts::TAU / 640.0;
+        let (x, y) = (100.0 * a.cos(), 100.0 * a.sin());
+        obstacles.push(format!("[[{},{}],[{},{}],[{},{}],[{},{}]]", x, y, x + 0.4, y, x + 0.4, y + 0.4, x, y + 0.4));
+    }
+    // A cup opening away from the middle, with a field of small squares before it: a goal in
+    // the cup is reached around it, after many corners closer in a straight line.
+    obstacles.push("[[150,-30],[151,-30],[151,30],[150,30]]".to_string());
+    obstacles.push("[[150,30],[190,30],[190,31],[150,31]]".to_string());
+    obstacles.push("[[150,-31],[190,-31],[190,-30],[150,-30]]".to_string());
+    for i in 0..18 {
+        for j in 0..30 {
+            let (x, y) = (112.0 + 2.0 * i as f64, -29.0 + 2.0 * j as f64);
+            obstacles.push(format!("[[{x},{y}],[{},{y}],[{},{}],[{x},{}]]", x + 0.3, x + 0.3, y + 0.3, y + 0.3));
+        }
+    }
+    let m = map(&format!(r#"{{"obstacles": [{}]}}"#, obstacles.join(",")));
+    let with =
+        ObstaclePlanner::new(&m, &ObstacleOptions { landmark_min_nodes: 0, ..Default::default() }).expect("prepare");
+    let without = ObstaclePlanner::new(&m, &ObstacleOptions { landmark_min_nodes: usize::MAX, ..Default::default() })
+        .expect("prepare");
+    let queries = [
+        ([0.3, 0.1], [160.0, 3.0]),
+        ([0.3, 0.1], [-150.0, -40.0]),
+        ([1.0, -2.0], [60.0, 70.0]),
+        ([0.3, 0.1], [140.0, -125.0]),
+        ([-5.0, 7.0], [165.0, -10.0]),
+        ([0.3, 0.1], [110.0, 0.2]),
+        ([0.3, 0.1], [-110.0, 0.25]),
+    ];
+    let (mut long, mut short) = (0, 0);
+    for (s, g) in queries {
+        let (a, b) = (with.plan(&Query::new(s, g)), without.plan(&Query::new(s, g)));
+        assert_eq!(a.status, Status::Ok, "{s:?} -> {g:?}");
+        let (la, lb) = (a.length.expect("length"), b.length.expect("length"));
+        assert!((la - lb).abs() <= 1e-9 * lb, "{s:?} -> {g:?}: with landmarks {la}, without {lb}");
+        long += usize::from(a.expanded > 256);
+        short += usize::from(a.expanded > 1 && a.expanded <= 256);
+    }
+    // Both ways were taken: some searches ended within the first try, some went on.
+    assert!(long > 0 && short > 0, "{long} long, {short} short");
+}

@@ -104,11 +104,59 @@ where
 pub fn astar_filtered<G, K, FG, FC, FH, F>(
     graph: G,
     start: G::NodeId,
+    is_goal: FG,
+    edge_cost: FC,
+    heuristic: FH,
+    filter: &mut F,
+) -> SearchOutcome<G::NodeId, K>
+where
+    G: IntoEdges + NodeIndexable,
+    K: Measure + Copy + 'static,
+    FG: FnMut(G::NodeId) -> bool,
+    FC: FnMut(G::EdgeRef) -> K,
+    FH: FnMut(G::NodeId) -> K,
+    F: EdgeFilter<G>,
+{
+    run(graph, start, is_goal, edge_cost, heuristic, filter, usize::MAX).unwrap_or_else(|expanded| SearchOutcome {
+        path: None,
+        expanded,
+        verified: 0,
+    })
+}
+
+/// [`astar_filtered`] that gives up after closing `max_expanded` nodes: `Err` with the number
+/// closed when it did, else the same outcome. A caller with a cheap heuristic and a costly one
+/// tries the cheap one first on short queries.
+#[allow(clippy::result_large_err)]
+pub fn astar_filtered_within<G, K, FG, FC, FH, F>(
+    graph: G,
+    start: G::NodeId,
+    is_goal: FG,
+    edge_cost: FC,
+    heuristic: FH,
+    filter: &mut F,
+    max_expanded: usize,
+) -> Result<SearchOutcome<G::NodeId, K>, usize>
+where
+    G: IntoEdges + NodeIndexable,
+    K: Measure + Copy + 'static,
+    FG: FnMut(G::NodeId) -> bool,
+    FC: FnMut(G::EdgeRef) -> K,
+    FH: FnMut(G::NodeId) -> K,
+    F: EdgeFilter<G>,
+{
+    run(graph, start, is_goal, edge_cost, heuristic, filter, max_expanded)
+}
+
+fn run<G, K, FG, FC, FH, F>(
+    graph: G,
+    start: G::NodeId,
     mut is_goal: FG,
     mut edge_cost: FC,
     mut heuristic: FH,
     filter: &mut F,
-) -> SearchOutcome<G::NodeId, K>
+    max_expanded: usize,
+) -> Result<SearchOutcome<G::NodeId, K>, usize>
 where
     G: IntoEdges + NodeIndexable,
     K: Measure + Copy + 'static,
@@ -140,6 +188,10 @@ where
                     continue;
                 }
             }
+        }
+        if expanded == max_expanded {
+            st.give_back();
+            return Err(expanded);
         }
         st.touch(node);
         st.closed.insert(node);
@@ -179,7 +231,7 @@ where
         }
     }
     st.give_back();
-    SearchOutcome { path: found, expanded, verified }
+    Ok(SearchOutcome { path: found, expanded, verified })
 }
 
 /// A search's per-node state: the best queued cost (non-lazy entries), the parent of each

@@ -3,7 +3,7 @@
 use petgraph::graph::{NodeIndex, UnGraph};
 use petgraph::visit::{EdgeRef, IntoEdges};
 use proptest::prelude::*;
-use viaplan_search::{EdgeFilter, astar, astar_filtered};
+use viaplan_search::{EdgeFilter, astar, astar_filtered, astar_filtered_within};
 
 type Points = Vec<(f64, f64)>;
 type Edges = Vec<(usize, usize, f64)>;
@@ -94,4 +94,33 @@ fn ties_are_broken_the_same_way_every_time() {
         assert_eq!(astar(&g, 0.into(), |n| n.index() == 3, |e| *e.weight(), |_| 0.0), first);
     }
     assert_eq!(first.path.expect("path").1.iter().map(|n| n.index()).collect::<Vec<_>>(), [0, 1, 3]);
+}
+
+proptest! {
+    /// Within a budget of closed nodes: the same outcome as without one when the search needs
+    /// no more, else it gives up having closed exactly that many; searches in a row (the
+    /// scratch arrays reused) and searches after a give-up are unaffected.
+    #[test]
+    fn a_search_within_a_budget_is_the_search_or_gives_up(
+        (pts, edges) in graph(),
+        goal_pick in 0usize..1000,
+        budget in 0usize..40,
+    ) {
+        let g = build(&pts, &edges);
+        let goal = NodeIndex::new(goal_pick % pts.len());
+        let h = |n: NodeIndex| { let (a, b) = (g[n], g[goal]); (a.0 - b.0).hypot(a.1 - b.1) };
+        let full = astar_filtered(&g, NodeIndex::new(0), |n| n == goal, |e| *e.weight(), h, &mut DropOdd);
+        match astar_filtered_within(&g, NodeIndex::new(0), |n| n == goal, |e| *e.weight(), h, &mut DropOdd, budget) {
+            Ok(out) => {
+                prop_assert!(out.expanded <= budget);
+                prop_assert_eq!(&out, &full);
+            }
+            Err(k) => {
+                prop_assert_eq!(k, budget);
+                prop_assert!(full.expanded > budget);
+            }
+        }
+        let again = astar_filtered(&g, NodeIndex::new(0), |n| n == goal, |e| *e.weight(), h, &mut DropOdd);
+        prop_assert_eq!(again, full);
+    }
 }
