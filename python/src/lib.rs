@@ -287,6 +287,7 @@ impl PyPlanner {
                         o.roads.scaling_width = rs;
                     }
                     "max_off_road_leg" => o.roads.max_off_road_leg = v.extract()?,
+                    "node_joins" => o.roads.node_joins = v.extract()?,
                     "critical_angle" => o.obstacle.critical_angle = v.extract()?,
                     "leave_obstacles" => o.obstacle.leave_obstacles = v.extract()?,
                     "memory_limit" => o.obstacle.memory_limit = v.extract()?,

@@ -85,6 +85,7 @@ class Planner:
         off_road_factor: float = ...,
         scaling_width: Optional[float] = ...,
         max_off_road_leg: Optional[float] = ...,
+        node_joins: bool = ...,
         critical_angle: Optional[float] = ...,
         leave_obstacles: bool = ...,
         memory_limit: Optional[int] = ...,

@@ -95,11 +95,14 @@ fn ci() -> Result<()> {
 }
 
 /// The Python package: built and installed into `target/python-venv` (made here if missing),
-/// then its pytest suite.
+/// then its pytest suite. The tests' build is unoptimised (`--profile dev`): on 2 cores it
+/// compiles in about half the time of a release build (2m15s against 4m10s) and the suite still
+/// runs in seconds; `cargo xtask bench` and users' `pip install ./python` build the release.
 fn python_tests() -> Result<()> {
     let venv = python_venv()?;
     run(Command::new(venv.join("bin/python"))
         .args(["-m", "pip", "install", "--quiet", "./python[test]"])
+        .env("MATURIN_PEP517_ARGS", "--profile dev")
         .current_dir(root()))?;
     // From outside the source folder, so the installed package (with its extension) is the
     // one imported.

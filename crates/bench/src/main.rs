@@ -12,6 +12,9 @@
 //!
 //! `--max-off-road-leg M`: the merged planner's longest inner off-road leg.
 //!
+//! `--node-joins`: the roads planner prepares the joins of every road node, for queries
+//! between road nodes.
+//!
 //! `--index [--index-memory BYTES]`: the obstacle planner with its index (`"index_bytes"`).
 //!
 //! `--save OUT.vpp` also writes each preparation as a prepared file (`"saved"`: seconds, bytes);
@@ -117,6 +120,9 @@ fn main() -> Result<()> {
     options.obstacle.index = args.iter().any(|a| a == "--index");
     if let Some(m) = opt("--index-memory") {
         options.obstacle.index_memory = Some(m.parse().context("--index-memory (bytes)")?);
+    }
+    if args.iter().any(|a| a == "--node-joins") {
+        options.roads.node_joins = true;
     }
     if let Some(m) = opt("--max-off-road-leg") {
         options.roads.max_off_road_leg = Some(m.parse().context("--max-off-road-leg")?);

@@ -25,6 +25,11 @@ pub(crate) struct PlannerArgs {
     /// from the start and to the goal are not limited). Default: no limit.
     #[arg(long, value_name = "METRES")]
     max_off_road_leg: Option<f64>,
+    /// Roads planner: prepare the joins of every road node, so a query between two road nodes
+    /// is one search of the contraction hierarchy (Monaco: 0.1 ms instead of 5 ms; preparing
+    /// takes about 6x as long).
+    #[arg(long)]
+    node_joins: bool,
     /// How visibility is found.
     #[arg(long, value_enum, default_value_t = VisibilityArg::Auto)]
     visibility: VisibilityArg,
@@ -92,6 +97,7 @@ impl PlannerArgs {
         options.roads.off_road_factor = self.off_road_factor;
         options.roads.scaling_width = self.scaling_width;
         options.roads.max_off_road_leg = self.max_off_road_leg;
+        options.roads.node_joins = self.node_joins;
         options.car =
             CarOptions { pose_step: self.pose_step, cusp_cost: self.cusp_cost, reverse_factor: self.reverse_factor };
         options

@@ -70,3 +70,58 @@ impl FreeMesh {
         None
     }
 }
+
+impl FreeMesh {
+    /// Every face whose closed triangle meets the closed segment from `a` to `b`, sorted, each
+    /// once: a search over neighbouring faces from those holding `a`, keeping the faces the
+    /// segment meets (exact separating-line tests), which are connected across edges. So a
+    /// point of the segment seen from somewhere lies in one of them. `None` when an end lies
+    /// outside the frame.
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_mesh::FreeMesh;
+    /// let sq = polygon![(x: 0., y: 0.), (x: 2., y: 0.), (x: 2., y: 2.), (x: 0., y: 2.)];
+    /// let fs = FreeSpace::new(&[sq], None);
+    /// let mesh = FreeMesh::new(&fs).unwrap();
+    /// let (a, b) = (coord! { x: -1., y: 1. }, coord! { x: 3., y: 1.3 });
+    /// let crossed = mesh.faces_crossed(a, b).unwrap();
+    /// for p in [a, b, coord! { x: 1., y: 1.15 }] {
+    ///     assert!(mesh.faces_at(p).iter().any(|f| crossed.binary_search(f).is_ok()));
+    /// }
+    /// ```
+    pub fn faces_crossed(&self, a: Coord<f64>, b: Coord<f64>) -> Option<Vec<u32>> {
+        let start = self.faces_at(a);
+        if start.is_empty() || !self.covers(b) {
+            return None;
+        }
+        let meets = |f: u32| {
+            let t = self.tri[f as usize];
+            let p = [self.pos[t[0] as usize], self.pos[t[1] as usize], self.pos[t[2] as usize]];
+            // The segment's line leaves every corner strictly on one side: apart.
+            let side: [i8; 3] = std::array::from_fn(|k| orient(a, b, p[k]));
+            if side.iter().all(|&s| s > 0) || side.iter().all(|&s| s < 0) {
+                return false;
+            }
+            // Both ends strictly outside one edge (the inside is on its left): apart.
+            !(0..3)
+                .any(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], a) < 0 && orient(p[(k + 1) % 3], p[(k + 2) % 3], b) < 0)
+        };
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<u32> = start.into_iter().filter(|&f| meets(f)).collect();
+        seen.extend(stack.iter().copied());
+        let mut out = Vec::new();
+        while let Some(f) = stack.pop() {
+            out.push(f);
+            for &g in &self.nbr[f as usize] {
+                if g != NONE && !seen.contains(&g) && meets(g) {
+                    seen.insert(g);
+                    stack.push(g);
+                }
+            }
+        }
+        out.sort_unstable();
+        Some(out)
+    }
+}

@@ -270,3 +270,42 @@ proptest! {
         prop_assert!(decided > 0 || pts.len() < 3);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// The faces a segment crosses hold every point of it (sampled at sixteenths, which the
+    /// quarter lattice makes exact points of the segment), between lattice points and corners;
+    /// sorted, each once; `None` only with an end outside the frame.
+    #[test]
+    fn the_faces_a_segment_crosses_hold_all_of_it(
+        obstacles in scene(),
+        bounded in any::<bool>(),
+        points in prop::collection::vec((-4i32..88, -4i32..88), 2..12),
+    ) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        let mut pts: Vec<Coord<f64>> = points.iter().map(|&(x, y)| Coord { x: x as f64 * 0.25, y: y as f64 * 0.25 }).collect();
+        if let Some(o) = obstacles.first() {
+            pts.extend(o.exterior().0.iter().take(3).copied());
+        }
+        for (i, &a) in pts.iter().enumerate() {
+            for &b in &pts[i + 1..] {
+                let Some(crossed) = mesh.faces_crossed(a, b) else {
+                    prop_assert!(!mesh.covers(a) || !mesh.covers(b));
+                    continue;
+                };
+                prop_assert!(crossed.windows(2).all(|w| w[0] < w[1]));
+                // Points along the segment, at sixteenths (exact where the lattice allows).
+                for k in 0..=16 {
+                    let t = f64::from(k) / 16.0;
+                    let p = Coord { x: a.x + t * (b.x - a.x), y: a.y + t * (b.y - a.y) };
+                    let holds = mesh.faces_at(p);
+                    prop_assert!(
+                        holds.is_empty() || holds.iter().any(|f| crossed.binary_search(f).is_ok()),
+                        "{:?} on {:?}-{:?} lies in no face crossed", p, a, b
+                    );
+                }
+            }
+        }
+    }
+}

@@ -14,6 +14,7 @@ mod registry;
 mod result;
 mod roads;
 mod roads_matrix;
+mod roads_nodes;
 mod roads_seeds;
 mod scene;
 mod search;

@@ -2,6 +2,7 @@
 //! with off-road legs from the start and to the goal.
 
 use crate::parts::{Part, decode2};
+use crate::roads_nodes::{NodeJoins, node_index};
 use crate::roads_seeds::{ReverseNetwork, Seed, undominated};
 use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
@@ -32,6 +33,12 @@ pub struct RoadsOptions {
     /// Roads planner: answer on a contraction hierarchy of the road network built at
     /// preparation (the default), else by A* with landmarks over the network. Same costs.
     pub contraction_hierarchy: bool,
+    /// Roads planner with the contraction hierarchy: find, at preparation, which joins can
+    /// matter for a query between two road nodes, so such a query is one search of the
+    /// hierarchy (Monaco: 81-140 us against 5.4 ms). Same costs; preparation takes longer
+    /// (Monaco's 16,398 nodes: 2.2 s -> 14 s on 2 cores), so it is asked for, as the obstacle
+    /// planner's index is, and saved with `viaplan prepare`. Default off.
+    pub node_joins: bool,
 }
 
 impl RoadsOptions {
@@ -52,7 +59,13 @@ impl RoadsOptions {
 
 impl Default for RoadsOptions {
     fn default() -> Self {
-        RoadsOptions { off_road_factor: 2.0, scaling_width: None, max_off_road_leg: None, contraction_hierarchy: true }
+        RoadsOptions {
+            off_road_factor: 2.0,
+            scaling_width: None,
+            max_off_road_leg: None,
+            contraction_hierarchy: true,
+            node_joins: false,
+        }
     }
 }
 
@@ -67,11 +80,15 @@ pub struct RoadsPlanner {
     stretches: RTree<GeomWithData<Line<[f64; 2]>, u32>>,
     landmarks: Landmarks,
     /// The contraction hierarchy of the network, when queries use it.
-    ch: Option<ContractionHierarchy>,
+    pub(crate) ch: Option<ContractionHierarchy>,
     /// The network's edges reversed, for the goal side's seeds and the matrix.
     pub(crate) reversed: ReverseNetwork,
     /// The hierarchy's one-to-all order, for the bounds on a query's seeds.
     sweep: Option<Sweep>,
+    /// The joins of every road node that can matter, found at preparation.
+    pub(crate) node_joins: Option<NodeJoins>,
+    /// The road node at each position (not saved).
+    pub(crate) node_at: HashMap<(u64, u64), u32>,
     pub(crate) factor: f64,
     prepare_seconds: f64,
 }
@@ -94,7 +111,7 @@ impl EdgeSource for RoadsOnly<'_> {
 }
 
 /// The rest of a roads planner, saved as one part.
-type Rest = (RoadNetwork, Stretches, Landmarks, Option<ContractionHierarchy>, f64, f64);
+type Rest = (RoadNetwork, Stretches, Landmarks, Option<ContractionHierarchy>, Option<NodeJoins>, f64, f64);
 
 /// Every road stretch with its road.
 type Stretches = RTree<GeomWithData<Line<[f64; 2]>, u32>>;
@@ -104,7 +121,15 @@ type Stretches = RTree<GeomWithData<Line<[f64; 2]>, u32>>;
 impl serde::Serialize for RoadsPlanner {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeTuple;
-        let rest = (&self.net, &self.stretches, &self.landmarks, &self.ch, self.factor, self.prepare_seconds);
+        let rest = (
+            &self.net,
+            &self.stretches,
+            &self.landmarks,
+            &self.ch,
+            &self.node_joins,
+            self.factor,
+            self.prepare_seconds,
+        );
         let mut t = s.serialize_tuple(3)?;
         t.serialize_element(&Part::of::<_, S::Error>(&self.cspace)?)?;
         t.serialize_element(&Part::of::<_, S::Error>(&self.mesh)?)?;
@@ -122,9 +147,26 @@ impl<'de> serde::Deserialize<'de> for RoadsPlanner {
             || decode2::<Option<viaplan_mesh::FreeMesh>, Rest>(&mesh, &rest),
         );
         let (cspace, (mesh, rest)) = (cspace.map_err(D::Error::custom)?, others.map_err(D::Error::custom)?);
-        let (net, stretches, landmarks, ch, factor, prepare_seconds) = rest;
+        let (net, stretches, landmarks, ch, node_joins, factor, prepare_seconds) = rest;
         let (reversed, sweep) = (ReverseNetwork::new(&net), ch.as_ref().map(Sweep::new));
-        Ok(RoadsPlanner { cspace, net, mesh, stretches, landmarks, ch, reversed, sweep, factor, prepare_seconds })
+        let mut p = RoadsPlanner {
+            cspace,
+            net,
+            mesh,
+            stretches,
+            landmarks,
+            ch,
+            reversed,
+            sweep,
+            node_joins,
+            node_at: HashMap::new(),
+            factor,
+            prepare_seconds,
+        };
+        if p.node_joins.is_some() {
+            p.node_at = node_index(&p);
+        }
+        Ok(p)
     }
 }
 
@@ -158,7 +200,7 @@ impl RoadsPlanner {
         let ch = options
             .contraction_hierarchy
             .then(|| ContractionHierarchy::build(QueryView { source: &RoadsOnly(&net) }, |e: ViewEdge| e.weight));
-        Ok(RoadsPlanner {
+        let mut p = RoadsPlanner {
             cspace,
             reversed: ReverseNetwork::new(&net),
             sweep: ch.as_ref().map(Sweep::new),
@@ -167,9 +209,17 @@ impl RoadsPlanner {
             stretches,
             landmarks,
             ch,
+            node_joins: None,
+            node_at: HashMap::new(),
             factor: options.off_road_factor,
-            prepare_seconds: t0.elapsed().as_secs_f64(),
-        })
+            prepare_seconds: 0.0,
+        };
+        if options.node_joins && p.ch.is_some() {
+            p.node_joins = Some(NodeJoins::build(&p));
+            p.node_at = node_index(&p);
+        }
+        p.prepare_seconds = t0.elapsed().as_secs_f64();
+        Ok(p)
     }
 
     /// The road network.
@@ -244,6 +294,11 @@ impl Joins {
             }
         }
         Joins { first, roads, starts, goals, to_goal }
+    }
+
+    /// The first connector's node number.
+    pub(crate) fn first_connector(&self) -> u32 {
+        self.first
     }
 
     /// Number of connector nodes.
@@ -756,6 +811,9 @@ impl Planner for RoadsPlanner {
         // could undercut that cost is then known (nearest first through the R-tree), and the
         // search is repeated with them only if there are any new ones. Exact: any other join
         // costs at least the cost already found.
+        if let Some(result) = self.plan_between_nodes(s, g, &cg, t0) {
+            return result;
+        }
         let (mut js, mut jg) = (self.roads_near(s, NEAR_ROADS), self.roads_near(g, NEAR_ROADS));
         let mut result = self.plan_joined(s, g, cs.clone(), cg.clone(), &js, &jg, f64::INFINITY, t0);
         let best = result.cost.unwrap_or(f64::INFINITY);

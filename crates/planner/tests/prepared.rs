@@ -91,6 +91,16 @@ fn roads_and_merged_planners_round_trip_with_their_hierarchy_and_restrictions() 
     options.roads.max_off_road_leg = Some(60.0);
     round_trip(map.clone(), "merged", &options, &queries);
     options.roads.max_off_road_leg = None;
+    // With the joins of every road node prepared: queries between road vertices use them.
+    options.roads.node_joins = true;
+    let vertices: Vec<geo::Coord<f64>> = map.roads.iter().flat_map(|r| r.points.iter().copied()).collect();
+    let mut at_nodes = queries.clone();
+    for i in 0..12 {
+        let (a, b) = (vertices[(i * 37) % vertices.len()], vertices[(i * 91 + 5) % vertices.len()]);
+        at_nodes.push(Query::new([a.x, a.y], [b.x, b.y]));
+    }
+    round_trip(map.clone(), "roads", &options, &at_nodes);
+    options.roads.node_joins = false;
     options.roads.contraction_hierarchy = false;
     round_trip(map, "roads", &options, &queries);
 }

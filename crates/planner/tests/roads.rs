@@ -300,3 +300,55 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Queries between road nodes on the joins prepared per node: the same costs as joining
+    /// every road at query time (with obstacles that block some legs, one-way roads, factors
+    /// below and above 1), and the oracle's without obstacles.
+    #[test]
+    fn prepared_node_joins_give_the_costs_of_joining_every_road(
+        roads in many_roads(),
+        blocks in prop::collection::vec((0i32..23, 0i32..23), 0..12),
+        picks in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 4),
+        factor in 0.5..4.0f64,
+    ) {
+        prop_assume!(roads.len() > 8);
+        let obstacles = blocks
+            .iter()
+            .map(|&(x, y)| {
+                let (x, y) = (f64::from(x) + 0.25, f64::from(y) + 0.25);
+                viaplan_map::Obstacle::polygon(geo::Polygon::new(
+                    geo::LineString::from(vec![(x, y), (x + 0.5, y), (x + 0.5, y + 0.5), (x, y + 0.5)]),
+                    vec![],
+                ))
+            })
+            .collect();
+        let map = Map { roads: roads.clone(), obstacles, ..Map::default() };
+        let plain = RoadsOptions { off_road_factor: factor, ..Default::default() };
+        let joined = RoadsOptions { node_joins: true, ..plain.clone() };
+        let (p, q) = (RoadsPlanner::new(&map, &plain).expect("prepare"), RoadsPlanner::new(&map, &joined).expect("prepare"));
+        let nodes = q.network().nodes().to_vec();
+        for (a, b) in &picks {
+            let (s, g) = (nodes[a.index(nodes.len())], nodes[b.index(nodes.len())]);
+            let query = Query::new([s.x, s.y], [g.x, g.y]);
+            let (want, got) = (p.plan(&query), q.plan(&query));
+            match (want.cost, got.cost) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * a.max(1.0), "{:?} -> {:?}: every road {a}, prepared {b}", s, g),
+                (None, None) => prop_assert_eq!(want.status, got.status),
+                (a, b) => prop_assert!(false, "{:?} -> {:?}: every road {:?}, prepared {:?}", s, g, a, b),
+            }
+            if let Some(l) = got.length {
+                prop_assert!((viaplan_planner::polyline_length(&got.via_points) - l).abs() <= 1e-9 * l.max(1.0));
+            }
+            if blocks.is_empty() {
+                let want = oracle(&roads, s, g, factor);
+                match (got.cost, want) {
+                    (Some(a), Some(b)) => prop_assert!((a - b).abs() <= 1e-9 * b.max(1.0), "planner {a}, oracle {b}"),
+                    (None, None) => {}
+                    (a, b) => prop_assert!(false, "planner {:?}, oracle {:?}", a, b),
+                }
+            }
+        }
+    }
+}
