@@ -117,6 +117,9 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             .arg(&vq))?;
         let mut cmd = Command::new(bin.join("viaplan-bench"));
         cmd.arg(&vq).args(["--planner", "roads", "--repeat", "3"]);
+        // The same pairs with the joins of every road node prepared (`--node-joins`).
+        let mut joined = Command::new(bin.join("viaplan-bench"));
+        joined.arg(&vq).args(["--planner", "roads", "--repeat", "1", "--query-repeat", "3", "--node-joins"]);
         let fp = if !no_peers && fastpaths.exists() {
             eprintln!("$ {} {}", fastpaths.display(), vq.display());
             Command::new(&fastpaths)
@@ -148,6 +151,20 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
                 secs(fp_median),
                 num(&v, "nodes").unwrap_or(0.0),
                 secs(fp.as_ref().and_then(|v| num(v, "preprocess_s"))),
+            );
+        }
+        if let Some(v) = viaplan_bench(joined)? {
+            let ratio = match (num(&v, "query_median_s"), fp_median) {
+                (Some(a), Some(b)) if b > 0.0 => format!("{:.1}x", a / b),
+                _ => "-".into(),
+            };
+            roads_table += &format!(
+                "| viaplan roads, `--node-joins` | {name} | the same 100 road-vertex pairs | {} | {} | {} | {} | {} | {ratio} | joins of every road node prepared |\n",
+                secs(num(&v, "preprocess_s")),
+                secs(num(&v, "query_median_s")),
+                secs(num(&v, "query_p95_s")),
+                num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+                secs(fp_median),
             );
         }
         let mut cmd = Command::new(bin.join("viaplan-bench"));

@@ -218,37 +218,71 @@ impl ContractionHierarchy {
     /// The cheapest path through the two searches: cost and nodes, unpacked (ties to the
     /// smaller meeting node).
     pub fn meet(&self, fwd: &UpwardSearch, bwd: &UpwardSearch) -> Option<(f64, Vec<u32>)> {
-        let back: std::collections::HashMap<u32, (f64, u32)> =
-            bwd.reached.iter().map(|&(v, d, a)| (v, (d, a))).collect();
-        let front: std::collections::HashMap<u32, u32> = fwd.reached.iter().map(|&(v, _, a)| (v, a)).collect();
-        let mut best: Option<(f64, u32)> = None;
-        for &(v, df, _) in &fwd.reached {
-            if let Some(&(db, _)) = back.get(&v) {
-                let c = df + db;
-                if best.is_none_or(|(b, bv)| c < b || (c == b && v < bv)) {
-                    best = Some((c, v));
+        thread_local! {
+            /// Per node: the arc the forward and the backward search reached it by, and the
+            /// backward cost (`NONE` and infinite: not reached); reset after each call.
+            static MEET: std::cell::RefCell<(Vec<u32>, Vec<u32>, Vec<f64>)> =
+                const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+        }
+        MEET.with(|cell| {
+            let mut guard = cell.borrow_mut();
+            let (front, back, back_cost) = &mut *guard;
+            let n = self.node_count();
+            if front.len() < n {
+                front.resize(n, NONE);
+                back.resize(n, NONE);
+                back_cost.resize(n, f64::INFINITY);
+            }
+            for &(v, d, a) in &bwd.reached {
+                back[v as usize] = a;
+                back_cost[v as usize] = d;
+            }
+            for &(v, _, a) in &fwd.reached {
+                front[v as usize] = a;
+            }
+            let mut best: Option<(f64, u32)> = None;
+            for &(v, df, _) in &fwd.reached {
+                let db = back_cost[v as usize];
+                if db.is_finite() {
+                    let c = df + db;
+                    if best.is_none_or(|(b, bv)| c < b || (c == b && v < bv)) {
+                        best = Some((c, v));
+                    }
                 }
             }
-        }
-        let (cost, meet) = best?;
-        // Forward half: arcs from a source up to the meeting node, then the backward half.
-        let mut arcs_fwd = Vec::new();
-        let mut v = meet;
-        while let Some(&a) = front.get(&v).filter(|&&a| a != NONE) {
-            arcs_fwd.push(a);
-            v = self.arcs[a as usize].from;
-        }
-        arcs_fwd.reverse();
-        let mut path = vec![v];
-        for a in arcs_fwd {
-            self.unpack(a, &mut path);
-        }
-        let mut v = meet;
-        while let Some(&(_, a)) = back.get(&v).filter(|x| x.1 != NONE) {
-            self.unpack(a, &mut path);
-            v = self.arcs[a as usize].to;
-        }
-        Some((cost, path))
+            let found = best.map(|(cost, meet)| {
+                // Forward half: arcs from a source up to the meeting node, then the backward
+                // half. A node of one search's list was reached by it, so the arcs found lead
+                // back to a seed.
+                let mut arcs_fwd = Vec::new();
+                let mut v = meet;
+                while front[v as usize] != NONE {
+                    let a = front[v as usize];
+                    arcs_fwd.push(a);
+                    v = self.arcs[a as usize].from;
+                }
+                arcs_fwd.reverse();
+                let mut path = vec![v];
+                for a in arcs_fwd {
+                    self.unpack(a, &mut path);
+                }
+                let mut v = meet;
+                while back[v as usize] != NONE {
+                    let a = back[v as usize];
+                    self.unpack(a, &mut path);
+                    v = self.arcs[a as usize].to;
+                }
+                (cost, path)
+            });
+            for &(v, _, _) in &bwd.reached {
+                back[v as usize] = NONE;
+                back_cost[v as usize] = f64::INFINITY;
+            }
+            for &(v, _, _) in &fwd.reached {
+                front[v as usize] = NONE;
+            }
+            found
+        })
     }
 
     /// Appends the nodes after the tail of arc `a`, unpacked.
@@ -267,17 +301,19 @@ impl ContractionHierarchy {
     /// scratch arrays are reused), so a query costs what it settles, not the graph's size.
     fn upward(&self, seeds: &[(u32, f64)], off: &[u32], lists: &[u32], forward: bool, n: usize) -> UpwardSearch {
         thread_local! {
-            static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<bool>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+            /// Per node: cost, settled, the arc reached by; reset over the nodes touched.
+            static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<bool>, Vec<u32>)> =
+                const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
         }
         SCRATCH.with(|cell| {
             let mut guard = cell.borrow_mut();
-            let (dist, done) = &mut *guard;
+            let (dist, done, parent) = &mut *guard;
             if dist.len() < n {
                 dist.resize(n, f64::INFINITY);
                 done.resize(n, false);
+                parent.resize(n, NONE);
             }
             let mut reached: Vec<(u32, f64, u32)> = Vec::new(); // node, dist, parent arc
-            let mut parent: std::collections::HashMap<u32, u32> = std::collections::HashMap::new();
             let mut touched: Vec<u32> = Vec::new();
             let mut heap = BinaryHeap::new();
             for &(v, c) in seeds {
@@ -286,7 +322,7 @@ impl ContractionHierarchy {
                         touched.push(v);
                     }
                     dist[v as usize] = c;
-                    parent.remove(&v);
+                    parent[v as usize] = NONE;
                     heap.push(Item(c, v));
                 }
             }
@@ -295,7 +331,7 @@ impl ContractionHierarchy {
                     continue;
                 }
                 done[v as usize] = true;
-                reached.push((v, d, parent.get(&v).copied().unwrap_or(NONE)));
+                reached.push((v, d, parent[v as usize]));
                 for &a in &lists[off[v as usize] as usize..off[v as usize + 1] as usize] {
                     let arc = &self.arcs[a as usize];
                     let t = if forward { arc.to } else { arc.from };
@@ -305,7 +341,7 @@ impl ContractionHierarchy {
                             touched.push(t);
                         }
                         dist[t as usize] = nd;
-                        parent.insert(t, a);
+                        parent[t as usize] = a;
                         heap.push(Item(nd, t));
                     }
                 }
@@ -313,6 +349,7 @@ impl ContractionHierarchy {
             for &t in &touched {
                 dist[t as usize] = f64::INFINITY;
                 done[t as usize] = false;
+                parent[t as usize] = NONE;
             }
             UpwardSearch { reached }
         })
