@@ -35,7 +35,7 @@ pub struct RoadsOptions {
     pub contraction_hierarchy: bool,
     /// Roads planner with the contraction hierarchy: find, at preparation, which joins can
     /// matter for a query between two road nodes, so such a query is one search of the
-    /// hierarchy (Monaco: 81-140 us against 5.4 ms). Same costs; preparation takes longer
+    /// hierarchy (Monaco: 68 us against 7.9 ms). Same costs; preparation takes longer
     /// (Monaco's 16,398 nodes: 2.2 s -> 14 s on 2 cores), so it is asked for, as the obstacle
     /// planner's index is, and saved with `viaplan prepare`. Default off.
     pub node_joins: bool,

@@ -94,7 +94,16 @@ pub(crate) struct NodeJoins {
     /// (road node, cost on to the goal node, road) per node.
     goals: Lists<(u32, f64, u32)>,
     along: Lists<AlongJoin>,
+    /// Per node: its joins were kept (false where they were more than [`NODE_LIMIT`]: such a
+    /// node's queries join every road at query time, as without node joins).
+    kept: Vec<bool>,
 }
+
+/// The most seeds and joins kept for one node. In open ground a node sees most roads, and
+/// seeds beyond the search budget are kept unsearched; past this many, a prepared query would
+/// cost about as much as joining at query time, and memory would grow with the roads times the
+/// nodes (Andorra: 1.2 GB), so the node is left to the query-time joins.
+const NODE_LIMIT: usize = 512;
 
 /// A seed as saved: (road node, cost, road).
 type SavedSeed = (u32, f64, u32);
@@ -112,7 +121,7 @@ impl NodeJoins {
     /// without prepared joins.
     pub(crate) fn of(&self, v: u32) -> Option<(Vec<Seed>, Vec<Seed>, &[AlongJoin])> {
         let v = v as usize;
-        if v >= self.starts.len() {
+        if v >= self.starts.len() || !self.kept.get(v).copied().unwrap_or(false) {
             return None;
         }
         let seeds = |l: &[(u32, f64, u32)]| l.iter().map(|x| (x.0, x.1, x.2 as usize)).collect::<Vec<_>>();
@@ -129,16 +138,19 @@ impl NodeJoins {
             .into_par_iter()
             .map(|v| if net.original(v) == v { one_node(p, faces.as_ref(), v) } else { Default::default() })
             .collect();
-        let (mut starts, mut goals, mut along) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut starts, mut goals, mut along, mut kept) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (s, g, a) in per {
-            starts.push(s);
-            goals.push(g);
-            along.push(a);
+            let keep = s.len() + g.len() + a.len() <= NODE_LIMIT;
+            kept.push(keep);
+            starts.push(if keep { s } else { Vec::new() });
+            goals.push(if keep { g } else { Vec::new() });
+            along.push(if keep { a } else { Vec::new() });
         }
         NodeJoins {
             starts: Lists::from_parts(starts),
             goals: Lists::from_parts(goals),
             along: Lists::from_parts(along),
+            kept,
         }
     }
 }
