@@ -10,7 +10,7 @@ use crate::{Leg, LegKind, MatrixTargets, PlanError, PlanResult, Planner, Scene, 
 use geo::{Coord, Polygon};
 use rstar::RTree;
 use rstar::primitives::{GeomWithData, Line};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
 use viaplan_graph::{RoadNetwork, dist};
@@ -252,8 +252,9 @@ pub(crate) struct Joins {
     roads: u32,
     pub(crate) starts: Vec<Option<Join>>,
     pub(crate) goals: Vec<Option<Join>>,
-    /// Road node -> (goal connector, cost along the road).
-    to_goal: HashMap<u32, Vec<(u32, f64)>>,
+    /// Road node -> (goal connector, cost along the road), in node order (so the seeds built
+    /// from it come in the same order on every run).
+    to_goal: BTreeMap<u32, Vec<(u32, f64)>>,
 }
 
 impl Joins {
@@ -282,7 +283,7 @@ impl Joins {
         };
         let (starts, goals) = (join(s, only.map(|o| o.0)), join(g, only.map(|o| o.1)));
         let roads = net.road_count() as u32;
-        let mut to_goal: HashMap<u32, Vec<(u32, f64)>> = HashMap::new();
+        let mut to_goal: BTreeMap<u32, Vec<(u32, f64)>> = BTreeMap::new();
         for (r, j) in goals.iter().enumerate() {
             let Some(j) = j else { continue };
             let chain = net.chain(r);

@@ -324,8 +324,6 @@ fn one_node(p: &RoadsPlanner, faces: Option<&RoadFaces>, v: u32) -> OneNode {
             to.push((x, w + f * dist(j.p, s), r));
         }
     }
-    // Deterministic: the goal exits come from a map.
-    to.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
     let starts = undominated_within(net, &p.reversed, &from, false, |_| true, SEARCH_BUDGET);
     let goals = undominated_within(net, &p.reversed, &to, true, |_| true, SEARCH_BUDGET);
     // Joins whose way along their stretch (to a goal's join beyond them) the own roads (joins
