@@ -134,17 +134,25 @@ impl NodeJoins {
         let faces = p.mesh.as_ref().map(|m| RoadFaces::new(p, m));
         let originals: Vec<u32> = (0..net.node_count() as u32).filter(|&v| net.original(v) == v).collect();
         let count = originals.iter().map(|&v| v as usize + 1).max().unwrap_or(0);
-        let per: Vec<OneNode> = (0..count as u32)
+        // A node over the limit drops its lists as soon as they are found, so they never add
+        // up in memory.
+        let per: Vec<(OneNode, bool)> = (0..count as u32)
             .into_par_iter()
-            .map(|v| if net.original(v) == v { one_node(p, faces.as_ref(), v) } else { Default::default() })
+            .map(|v| {
+                let lists = if net.original(v) == v { one_node(p, faces.as_ref(), v) } else { Default::default() };
+                if lists.0.len() + lists.1.len() + lists.2.len() <= NODE_LIMIT {
+                    (lists, true)
+                } else {
+                    (Default::default(), false)
+                }
+            })
             .collect();
         let (mut starts, mut goals, mut along, mut kept) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for (s, g, a) in per {
-            let keep = s.len() + g.len() + a.len() <= NODE_LIMIT;
+        for ((s, g, a), keep) in per {
             kept.push(keep);
-            starts.push(if keep { s } else { Vec::new() });
-            goals.push(if keep { g } else { Vec::new() });
-            along.push(if keep { a } else { Vec::new() });
+            starts.push(s);
+            goals.push(g);
+            along.push(a);
         }
         NodeJoins {
             starts: Lists::from_parts(starts),
