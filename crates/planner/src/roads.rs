@@ -3,7 +3,7 @@
 
 use crate::parts::{Part, decode2};
 use crate::roads_nodes::{NodeJoins, node_index};
-use crate::roads_seeds::{ReverseNetwork, Seed, undominated};
+use crate::roads_seeds::{ReverseNetwork, Seed, cheapest_road_at, costs_of, undominated};
 use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{Leg, LegKind, MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
@@ -297,9 +297,46 @@ impl Joins {
         Joins { first, roads, starts, goals, to_goal }
     }
 
-    /// The first connector's node number.
-    pub(crate) fn first_connector(&self) -> u32 {
-        self.first
+    /// The start's seeds through the joins of `roads`: (road node, the factor times the leg from
+    /// `s` plus the way along the stretch onto the node, road).
+    pub(crate) fn start_seeds(
+        &self,
+        net: &RoadNetwork,
+        s: Coord<f64>,
+        factor: f64,
+        roads: impl IntoIterator<Item = usize>,
+    ) -> Vec<Seed> {
+        let n = net.node_count() as u32;
+        let (mut seeds, mut out) = (Vec::new(), Vec::new());
+        for r in roads {
+            let Some(j) = self.starts[r] else { continue };
+            let c = factor * dist(s, j.p);
+            out.clear();
+            self.connector_edges(net, self.first + r as u32, (NONE, s), factor, &mut out);
+            seeds.extend(out.iter().filter(|e| e.target < n).map(|e| (e.target, c + e.weight, r)));
+        }
+        seeds
+    }
+
+    /// The goal's seeds through the joins of the roads `keep` accepts: (road node, the way
+    /// along the stretch onto the join plus the factor times the leg on to `g`, road).
+    pub(crate) fn goal_seeds(
+        &self,
+        net: &RoadNetwork,
+        g: Coord<f64>,
+        factor: f64,
+        keep: impl Fn(usize) -> bool,
+    ) -> Vec<Seed> {
+        let mut seeds = Vec::new();
+        for (x, conn, w) in self.goal_exits(net) {
+            let r = self.goal_road(conn);
+            if keep(r)
+                && let Some(j) = self.goals[r]
+            {
+                seeds.push((x, w + factor * dist(j.p, g), r));
+            }
+        }
+        seeds
     }
 
     /// Number of connector nodes.
@@ -641,7 +678,6 @@ impl RoadsPlanner {
         t0: Instant,
     ) -> PlanResult {
         let (net, f) = (&self.net, self.factor);
-        let n = net.node_count() as u32;
         let node = |v: u32| net.nodes()[v as usize];
         let mut start_ok: Vec<Option<bool>> = vec![None; net.road_count()];
         let mut goal_ok: Vec<Option<bool>> = vec![None; net.road_count()];
@@ -655,38 +691,22 @@ impl RoadsPlanner {
         // A seed whose cost plus the least the rest could cost exceeds `bound` cannot help.
         let m = f.min(1.0);
         let limit = bound * (1.0 + 1e-9) + 1e-9;
-        let seeds = |list: &[Seed]| list.iter().map(|x| (x.0, x.1)).collect::<Vec<_>>();
-        let mut out = Vec::new();
         loop {
             if fwd.is_none() || bwd.is_none() {
                 // The start connectors' ways onto the network, after their off-road legs, and
                 // the ways off the network onto the goal connectors, then their off-road legs.
-                let mut from: Vec<Seed> = Vec::new();
-                for &r in starts.iter().filter(|&&r| start_ok[r] != Some(false)) {
-                    let Some(j) = joins.starts[r] else { continue };
-                    let c = f * dist(s, j.p);
-                    out.clear();
-                    joins.connector_edges(net, joins.first + r as u32, (NONE, g), f, &mut out);
-                    from.extend(out.iter().filter(|e| e.target < n).map(|e| (e.target, c + e.weight, r)));
-                }
+                let mut from =
+                    joins.start_seeds(net, s, f, starts.iter().copied().filter(|&r| start_ok[r] != Some(false)));
                 from.retain(|x| x.1 + m * dist(node(x.0), g) <= limit);
-                let mut to: Vec<Seed> = Vec::new();
-                for (x, conn, w) in joins.goal_exits(net) {
-                    let r = joins.goal_road(conn);
-                    if goal_ok[r] != Some(false)
-                        && let Some(j) = joins.goals[r]
-                    {
-                        to.push((x, w + f * dist(j.p, g), r));
-                    }
-                }
+                let mut to = joins.goal_seeds(net, g, f, |r| goal_ok[r] != Some(false));
                 to.retain(|x| x.1 + m * dist(s, node(x.0)) <= limit);
                 // With a bound, the exact costs over the network to every node from all the
                 // start's seeds and to all the goal's (legs not checked: lower bounds) rule out
                 // every seed that cannot be on a route within it.
                 if let Some(sweep) = self.sweep.as_ref().filter(|_| bound.is_finite()) {
-                    let to_goal = sweep.costs_to(ch, &seeds(&to));
+                    let to_goal = sweep.costs_to(ch, &costs_of(&to));
                     from.retain(|x| x.1 + to_goal[x.0 as usize] <= limit);
-                    let from_start = sweep.costs_from(ch, &seeds(&from));
+                    let from_start = sweep.costs_from(ch, &costs_of(&from));
                     to.retain(|x| from_start[x.0 as usize] + x.1 <= limit);
                 }
                 if fwd.is_none() {
@@ -715,12 +735,12 @@ impl RoadsPlanner {
             }
             // Only the side whose legs changed is searched again.
             let f_search = fwd.get_or_insert_with(|| {
-                let x = ch.forward(&seeds(&sources));
+                let x = ch.forward(&costs_of(&sources));
                 settled += x.settled();
                 x
             });
             let b_search = bwd.get_or_insert_with(|| {
-                let x = ch.backward(&seeds(&targets));
+                let x = ch.backward(&costs_of(&targets));
                 settled += x.settled();
                 x
             });
@@ -729,11 +749,8 @@ impl RoadsPlanner {
                 && best.as_ref().is_none_or(|b| c < b.0)
             {
                 // The connectors: the cheapest seed at each end of the path.
-                let pick = |list: &[(u32, f64, usize)], v: u32| {
-                    list.iter().filter(|x| x.0 == v).min_by(|p, q| p.1.total_cmp(&q.1).then(p.2.cmp(&q.2))).map(|x| x.2)
-                };
                 let (first, last) = (path[0], path[path.len() - 1]);
-                if let (Some(rs), Some(rg)) = (pick(&sources, first), pick(&targets, last)) {
+                if let (Some(rs), Some(rg)) = (cheapest_road_at(&sources, first), cheapest_road_at(&targets, last)) {
                     best = Some((c, path, rs, rg));
                 }
             }
@@ -785,10 +802,7 @@ impl RoadsPlanner {
             let mut pts = vec![s, js];
             pts.extend(path.iter().map(|&v| node(v)));
             pts.extend([jg, g]);
-            let mut kinds = vec![LegKind::OffRoad];
-            kinds.extend(std::iter::repeat_n(LegKind::Road, pts.len() - 3));
-            kinds.push(LegKind::OffRoad);
-            let (via, legs) = legs_of(&pts, &kinds);
+            let (via, legs) = joined_legs(&pts);
             return PlanResult::found(via, cost, legs, settled, t0.elapsed().as_secs_f64());
         }
     }
@@ -807,14 +821,15 @@ impl Planner for RoadsPlanner {
             Ok(cones) => cones,
             Err(status) => return PlanResult::failed(status, 0, t0.elapsed().as_secs_f64()),
         };
+        // Between two road nodes with their joins prepared: one hierarchy search.
+        if let Some(result) = self.plan_between_nodes(s, g, &cg, t0) {
+            return result;
+        }
         // Bounded joins: a route that joins road r costs at least the factor times the distance
         // to r. Plan with the roads nearest the start and the goal first; every road whose join
         // could undercut that cost is then known (nearest first through the R-tree), and the
         // search is repeated with them only if there are any new ones. Exact: any other join
         // costs at least the cost already found.
-        if let Some(result) = self.plan_between_nodes(s, g, &cg, t0) {
-            return result;
-        }
         let (mut js, mut jg) = (self.roads_near(s, NEAR_ROADS), self.roads_near(g, NEAR_ROADS));
         let mut result = self.plan_joined(s, g, cs.clone(), cg.clone(), &js, &jg, f64::INFINITY, t0);
         let best = result.cost.unwrap_or(f64::INFINITY);
@@ -853,6 +868,15 @@ impl Planner for RoadsPlanner {
             scaling_width: self.cspace.scaling_width,
         }
     }
+}
+
+/// The legs of a route that leaves the start off road, runs along roads and reaches the goal
+/// off road (`pts`: start, join, road nodes, join, goal).
+pub(crate) fn joined_legs(pts: &[Coord<f64>]) -> (Vec<Coord<f64>>, Vec<Leg>) {
+    let mut kinds = vec![LegKind::OffRoad];
+    kinds.extend(std::iter::repeat_n(LegKind::Road, pts.len() - 3));
+    kinds.push(LegKind::OffRoad);
+    legs_of(pts, &kinds)
 }
 
 /// Drops repeated points and groups the path's edges into legs of one kind.

@@ -20,13 +20,13 @@
 //! the goal's, and the way along a stretch from the few joins left: the same costs as joining
 //! every road at query time.
 
-use crate::roads::{Join, RoadsPlanner, along, legs_of};
-use crate::roads_seeds::{Seed, undominated_within};
+use crate::roads::{Join, RoadsPlanner, along, joined_legs};
+use crate::roads_seeds::{Seed, cheapest_road_at, costs_of, undominated_within};
 
 /// The most nodes one node's searches over the network settle at preparation: beyond, the
 /// seeds left are kept (a superset, so the same costs) rather than searched for.
 const SEARCH_BUDGET: usize = 1024;
-use crate::{LegKind, PlanResult, Status};
+use crate::{PlanResult, Status};
 use geo::Coord;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -316,22 +316,8 @@ fn one_node(p: &RoadsPlanner, faces: Option<&RoadFaces>, v: u32) -> OneNode {
         ok[r] = joins.starts[r].is_some_and(|j| p.leg_from_clear(s, &cone, j.p));
     }
     let roads: Vec<usize> = roads.iter().copied().filter(|&r| ok[r]).collect();
-    let mut out = Vec::new();
-    let mut from: Vec<Seed> = Vec::new();
-    for &r in &roads {
-        let Some(j) = joins.starts[r] else { continue };
-        let c = f * dist(s, j.p);
-        out.clear();
-        joins.connector_edges(net, joins.first_connector() + r as u32, (u32::MAX, s), f, &mut out);
-        from.extend(out.iter().filter(|e| e.target < n).map(|e| (e.target, c + e.weight, r)));
-    }
-    let mut to: Vec<Seed> = Vec::new();
-    for (x, conn, w) in joins.goal_exits(net) {
-        let r = joins.goal_road(conn);
-        if let Some(j) = joins.goals[r].filter(|_| ok[r]) {
-            to.push((x, w + f * dist(j.p, s), r));
-        }
-    }
+    let from = joins.start_seeds(net, s, f, roads.iter().copied());
+    let to = joins.goal_seeds(net, s, f, |r| ok[r]);
     let starts = undominated_within(net, &p.reversed, &from, false, |_| true, SEARCH_BUDGET);
     let goals = undominated_within(net, &p.reversed, &to, true, |_| true, SEARCH_BUDGET);
     // Joins whose way along their stretch (to a goal's join beyond them) the own roads (joins
@@ -375,16 +361,12 @@ impl RoadsPlanner {
         let (&vs, &vg) = (self.node_at.get(&key(s))?, self.node_at.get(&key(g))?);
         let ((sources, _, alongs), (_, targets, _)) = (prepared.of(vs)?, prepared.of(vg)?);
         let (net, f) = (&self.net, self.factor);
-        let pairs = |list: &[Seed]| list.iter().map(|x| (x.0, x.1)).collect::<Vec<_>>();
-        let (fwd, bwd) = (ch.forward(&pairs(&sources)), ch.backward(&pairs(&targets)));
+        let (fwd, bwd) = (ch.forward(&costs_of(&sources)), ch.backward(&costs_of(&targets)));
         let settled = fwd.settled() + bwd.settled();
         let secs = || t0.elapsed().as_secs_f64();
         let found = ch.meet(&fwd, &bwd).and_then(|(c, path)| {
             // The connectors: the cheapest seed at each end of the path.
-            let pick = |list: &[Seed], v: u32| {
-                list.iter().filter(|x| x.0 == v).min_by(|p, q| p.1.total_cmp(&q.1).then(p.2.cmp(&q.2))).map(|x| x.2)
-            };
-            Some((c, pick(&sources, path[0])?, pick(&targets, path[path.len() - 1])?, path))
+            Some((c, cheapest_road_at(&sources, path[0])?, cheapest_road_at(&targets, path[path.len() - 1])?, path))
         });
         // Along one stretch: the cheapest way whose goal leg is clear, while it can beat the
         // search (on a tie the way along wins, as when every road is joined at query time).
@@ -413,10 +395,7 @@ impl RoadsPlanner {
             }
             (None, None) => return Some(PlanResult::failed(Status::NoPath, settled, secs())),
         };
-        let mut kinds = vec![LegKind::OffRoad];
-        kinds.extend(std::iter::repeat_n(LegKind::Road, pts.len() - 3));
-        kinds.push(LegKind::OffRoad);
-        let (via, legs) = legs_of(&pts, &kinds);
+        let (via, legs) = joined_legs(&pts);
         Some(PlanResult::found(via, cost, legs, settled, secs()))
     }
 }

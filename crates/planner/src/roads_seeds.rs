@@ -52,6 +52,17 @@ impl ReverseNetwork {
 /// A seed: (road node, cost, the road whose join it comes through).
 pub(crate) type Seed = (u32, f64, usize);
 
+/// The seeds as a search takes them: (road node, cost).
+pub(crate) fn costs_of(seeds: &[Seed]) -> Vec<(u32, f64)> {
+    seeds.iter().map(|x| (x.0, x.1)).collect()
+}
+
+/// The road of the cheapest seed at node `v` (ties to the smaller road), the connector a path
+/// found from these seeds starts (or ends) by.
+pub(crate) fn cheapest_road_at(seeds: &[Seed], v: u32) -> Option<usize> {
+    seeds.iter().filter(|x| x.0 == v).min_by(|p, q| p.1.total_cmp(&q.1).then(p.2.cmp(&q.2))).map(|x| x.2)
+}
+
 thread_local! {
     /// Per node: the cost settled (infinite: not settled); reset after each call.
     static SETTLED: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };

@@ -204,16 +204,7 @@ proptest! {
         hierarchy in any::<bool>(),
     ) {
         prop_assume!(!roads.is_empty());
-        let obstacles = blocks
-            .iter()
-            .map(|&(x, y)| {
-                let (x, y) = (f64::from(x) + 0.25, f64::from(y) + 0.25);
-                viaplan_map::Obstacle::polygon(geo::Polygon::new(
-                    geo::LineString::from(vec![(x, y), (x + 0.5, y), (x + 0.5, y + 0.5), (x, y + 0.5)]),
-                    vec![],
-                ))
-            })
-            .collect();
+        let obstacles = small_blocks(&blocks);
         let map = Map { roads, obstacles, ..Map::default() };
         let options = RoadsOptions { off_road_factor: factor, contraction_hierarchy: hierarchy, ..Default::default() };
         let p = RoadsPlanner::new(&map, &options).expect("prepare");
@@ -234,6 +225,21 @@ proptest! {
             }
         }
     }
+}
+
+/// Half-unit squares in lattice cells `(x, y)`, a quarter in from the cell's corner: obstacles
+/// that block some off-road legs and stay off the lattice points where roads have vertices.
+fn small_blocks(blocks: &[(i32, i32)]) -> Vec<viaplan_map::Obstacle> {
+    blocks
+        .iter()
+        .map(|&(x, y)| {
+            let (x, y) = (f64::from(x) + 0.25, f64::from(y) + 0.25);
+            viaplan_map::Obstacle::polygon(geo::Polygon::new(
+                geo::LineString::from(vec![(x, y), (x + 0.5, y), (x + 0.5, y + 0.5), (x, y + 0.5)]),
+                vec![],
+            ))
+        })
+        .collect()
 }
 
 fn many_roads() -> impl Strategy<Value = Vec<Road>> {
@@ -276,16 +282,7 @@ proptest! {
                 (a, b) => prop_assert!(false, "planner {:?}, oracle {:?}", a, b),
             }
         }
-        let obstacles = blocks
-            .iter()
-            .map(|&(x, y)| {
-                let (x, y) = (f64::from(x) + 0.25, f64::from(y) + 0.25);
-                viaplan_map::Obstacle::polygon(geo::Polygon::new(
-                    geo::LineString::from(vec![(x, y), (x + 0.5, y), (x + 0.5, y + 0.5), (x, y + 0.5)]),
-                    vec![],
-                ))
-            })
-            .collect();
+        let obstacles = small_blocks(&blocks);
         let map = Map { roads, obstacles, ..Map::default() };
         let p = RoadsPlanner::new(&map, &options).expect("prepare");
         let r = p.plan(&Query::new([s.x, s.y], [g.x, g.y]));
@@ -314,16 +311,7 @@ proptest! {
         factor in 0.5..4.0f64,
     ) {
         prop_assume!(roads.len() > 8);
-        let obstacles = blocks
-            .iter()
-            .map(|&(x, y)| {
-                let (x, y) = (f64::from(x) + 0.25, f64::from(y) + 0.25);
-                viaplan_map::Obstacle::polygon(geo::Polygon::new(
-                    geo::LineString::from(vec![(x, y), (x + 0.5, y), (x + 0.5, y + 0.5), (x, y + 0.5)]),
-                    vec![],
-                ))
-            })
-            .collect();
+        let obstacles = small_blocks(&blocks);
         let map = Map { roads: roads.clone(), obstacles, ..Map::default() };
         let plain = RoadsOptions { off_road_factor: factor, ..Default::default() };
         let joined = RoadsOptions { node_joins: true, ..plain.clone() };
