@@ -156,15 +156,9 @@ impl MergedPlanner {
                 corners.push(j);
             }
         })?;
-        let mut roads = self.roads_outside.clone();
-        for f in faces {
-            let first = self.road_faces.partition_point(|e| e[0] < f);
-            roads.extend(self.road_faces[first..].iter().take_while(|e| e[0] == f).map(|e| e[1]));
-        }
-        for list in [&mut corners, &mut roads] {
-            list.sort_unstable();
-            list.dedup();
-        }
+        let roads = crate::search::filed_under(&self.road_faces, &self.roads_outside, &faces);
+        corners.sort_unstable();
+        corners.dedup();
         Some((corners, roads))
     }
 

@@ -132,11 +132,11 @@ impl NodeJoins {
     pub(crate) fn build(p: &RoadsPlanner) -> Self {
         let net = &p.net;
         let faces = p.mesh.as_ref().map(|m| RoadFaces::new(p, m));
-        let originals: Vec<u32> = (0..net.node_count() as u32).filter(|&v| net.original(v) == v).collect();
-        let count = originals.iter().map(|&v| v as usize + 1).max().unwrap_or(0);
+        // Every node up to the last that is no copy (copies come after the nodes they copy).
+        let count = (0..net.node_count() as u32).filter(|&v| net.original(v) == v).max().map_or(0, |v| v + 1);
         // A node over the limit drops its lists as soon as they are found, so they never add
         // up in memory.
-        let per: Vec<(OneNode, bool)> = (0..count as u32)
+        let per: Vec<(OneNode, bool)> = (0..count)
             .into_par_iter()
             .map(|v| {
                 let lists = if net.original(v) == v { one_node(p, faces.as_ref(), v) } else { Default::default() };
@@ -177,28 +177,28 @@ pub(crate) fn key(p: Coord<f64>) -> (u64, u64) {
 /// Which roads each face of the triangulation meets: (face, road) pairs sorted, and the roads
 /// with a stretch outside the triangulation's frame (always looked at).
 struct RoadFaces {
-    pairs: Vec<(u32, u32)>,
+    pairs: Vec<[u32; 2]>,
     outside: Vec<u32>,
 }
 
 impl RoadFaces {
     fn new(p: &RoadsPlanner, mesh: &FreeMesh) -> Self {
         let net = &p.net;
-        let per: Vec<(Vec<(u32, u32)>, bool)> = (0..net.road_count())
+        let per: Vec<(Vec<[u32; 2]>, bool)> = (0..net.road_count())
             .into_par_iter()
             .map(|r| {
                 let mut pairs = Vec::new();
                 for w in net.chain(r).windows(2) {
                     let (a, b) = (net.nodes()[w[0] as usize], net.nodes()[w[1] as usize]);
                     match mesh.faces_crossed(a, b) {
-                        Some(faces) => pairs.extend(faces.into_iter().map(|f| (f, r as u32))),
+                        Some(faces) => pairs.extend(faces.into_iter().map(|f| [f, r as u32])),
                         None => return (Vec::new(), true),
                     }
                 }
                 (pairs, false)
             })
             .collect();
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        let mut pairs: Vec<[u32; 2]> = Vec::new();
         let mut outside = Vec::new();
         for (r, (list, out)) in per.into_iter().enumerate() {
             if out {
@@ -212,19 +212,9 @@ impl RoadFaces {
         RoadFaces { pairs, outside }
     }
 
-    /// The roads that meet one of `faces` (sorted), and those outside the frame.
-    fn roads_meeting(&self, faces: &[u32], roads: usize) -> Vec<usize> {
-        let mut hit = vec![false; roads];
-        for &r in &self.outside {
-            hit[r as usize] = true;
-        }
-        for &f in faces {
-            let first = self.pairs.partition_point(|e| e.0 < f);
-            for e in self.pairs[first..].iter().take_while(|e| e.0 == f) {
-                hit[e.1 as usize] = true;
-            }
-        }
-        (0..roads).filter(|&r| hit[r]).collect()
+    /// The roads that meet one of `faces`, and those outside the frame: sorted, each once.
+    fn roads_meeting(&self, faces: &[u32]) -> Vec<usize> {
+        crate::search::filed_under(&self.pairs, &self.outside, faces).into_iter().map(|r| r as usize).collect()
     }
 }
 
@@ -295,24 +285,19 @@ fn one_node(p: &RoadsPlanner, faces: Option<&RoadFaces>, v: u32) -> OneNode {
     }
     // Only the roads that meet a face seen from here can have a clear leg: its join is seen,
     // so it lies in a face the expansion walks, which the join's stretch meets.
-    let seen = faces.zip(p.mesh.as_ref()).and_then(|(rf, mesh)| {
-        let walked = mesh.faces_seen_from_point(&p.cspace.free, s, |_, _| {})?;
-        Some(rf.roads_meeting(&walked, net.road_count()))
-    });
-    let all: Vec<usize>;
-    let roads = match &seen {
-        Some(list) => list.as_slice(),
-        None => {
-            all = (0..net.road_count()).collect();
-            all.as_slice()
-        }
-    };
+    let roads: Vec<usize> = faces
+        .zip(p.mesh.as_ref())
+        .and_then(|(rf, mesh)| {
+            let walked = mesh.faces_seen_from_point(&p.cspace.free, s, |_, _| {})?;
+            Some(rf.roads_meeting(&walked))
+        })
+        .unwrap_or_else(|| (0..net.road_count()).collect());
     // Those roads' joins, as at query time with the start and the goal both here.
-    let joins = crate::roads::Joins::some(net, s, s, n + 2, Some((roads, roads)));
+    let joins = crate::roads::Joins::some(net, s, s, n + 2, Some((&roads, &roads)));
     // The leg to a join is one segment for both ends: the roads whose leg is clear, each
     // checked once (checking them all first keeps the blocked seeds out of the searches below).
     let mut ok = vec![false; net.road_count()];
-    for &r in roads {
+    for &r in &roads {
         ok[r] = joins.starts[r].is_some_and(|j| p.leg_from_clear(s, &cone, j.p));
     }
     let roads: Vec<usize> = roads.iter().copied().filter(|&r| ok[r]).collect();

@@ -10,6 +10,20 @@ use viaplan_geom::{Cone, FreeSpace};
 use viaplan_mesh::FreeMesh;
 use viaplan_search::{EdgeFilter, astar_filtered};
 
+/// The items (road nodes, roads) filed under any of `faces` in `pairs` ((face, item), sorted by
+/// face), and those filed as outside the triangulation's frame (`outside`): sorted, each once.
+/// With the faces an expansion walks, what a point may see.
+pub(crate) fn filed_under(pairs: &[[u32; 2]], outside: &[u32], faces: &[u32]) -> Vec<u32> {
+    let mut items = outside.to_vec();
+    for &f in faces {
+        let first = pairs.partition_point(|e| e[0] < f);
+        items.extend(pairs[first..].iter().take_while(|e| e[0] == f).map(|e| e[1]));
+    }
+    items.sort_unstable();
+    items.dedup();
+    items
+}
+
 /// The cones at the start and the goal (open where the triangulation shows the point inside a
 /// free face, else exact), or the status saying which of them is not free.
 pub(crate) fn free_ends(
