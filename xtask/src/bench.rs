@@ -137,35 +137,33 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             q.sort_by(f64::total_cmp);
             q[q.len() / 2]
         });
-        if let Some(v) = viaplan_bench(cmd)? {
-            let ratio = match (num(&v, "query_median_s"), fp_median) {
+        // A row timed against the CH on the same pairs.
+        let ch_row = |label: &str, queries: &str, v: &Value, note: String| {
+            let ratio = match (num(v, "query_median_s"), fp_median) {
+                (Some(a), Some(b)) if b > 0.0 && a / b < 10.0 => format!("{:.1}x", a / b),
                 (Some(a), Some(b)) if b > 0.0 => format!("{:.0}x", a / b),
                 _ => "-".into(),
             };
-            roads_table += &format!(
-                "| viaplan roads | {name} | 100 road-vertex pairs | {} | {} | {} | {} | {} | {ratio} | {} road nodes; CH prepare {} |\n",
-                secs(num(&v, "preprocess_s")),
-                secs(num(&v, "query_median_s")),
-                secs(num(&v, "query_p95_s")),
-                num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
+            format!(
+                "| {label} | {name} | {queries} | {} | {} | {} | {} | {} | {ratio} | {note} |\n",
+                secs(num(v, "preprocess_s")),
+                secs(num(v, "query_median_s")),
+                secs(num(v, "query_p95_s")),
+                num(v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
                 secs(fp_median),
+            )
+        };
+        if let Some(v) = viaplan_bench(cmd)? {
+            let note = format!(
+                "{} road nodes; CH prepare {}",
                 num(&v, "nodes").unwrap_or(0.0),
-                secs(fp.as_ref().and_then(|v| num(v, "preprocess_s"))),
+                secs(fp.as_ref().and_then(|v| num(v, "preprocess_s")))
             );
+            roads_table += &ch_row("viaplan roads", "100 road-vertex pairs", &v, note);
         }
         if let Some(v) = viaplan_bench(joined)? {
-            let ratio = match (num(&v, "query_median_s"), fp_median) {
-                (Some(a), Some(b)) if b > 0.0 => format!("{:.1}x", a / b),
-                _ => "-".into(),
-            };
-            roads_table += &format!(
-                "| viaplan roads, `--node-joins` | {name} | the same 100 road-vertex pairs | {} | {} | {} | {} | {} | {ratio} | joins of every road node prepared |\n",
-                secs(num(&v, "preprocess_s")),
-                secs(num(&v, "query_median_s")),
-                secs(num(&v, "query_p95_s")),
-                num(&v, "peak_rss_mb").map_or("-".into(), |x| format!("{x:.0} MB")),
-                secs(fp_median),
-            );
+            let note = "joins of every road node prepared".to_string();
+            roads_table += &ch_row("viaplan roads, `--node-joins`", "the same 100 road-vertex pairs", &v, note);
         }
         let mut cmd = Command::new(bin.join("viaplan-bench"));
         cmd.arg(&map).args(["--planner", "roads", "--road-queries", "100", "--repeat", "3"]);
