@@ -346,10 +346,9 @@ impl RoadsPlanner {
         let (&vs, &vg) = (self.node_at.get(&key(s))?, self.node_at.get(&key(g))?);
         let ((sources, _, alongs), (_, targets, _)) = (prepared.of(vs)?, prepared.of(vg)?);
         let (net, f) = (&self.net, self.factor);
-        let (fwd, bwd) = (ch.forward(&costs_of(&sources)), ch.backward(&costs_of(&targets)));
-        let settled = fwd.settled() + bwd.settled();
+        let (found, settled) = ch.query_counted(&costs_of(&sources), &costs_of(&targets));
         let secs = || t0.elapsed().as_secs_f64();
-        let found = ch.meet(&fwd, &bwd).and_then(|(c, path)| {
+        let found = found.and_then(|(c, path)| {
             // The connectors: the cheapest seed at each end of the path.
             Some((c, cheapest_road_at(&sources, path[0])?, cheapest_road_at(&targets, path[path.len() - 1])?, path))
         });

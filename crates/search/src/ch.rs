@@ -191,28 +191,113 @@ impl ContractionHierarchy {
 
     /// The cheapest path from any of `sources` (node, cost to reach it) to any of `targets`
     /// (node, cost from it on): the total cost and the nodes along it, unpacked to original
-    /// edges. `None` when no target is reachable. Ties go to the smaller node index where the
-    /// searches meet, so the answer is the same on every run.
+    /// edges. `None` when no target is reachable. Deterministic: the same answer on every run.
     pub fn query(&self, sources: &[(u32, f64)], targets: &[(u32, f64)]) -> Option<(f64, Vec<u32>)> {
         self.query_counted(sources, targets).0
     }
 
     /// [`ContractionHierarchy::query`], with the number of nodes the two searches settled.
+    ///
+    /// The two upward searches take turns by the smaller key and stop as soon as neither can
+    /// beat the best meeting found; a node reached more cheaply from above is not expanded
+    /// (stall-on-demand). Only the nodes reached are touched.
     pub fn query_counted(&self, sources: &[(u32, f64)], targets: &[(u32, f64)]) -> (Option<(f64, Vec<u32>)>, usize) {
-        let (fwd, bwd) = (self.forward(sources), self.backward(targets));
-        (self.meet(&fwd, &bwd), fwd.settled() + bwd.settled())
+        thread_local! {
+            /// The two searches' scratch arrays, reset over the nodes they touched.
+            static BOTH: std::cell::RefCell<[Side; 2]> = const { std::cell::RefCell::new([Side::new(), Side::new()]) };
+        }
+        BOTH.with(|cell| {
+            let mut guard = cell.borrow_mut();
+            let [fwd, bwd] = &mut *guard;
+            let n = self.node_count();
+            fwd.start(n, sources);
+            bwd.start(n, targets);
+            let mut best: Option<(f64, u32)> = None;
+            let mut settled = 0usize;
+            loop {
+                let key = |s: &Side| s.heap.peek().map_or(f64::INFINITY, |i| i.0);
+                let (kf, kb) = (key(fwd), key(bwd));
+                if kf.min(kb) >= best.map_or(f64::INFINITY, |b| b.0) {
+                    break;
+                }
+                // Forward (up arcs by tail, stalled by down arcs into the node) or backward.
+                let forward = kf <= kb;
+                let (this, other) = if forward { (&mut *fwd, &*bwd) } else { (&mut *bwd, &*fwd) };
+                let Some(Item(d, v)) = this.heap.pop() else { break };
+                if d > this.dist[v as usize] {
+                    continue;
+                }
+                settled += 1;
+                let o = other.dist[v as usize];
+                if o.is_finite() {
+                    let c = d + o;
+                    if best.is_none_or(|(b, bv)| c < b || (c == b && v < bv)) {
+                        best = Some((c, v));
+                    }
+                }
+                let (off, lists, stall_off, stall_lists) = if forward {
+                    (&self.up_off, &self.up, &self.down_off, &self.down)
+                } else {
+                    (&self.down_off, &self.down, &self.up_off, &self.up)
+                };
+                let head = |a: &Arc, fw: bool| if fw { a.to } else { a.from };
+                let tail = |a: &Arc, fw: bool| if fw { a.from } else { a.to };
+                let range = |off: &[u32], v: u32| off[v as usize] as usize..off[v as usize + 1] as usize;
+                let stalled = stall_lists[range(stall_off, v)].iter().any(|&a| {
+                    let arc = &self.arcs[a as usize];
+                    this.dist[tail(arc, forward) as usize] + arc.weight < d
+                });
+                if stalled {
+                    continue;
+                }
+                for &a in &lists[range(off, v)] {
+                    let arc = &self.arcs[a as usize];
+                    this.relax(head(arc, forward), d + arc.weight, a);
+                }
+            }
+            let found = best.map(|(cost, meet)| {
+                let mut arcs_fwd = Vec::new();
+                let mut v = meet;
+                while fwd.parent[v as usize] != NONE {
+                    let a = fwd.parent[v as usize];
+                    arcs_fwd.push(a);
+                    v = self.arcs[a as usize].from;
+                }
+                arcs_fwd.reverse();
+                let mut path = vec![v];
+                for a in arcs_fwd {
+                    self.unpack(a, &mut path);
+                }
+                let mut v = meet;
+                while bwd.parent[v as usize] != NONE {
+                    let a = bwd.parent[v as usize];
+                    self.unpack(a, &mut path);
+                    v = self.arcs[a as usize].to;
+                }
+                (cost, path)
+            });
+            fwd.reset();
+            bwd.reset();
+            (found, settled)
+        })
     }
 
     /// The upward search from `sources` (node, cost to reach it): one half of a query, to be
     /// met with a [`ContractionHierarchy::backward`] search by [`ContractionHierarchy::meet`].
     /// Searching the two halves apart lets a caller redo one side only when its seeds change.
     pub fn forward(&self, sources: &[(u32, f64)]) -> UpwardSearch {
-        self.upward(sources, &self.up_off, &self.up, true, self.node_count())
+        self.upward(sources, true, true)
     }
 
     /// The upward search backward from `targets` (node, cost from it on).
     pub fn backward(&self, targets: &[(u32, f64)]) -> UpwardSearch {
-        self.upward(targets, &self.down_off, &self.down, false, self.node_count())
+        self.upward(targets, false, true)
+    }
+
+    /// The whole upward search space of `seeds` with exact costs on it (no stalling), as a
+    /// one-to-all sweep needs: forward, or backward from targets.
+    pub(crate) fn upward_space(&self, seeds: &[(u32, f64)], forward: bool) -> UpwardSearch {
+        self.upward(seeds, forward, false)
     }
 
     /// The cheapest path through the two searches: cost and nodes, unpacked (ties to the
@@ -296,10 +381,18 @@ impl ContractionHierarchy {
         }
     }
 
-    /// A full upward Dijkstra from `seeds` over the arcs in `lists` (forward: by tail, to the
-    /// head; backward: by head, to the tail). Only the nodes reached are touched (a thread's
-    /// scratch arrays are reused), so a query costs what it settles, not the graph's size.
-    fn upward(&self, seeds: &[(u32, f64)], off: &[u32], lists: &[u32], forward: bool, n: usize) -> UpwardSearch {
+    /// A full upward Dijkstra from `seeds` (forward: up arcs by tail, to the head; backward:
+    /// down arcs by head, to the tail). With `stall`, a node reached more cheaply from a node
+    /// above it is settled but not expanded (its cost may be too high, never too low, and no
+    /// shortest up-down path needs it). Only the nodes reached are touched (a thread's scratch
+    /// arrays are reused), so a query costs what it settles, not the graph's size.
+    fn upward(&self, seeds: &[(u32, f64)], forward: bool, stall: bool) -> UpwardSearch {
+        let n = self.node_count();
+        let (off, lists, stall_off, stall_lists) = if forward {
+            (&self.up_off, &self.up, &self.down_off, &self.down)
+        } else {
+            (&self.down_off, &self.down, &self.up_off, &self.up)
+        };
         thread_local! {
             /// Per node: cost, settled, the arc reached by; reset over the nodes touched.
             static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<bool>, Vec<u32>)> =
@@ -332,6 +425,16 @@ impl ContractionHierarchy {
                 }
                 done[v as usize] = true;
                 reached.push((v, d, parent[v as usize]));
+                let stalled = stall
+                    && stall_lists[stall_off[v as usize] as usize..stall_off[v as usize + 1] as usize].iter().any(
+                        |&a| {
+                            let arc = &self.arcs[a as usize];
+                            dist[if forward { arc.from } else { arc.to } as usize] + arc.weight < d
+                        },
+                    );
+                if stalled {
+                    continue;
+                }
                 for &a in &lists[off[v as usize] as usize..off[v as usize + 1] as usize] {
                     let arc = &self.arcs[a as usize];
                     let t = if forward { arc.to } else { arc.from };
@@ -372,6 +475,52 @@ impl UpwardSearch {
     /// Nodes settled.
     pub fn settled(&self) -> usize {
         self.reached.len()
+    }
+}
+
+/// One side of a bidirectional query: cost and the arc reached by per node, the heap, and the
+/// nodes touched (to reset).
+struct Side {
+    dist: Vec<f64>,
+    parent: Vec<u32>,
+    touched: Vec<u32>,
+    heap: BinaryHeap<Item>,
+}
+
+impl Side {
+    const fn new() -> Self {
+        Side { dist: Vec::new(), parent: Vec::new(), touched: Vec::new(), heap: BinaryHeap::new() }
+    }
+
+    fn start(&mut self, n: usize, seeds: &[(u32, f64)]) {
+        if self.dist.len() < n {
+            self.dist.resize(n, f64::INFINITY);
+            self.parent.resize(n, NONE);
+        }
+        for &(v, c) in seeds.iter().filter(|s| (s.0 as usize) < n) {
+            self.relax(v, c, NONE);
+        }
+    }
+
+    fn relax(&mut self, v: u32, c: f64, arc: u32) {
+        let d = &mut self.dist[v as usize];
+        if c < *d {
+            if d.is_infinite() {
+                self.touched.push(v);
+            }
+            *d = c;
+            self.parent[v as usize] = arc;
+            self.heap.push(Item(c, v));
+        }
+    }
+
+    fn reset(&mut self) {
+        for &t in &self.touched {
+            self.dist[t as usize] = f64::INFINITY;
+            self.parent[t as usize] = NONE;
+        }
+        self.touched.clear();
+        self.heap.clear();
     }
 }
 

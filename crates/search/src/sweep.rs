@@ -73,7 +73,7 @@ impl Sweep {
     /// (infinite where none is reachable). Equals Dijkstra's on the original graph.
     pub fn costs_from(&self, ch: &ContractionHierarchy, sources: &[(u32, f64)]) -> Vec<f64> {
         let mut d = vec![f64::INFINITY; ch.node_count()];
-        for &(v, c, _) in ch.forward(sources).reached() {
+        for &(v, c, _) in ch.upward_space(sources, true).reached() {
             d[v as usize] = c;
         }
         for &v in &self.order {
@@ -91,7 +91,7 @@ impl Sweep {
     /// The cheapest cost from every node to any of `targets` (node, cost from it on).
     pub fn costs_to(&self, ch: &ContractionHierarchy, targets: &[(u32, f64)]) -> Vec<f64> {
         let mut d = vec![f64::INFINITY; ch.node_count()];
-        for &(v, c, _) in ch.backward(targets).reached() {
+        for &(v, c, _) in ch.upward_space(targets, false).reached() {
             d[v as usize] = c;
         }
         for &v in &self.order {

@@ -42,6 +42,9 @@ proptest! {
         }
         let got = ch.query(&s, &t);
         prop_assert_eq!(got.as_ref().map(|g| g.0), want);
+        // The two halves searched apart (stalled) and met give the same cost.
+        let met = ch.meet(&ch.forward(&s), &ch.backward(&t));
+        prop_assert_eq!(met.map(|g| g.0), want);
         if let Some((cost, path)) = got {
             // A real path: a source first, a target last, every step an edge; its cost adds up.
             let cheapest = |list: &[(u32, f64)], v: u32| list.iter().filter(|x| x.0 == v).map(|x| x.1).reduce(f64::min);
