@@ -261,8 +261,11 @@ pub fn node_of_vertex(fs: &FreeSpace, nodes: &[PathNode]) -> Vec<u32> {
     node_of
 }
 
-/// Euclidean distance.
+/// Euclidean distance: the square root of the sum of squares (within an ulp of `hypot` and
+/// several times faster), `hypot` only where the squares overflow or underflow.
 #[inline]
 pub fn dist(a: Coord<f64>, b: Coord<f64>) -> f64 {
-    (a.x - b.x).hypot(a.y - b.y)
+    let (dx, dy) = (a.x - b.x, a.y - b.y);
+    let s = dx * dx + dy * dy;
+    if s.is_normal() { s.sqrt() } else { dx.hypot(dy) }
 }

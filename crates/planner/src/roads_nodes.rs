@@ -354,8 +354,14 @@ impl RoadsPlanner {
         });
         // Along one stretch: the cheapest way whose goal leg is clear, while it can beat the
         // search (on a tie the way along wins, as when every road is joined at query time).
+        // A way along costs at least the cheaper of road and off-road per metre times the
+        // straight line from its start join to the goal: most are ruled out before their goal
+        // join is found.
+        let limit = found.as_ref().map_or(f64::INFINITY, |x| x.0);
+        let per_metre = f.min(1.0);
         let mut ways: Vec<(f64, usize, Join, Join)> = alongs
             .iter()
+            .filter(|a| (a.cost + per_metre * dist(a.join().p, g)) * (1.0 - 1e-12) <= limit)
             .filter_map(|a| {
                 let r = a.road as usize;
                 let (k, t, p) = net.closest_on_road(r, g)?;
@@ -365,7 +371,6 @@ impl RoadsPlanner {
             })
             .collect();
         ways.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let limit = found.as_ref().map_or(f64::INFINITY, |x| x.0);
         let way = ways.into_iter().take_while(|w| w.0 <= limit).find(|w| self.leg_to_clear(w.3.p, g, cg));
         let (cost, pts) = match (way, found) {
             (Some((c, _, js, jg)), _) => (c, vec![s, js.p, jg.p, g]),
