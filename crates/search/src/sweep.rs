@@ -1,9 +1,15 @@
 //! One-to-all costs on a contraction hierarchy (PHAST, Delling, Goldberg, Nowatzyk, Werneck
 //! 2011): an upward search from the sources, then one pass over every node from the last
 //! contracted to the first, each taking the best of its arcs from above. Linear in the
-//! hierarchy's size, with no priority queue.
+//! hierarchy's size, with no priority queue; the pass reads its arcs in sweep order from one
+//! array and its costs by place in the order, so it streams through memory instead of jumping
+//! between nodes.
 
 use crate::ContractionHierarchy;
+
+/// Up to this many seeds, the upward half of a sweep is a Dijkstra from them; above, a pass over
+/// every node.
+const FEW_SEEDS: usize = 64;
 
 /// The order of a [`ContractionHierarchy`]'s nodes for one-to-all sweeps: every node after all
 /// nodes above it (those joined to it by an arc and contracted later). Built from the arcs
@@ -22,6 +28,14 @@ use crate::ContractionHierarchy;
 #[derive(Debug, Clone, Default)]
 pub struct Sweep {
     order: Vec<u32>,
+    /// Per node, its place in `order`.
+    place: Vec<u32>,
+    /// Per place, the arcs into it from the nodes above: (place of the tail, weight).
+    from_above_off: Vec<u32>,
+    from_above: Vec<(u32, f64)>,
+    /// Per place, the arcs from it to the nodes above: (place of the head, weight).
+    to_above_off: Vec<u32>,
+    to_above: Vec<(u32, f64)>,
 }
 
 impl Sweep {
@@ -66,43 +80,86 @@ impl Sweep {
             }
             i += 1;
         }
-        Sweep { order }
+        let mut place = vec![0u32; n];
+        for (i, &v) in order.iter().enumerate() {
+            place[v as usize] = i as u32;
+        }
+        let by_place = |off: &[u32], list: &[u32], other: fn(&crate::ch::Arc) -> u32| {
+            let mut offsets = Vec::with_capacity(n + 1);
+            let mut arcs = Vec::with_capacity(list.len());
+            offsets.push(0u32);
+            for &v in &order {
+                let v = v as usize;
+                for &a in &list[off[v] as usize..off[v + 1] as usize] {
+                    let arc = &ch.arcs[a as usize];
+                    arcs.push((place[other(arc) as usize], arc.weight));
+                }
+                offsets.push(arcs.len() as u32);
+            }
+            (offsets, arcs)
+        };
+        let (from_above_off, from_above) = by_place(&ch.down_off, &ch.down, |a| a.from);
+        let (to_above_off, to_above) = by_place(&ch.up_off, &ch.up, |a| a.to);
+        Sweep { order, place, from_above_off, from_above, to_above_off, to_above }
+    }
+
+    /// The costs from `seeds` by node, through the two passes. `up` holds each place's arcs
+    /// to the nodes above in the direction of the upward search, `down` each place's arcs from
+    /// the nodes above in the direction of the downward pass.
+    ///
+    /// The upward half is a Dijkstra over the seeds' upward search space when the seeds are few;
+    /// with many, whose spaces overlap, a pass over every place from the lowest up, each pushing
+    /// its cost along its arcs to the nodes above (exact: a node's arcs from below all come from
+    /// places after it), costs less.
+    fn costs(&self, ch: &ContractionHierarchy, seeds: &[(u32, f64)], forward: bool) -> Vec<f64> {
+        let n = self.order.len();
+        let mut d = vec![f64::INFINITY; n];
+        let (up_off, up, down_off, down) = if forward {
+            (&self.to_above_off, &self.to_above, &self.from_above_off, &self.from_above)
+        } else {
+            (&self.from_above_off, &self.from_above, &self.to_above_off, &self.to_above)
+        };
+        if seeds.len() <= FEW_SEEDS {
+            for &(v, c, _) in ch.upward_space(seeds, forward).reached() {
+                d[self.place[v as usize] as usize] = c;
+            }
+        } else {
+            for &(v, c) in seeds.iter().filter(|s| (s.0 as usize) < n) {
+                let i = self.place[v as usize] as usize;
+                d[i] = d[i].min(c);
+            }
+            for i in (0..n).rev() {
+                let c = d[i];
+                if c.is_finite() {
+                    for &(p, w) in &up[up_off[i] as usize..up_off[i + 1] as usize] {
+                        let x = &mut d[p as usize];
+                        *x = x.min(c + w);
+                    }
+                }
+            }
+        }
+        for i in 0..n {
+            let mut best = d[i];
+            for &(p, w) in &down[down_off[i] as usize..down_off[i + 1] as usize] {
+                best = best.min(d[p as usize] + w);
+            }
+            d[i] = best;
+        }
+        let mut by_node = vec![f64::INFINITY; n];
+        for (&v, &c) in self.order.iter().zip(&d) {
+            by_node[v as usize] = c;
+        }
+        by_node
     }
 
     /// The cheapest cost from any of `sources` (node, cost to reach it) to every node
     /// (infinite where none is reachable). Equals Dijkstra's on the original graph.
     pub fn costs_from(&self, ch: &ContractionHierarchy, sources: &[(u32, f64)]) -> Vec<f64> {
-        let mut d = vec![f64::INFINITY; ch.node_count()];
-        for &(v, c, _) in ch.upward_space(sources, true).reached() {
-            d[v as usize] = c;
-        }
-        for &v in &self.order {
-            let v = v as usize;
-            let mut best = d[v];
-            for &a in &ch.down[ch.down_off[v] as usize..ch.down_off[v + 1] as usize] {
-                let arc = &ch.arcs[a as usize];
-                best = best.min(d[arc.from as usize] + arc.weight);
-            }
-            d[v] = best;
-        }
-        d
+        self.costs(ch, sources, true)
     }
 
     /// The cheapest cost from every node to any of `targets` (node, cost from it on).
     pub fn costs_to(&self, ch: &ContractionHierarchy, targets: &[(u32, f64)]) -> Vec<f64> {
-        let mut d = vec![f64::INFINITY; ch.node_count()];
-        for &(v, c, _) in ch.upward_space(targets, false).reached() {
-            d[v as usize] = c;
-        }
-        for &v in &self.order {
-            let v = v as usize;
-            let mut best = d[v];
-            for &a in &ch.up[ch.up_off[v] as usize..ch.up_off[v + 1] as usize] {
-                let arc = &ch.arcs[a as usize];
-                best = best.min(arc.weight + d[arc.to as usize]);
-            }
-            d[v] = best;
-        }
-        d
+        self.costs(ch, targets, false)
     }
 }

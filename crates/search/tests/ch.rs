@@ -64,11 +64,15 @@ proptest! {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
-    /// One-to-all sweeps (both ways, several seeds) equal Dijkstra from every seed.
+    /// One-to-all sweeps (both ways, a few seeds or more than 64, the two ways the sweep
+    /// searches upward) equal Dijkstra from every seed.
     #[test]
     fn sweep_costs_equal_dijkstra(
         (n, edges) in graph(),
-        seeds in prop::collection::vec((0usize..40, 0u8..5), 1..4),
+        seeds in prop_oneof![
+            prop::collection::vec((0usize..40, 0u8..5), 1..4),
+            prop::collection::vec((0usize..40, 0u8..50), 65..90),
+        ],
     ) {
         let mut g = DiGraph::<(), f64>::new();
         for _ in 0..n {
