@@ -9,7 +9,7 @@ use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{Leg, LegKind, MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use rstar::RTree;
-use rstar::primitives::{GeomWithData, Line};
+use rstar::primitives::{GeomWithData, Line, Rectangle};
 use std::collections::{BTreeMap, HashMap};
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
@@ -83,6 +83,8 @@ pub struct RoadsPlanner {
     pub(crate) ch: Option<ContractionHierarchy>,
     /// The network's edges reversed, for the goal side's seeds and the matrix.
     pub(crate) reversed: ReverseNetwork,
+    /// Every road's bounding box, to find the roads within a distance (not saved).
+    road_boxes: RoadBoxes,
     /// The hierarchy's one-to-all order, for the bounds on a query's seeds.
     sweep: Option<Sweep>,
     /// The joins of every road node that can matter, found at preparation.
@@ -115,6 +117,26 @@ type Rest = (RoadNetwork, Stretches, Landmarks, Option<ContractionHierarchy>, Op
 
 /// Every road stretch with its road.
 type Stretches = RTree<GeomWithData<Line<[f64; 2]>, u32>>;
+
+/// Every road's bounding box with its road.
+type RoadBoxes = RTree<GeomWithData<Rectangle<[f64; 2]>, u32>>;
+
+/// The bounding box of every road with points.
+fn road_boxes(net: &RoadNetwork) -> RoadBoxes {
+    let nodes = net.nodes();
+    RTree::bulk_load(
+        (0..net.road_count())
+            .filter_map(|r| {
+                let mut pts = net.chain(r).iter().map(|&v| nodes[v as usize]);
+                let first = pts.next()?;
+                let (lo, hi) = pts.fold(([first.x, first.y], [first.x, first.y]), |(lo, hi), p| {
+                    ([lo[0].min(p.x), lo[1].min(p.y)], [hi[0].max(p.x), hi[1].max(p.y)])
+                });
+                Some(GeomWithData::new(Rectangle::from_corners(lo, hi), r as u32))
+            })
+            .collect(),
+    )
+}
 
 /// Saved as three parts (the free space, the triangulation, the rest) that loading decodes in
 /// parallel.
@@ -151,6 +173,7 @@ impl<'de> serde::Deserialize<'de> for RoadsPlanner {
         let (reversed, sweep) = (ReverseNetwork::new(&net), ch.as_ref().map(Sweep::new));
         let mut p = RoadsPlanner {
             cspace,
+            road_boxes: road_boxes(&net),
             net,
             mesh,
             stretches,
@@ -203,6 +226,7 @@ impl RoadsPlanner {
         let mut p = RoadsPlanner {
             cspace,
             reversed: ReverseNetwork::new(&net),
+            road_boxes: road_boxes(&net),
             sweep: ch.as_ref().map(Sweep::new),
             net,
             mesh,
@@ -281,7 +305,20 @@ impl Joins {
             }
             out
         };
-        let (starts, goals) = (join(s, only.map(|o| o.0)), join(g, only.map(|o| o.1)));
+        Self::with(net, first, join(s, only.map(|o| o.0)), join(g, only.map(|o| o.1)))
+    }
+
+    /// The joins given as (road, join), none to the other roads.
+    pub(crate) fn of(net: &RoadNetwork, first: u32, starts: &[(usize, Join)], goals: &[(usize, Join)]) -> Self {
+        let spread = |list: &[(usize, Join)]| {
+            let mut out: Vec<Option<Join>> = vec![None; net.road_count()];
+            list.iter().for_each(|&(r, j)| out[r] = Some(j));
+            out
+        };
+        Self::with(net, first, spread(starts), spread(goals))
+    }
+
+    fn with(net: &RoadNetwork, first: u32, starts: Vec<Option<Join>>, goals: Vec<Option<Join>>) -> Self {
         let roads = net.road_count() as u32;
         let mut to_goal: BTreeMap<u32, Vec<(u32, f64)>> = BTreeMap::new();
         for (r, j) in goals.iter().enumerate() {
@@ -520,16 +557,17 @@ const NONE: u32 = u32::MAX;
 const NEAR_ROADS: usize = 8;
 
 /// The sorted union of two sorted lists.
-fn union(a: &[usize], b: &[usize]) -> Vec<usize> {
-    let mut u: Vec<usize> = a.iter().chain(b).copied().collect();
-    u.sort_unstable();
-    u.dedup();
+/// The roads of both lists with their joins (a road has the same join in both), by index.
+fn union(a: &[(usize, Join)], b: &[(usize, Join)]) -> Vec<(usize, Join)> {
+    let mut u: Vec<(usize, Join)> = a.iter().chain(b).copied().collect();
+    u.sort_by_key(|x| x.0);
+    u.dedup_by_key(|x| x.0);
     u
 }
 
 impl RoadsPlanner {
-    /// The `k` roads nearest to `p` (by their closest point), sorted by index.
-    fn roads_near(&self, p: Coord<f64>, k: usize) -> Vec<usize> {
+    /// The `k` roads nearest to `p` (by their closest point) with their joins, by index.
+    fn roads_near(&self, p: Coord<f64>, k: usize) -> Vec<(usize, Join)> {
         let mut seen: Vec<usize> = Vec::new();
         for item in self.stretches.nearest_neighbor_iter(&[p.x, p.y]) {
             if seen.len() >= k {
@@ -541,7 +579,12 @@ impl RoadsPlanner {
             }
         }
         seen.sort_unstable();
-        seen
+        seen.into_iter().filter_map(|r| Some((r, self.join_of(r, p)?))).collect()
+    }
+
+    /// Where `p` joins road `r`: its closest point.
+    fn join_of(&self, r: usize, p: Coord<f64>) -> Option<Join> {
+        self.net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p })
     }
 
     /// The roads whose join to `p` could be on a route from `p` to `q` (or back) cheaper than
@@ -550,30 +593,24 @@ impl RoadsPlanner {
     /// least `|p q| - |p j|`, no road farther from `p` than `best / factor` or than
     /// `(best - m |p q|) / (factor - m)` can pass, so only the stretches within that radius are
     /// looked at. Sorted by index.
-    fn roads_that_may_help(&self, p: Coord<f64>, q: Coord<f64>, best: f64) -> Vec<usize> {
+    fn roads_that_may_help(&self, p: Coord<f64>, q: Coord<f64>, best: f64) -> Vec<(usize, Join)> {
         if !best.is_finite() {
-            return (0..self.net.road_count()).collect();
+            return (0..self.net.road_count()).filter_map(|r| Some((r, self.join_of(r, p)?))).collect();
         }
         let (f, m) = (self.factor, self.factor.min(1.0));
         let pad = 1.0 + 1e-9;
+        let may_help = |j: &Join| f * dist(p, j.p) + m * dist(j.p, q) < best * pad + 1e-9;
         let mut radius = best / f;
         if f > m {
             radius = radius.min((best - m * dist(p, q)).max(0.0) / (f - m));
         }
-        // Generous: the radius only narrows the stretches looked at; the test below is exact.
+        // Generous: the radius only narrows the roads looked at (by their boxes); the test
+        // below is exact.
         let radius = radius * (1.0 + 1e-6) + 1e-6;
-        let mut near = vec![false; self.net.road_count()];
-        for item in self.stretches.locate_within_distance([p.x, p.y], radius * radius) {
-            near[item.data as usize] = true;
-        }
-        (0..self.net.road_count())
-            .filter(|&r| near[r])
-            .filter(|&r| {
-                self.net
-                    .closest_on_road(r, p)
-                    .is_some_and(|(_, _, j)| f * dist(p, j) + m * dist(j, q) < best * pad + 1e-9)
-            })
-            .collect()
+        let mut near: Vec<usize> =
+            self.road_boxes.locate_within_distance([p.x, p.y], radius * radius).map(|b| b.data as usize).collect();
+        near.sort_unstable();
+        near.into_iter().filter_map(|r| Some((r, self.join_of(r, p).filter(may_help)?))).collect()
     }
 
     /// One search with the start joined to the roads `starts` and the goal to `goals`.
@@ -584,16 +621,18 @@ impl RoadsPlanner {
         g: Coord<f64>,
         cs: Cone,
         cg: Cone,
-        starts: &[usize],
-        goals: &[usize],
+        starts: &[(usize, Join)],
+        goals: &[(usize, Join)],
         bound: f64,
         t0: Instant,
     ) -> PlanResult {
         let net = &self.net;
         let n = net.node_count() as u32;
-        let joins = Joins::some(net, s, g, n + 2, Some((starts, goals)));
+        let joins = Joins::of(net, n + 2, starts, goals);
         if let Some(ch) = &self.ch {
-            return self.plan_on_hierarchy(ch, s, g, &cs, &cg, &joins, (starts, goals), bound, t0);
+            let (starts, goals): (Vec<usize>, Vec<usize>) =
+                (starts.iter().map(|x| x.0).collect(), goals.iter().map(|x| x.0).collect());
+            return self.plan_on_hierarchy(ch, s, g, &cs, &cg, &joins, (&starts, &goals), bound, t0);
         }
         let q = RoadsQuery { p: self, s, g, cs, cg, joins };
         let mut filter = RoadsFilter { q: &q };
@@ -834,7 +873,10 @@ impl Planner for RoadsPlanner {
         let mut result = self.plan_joined(s, g, cs.clone(), cg.clone(), &js, &jg, f64::INFINITY, t0);
         let best = result.cost.unwrap_or(f64::INFINITY);
         let (ws, wg) = (self.roads_that_may_help(s, g, best), self.roads_that_may_help(g, s, best));
-        if ws.iter().any(|r| js.binary_search(r).is_err()) || wg.iter().any(|r| jg.binary_search(r).is_err()) {
+        let new = |have: &[(usize, Join)], may: &[(usize, Join)]| {
+            may.iter().any(|x| have.binary_search_by_key(&x.0, |y| y.0).is_err())
+        };
+        if new(&js, &ws) || new(&jg, &wg) {
             js = union(&js, &ws);
             jg = union(&jg, &wg);
             let expanded = result.expanded;
