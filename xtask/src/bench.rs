@@ -117,10 +117,16 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             .arg(&vq))?;
         let mut cmd = Command::new(bin.join("viaplan-bench"));
         cmd.arg(&vq).args(["--planner", "roads", "--repeat", "3"]);
-        // The same pairs with the joins of every road node prepared (`--node-joins`).
+        // The same pairs with the joins of every road node prepared (`--node-joins`), saved so
+        // that their queries can be timed again from the file.
+        let joined_file = tmp.join(format!("{name}.node-joins.vpp"));
         let mut joined = Command::new(bin.join("viaplan-bench"));
-        joined.arg(&vq).args(["--planner", "roads", "--repeat", "1", "--query-repeat", "3", "--node-joins"]);
-        let fp = if !no_peers && fastpaths.exists() {
+        joined.arg(&vq).args(["--planner", "roads", "--repeat", "1", "--query-repeat", "3", "--node-joins", "--save"]);
+        joined.arg(&joined_file);
+        let fastpaths_run = || {
+            if no_peers || !fastpaths.exists() {
+                return None;
+            }
             eprintln!("$ {} {}", fastpaths.display(), vq.display());
             Command::new(&fastpaths)
                 .arg(&vq)
@@ -129,14 +135,39 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
                 .ok()
                 .filter(|o| o.status.success())
                 .and_then(|o| json_of(&o.stdout).ok())
-        } else {
-            None
         };
-        let fp_median = fp.as_ref().and_then(|v| v.get("query_s")).and_then(Value::as_array).map(|q| {
-            let mut q: Vec<f64> = q.iter().filter_map(Value::as_f64).collect();
-            q.sort_by(f64::total_cmp);
-            q[q.len() / 2]
-        });
+        let fp = fastpaths_run();
+        let median_of = |v: &Value| {
+            v.get("query_s").and_then(Value::as_array).map(|q| {
+                let mut q: Vec<f64> = q.iter().filter_map(Value::as_f64).collect();
+                q.sort_by(f64::total_cmp);
+                q[q.len() / 2]
+            })
+        };
+        let mut fp_median = fp.as_ref().and_then(median_of);
+        let plain = viaplan_bench(cmd)?;
+        let mut joined_row = viaplan_bench(joined)?;
+        let mut rounds = Vec::new();
+        if let Some(v) = joined_row.as_mut() {
+            // This machine's speed drifts within minutes (the same fast_paths run gave 12.6 us
+            // and 23 us a minute apart): three more rounds of fast_paths and of these queries
+            // from the saved file, one after the other, and the fastest median of each.
+            rounds.push(num(v, "query_median_s"));
+            for _ in 0..3 {
+                if let Some(m) = fastpaths_run().as_ref().and_then(median_of) {
+                    fp_median = Some(fp_median.map_or(m, |b: f64| b.min(m)));
+                }
+                let mut again = Command::new(bin.join("viaplan-bench"));
+                again.arg(&vq).arg("--load").arg(&joined_file).args(["--query-repeat", "3"]);
+                if let Some(w) = viaplan_bench(again)? {
+                    rounds.push(num(&w, "query_median_s"));
+                    if num(&w, "query_median_s") < num(v, "query_median_s") {
+                        v["query_median_s"] = w["query_median_s"].clone();
+                        v["query_p95_s"] = w["query_p95_s"].clone();
+                    }
+                }
+            }
+        }
         // A row timed against the CH on the same pairs.
         let ch_row = |label: &str, queries: &str, v: &Value, note: String| {
             let ratio = match (num(v, "query_median_s"), fp_median) {
@@ -153,16 +184,20 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
                 secs(fp_median),
             )
         };
-        if let Some(v) = viaplan_bench(cmd)? {
+        if let Some(v) = plain {
             let note = format!(
-                "{} road nodes; CH prepare {}",
+                "{} road nodes; CH prepare {}; fast_paths: the fastest of 4 runs",
                 num(&v, "nodes").unwrap_or(0.0),
                 secs(fp.as_ref().and_then(|v| num(v, "preprocess_s")))
             );
             roads_table += &ch_row("viaplan roads", "100 road-vertex pairs", &v, note);
         }
-        if let Some(v) = viaplan_bench(joined)? {
-            let note = "joins of every road node prepared".to_string();
+        if let Some(v) = joined_row {
+            let rounds: Vec<String> = rounds.into_iter().map(secs).collect();
+            let note = format!(
+                "joins of every road node prepared; the fastest of 4 rounds alternating with fast_paths ({})",
+                rounds.join(", ")
+            );
             roads_table += &ch_row("viaplan roads, `--node-joins`", "the same 100 road-vertex pairs", &v, note);
         }
         let mut cmd = Command::new(bin.join("viaplan-bench"));
@@ -198,6 +233,11 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
                 );
             }
         }
+    }
+    if args.iter().any(|a| a == "--roads") {
+        // Only the roads and merged table.
+        println!("{roads_table}");
+        return Ok(());
     }
     // Car-like queries: the parking fixture (a reverse park into a 9 m kerbside gap, a mixed-gear
     // park from behind the gap, a forward nose-in bay), and the v1000 map with a 8 x 4 car of

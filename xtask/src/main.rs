@@ -138,7 +138,9 @@ fn dispatch() -> Result<()> {
         Some("bench") => bench::bench(&root(), &args[1..]),
         Some("maps") => bench::write_maps(&root().join("target/bench"), args.iter().any(|a| a == "--full")).map(|_| ()),
         _ => {
-            eprintln!("usage: cargo xtask plan [MAP] [OPTIONS] | ci | test-all | bench [--quick] [--no-peers]");
+            eprintln!(
+                "usage: cargo xtask plan [MAP] [OPTIONS] | ci | test-all | bench [--quick] [--full] [--roads] [--prepared] [--no-peers]"
+            );
             std::process::exit(2)
         }
     }

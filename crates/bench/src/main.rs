@@ -75,7 +75,16 @@ fn main() -> Result<()> {
         let t0 = Instant::now();
         let prepared = Prepared::read(file)?;
         let load_s = t0.elapsed().as_secs_f64();
-        println!("{}", json!({"load_s": load_s, "planner": prepared.planner.name(), "peak_rss_mb": peak_rss_mb()}));
+        let mut out = json!({"load_s": load_s, "planner": prepared.planner.name(), "peak_rss_mb": peak_rss_mb()});
+        // With a map instead of `-`: its queries on the loaded planner, timed as below.
+        if path != "-" {
+            let queries = Map::from_path(path)?.queries;
+            let (mut per_query, lengths, _) = time_queries(&prepared.planner, &queries, query_repeat)?;
+            out["query_median_s"] = json!(median(&mut per_query.clone()));
+            out["query_p95_s"] = json!(p95(&mut per_query));
+            out["lengths"] = json!(lengths);
+        }
+        println!("{out}");
         return Ok(());
     }
     let mut map = Map::from_path(path)?;
@@ -159,23 +168,7 @@ fn main() -> Result<()> {
     } else {
         None
     };
-    let mut per_query = Vec::new();
-    let mut lengths = Vec::new();
-    let mut expanded = Vec::new();
-    for q in &map.queries {
-        let mut times = Vec::new();
-        let mut last = None;
-        for _ in 0..query_repeat.max(1) {
-            let t0 = Instant::now();
-            let r = planner.plan(q);
-            times.push(t0.elapsed().as_secs_f64());
-            last = Some(r);
-        }
-        let r = last.context("no result")?;
-        lengths.push(r.length);
-        expanded.push(r.expanded as f64);
-        per_query.push(median(&mut times));
-    }
+    let (mut per_query, lengths, mut expanded) = time_queries(planner.as_ref(), &map.queries, query_repeat)?;
     let vertices: usize = map
         .obstacles
         .iter()
@@ -202,6 +195,28 @@ fn main() -> Result<()> {
     });
     println!("{out}");
     Ok(())
+}
+
+/// Each query planned `repeat` times: the median time of each, its length and the nodes its
+/// search expanded.
+type Timed = (Vec<f64>, Vec<Option<f64>>, Vec<f64>);
+fn time_queries(planner: &dyn Planner, queries: &[Query], repeat: usize) -> Result<Timed> {
+    let (mut per_query, mut lengths, mut expanded) = (Vec::new(), Vec::new(), Vec::new());
+    for q in queries {
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..repeat.max(1) {
+            let t0 = Instant::now();
+            let r = planner.plan(q);
+            times.push(t0.elapsed().as_secs_f64());
+            last = Some(r);
+        }
+        let r = last.context("no result")?;
+        lengths.push(r.length);
+        expanded.push(r.expanded as f64);
+        per_query.push(median(&mut times));
+    }
+    Ok((per_query, lengths, expanded))
 }
 
 /// Writes `map` as a `peers-env/1` environment: rings without holes as they are, polygons with
