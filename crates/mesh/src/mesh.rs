@@ -399,9 +399,10 @@ impl FreeMesh {
         self.kind.iter().filter(|&&k| k == FaceKind::Mixed).count()
     }
 
-    /// Whether `p` is free, from the face it lies strictly inside: `None` when it lies on an
-    /// edge or a vertex, in a face of overlapping obstacles, or outside the frame (then ask
-    /// `FreeSpace::point_free`).
+    /// Whether `p` is free, from the face it lies strictly inside, or the two faces of the edge
+    /// it lies on when they are alike and the edge is no wall (no obstacle edge passes through
+    /// `p` then): `None` at a vertex, on a wall, in a face of overlapping obstacles, or outside
+    /// the frame (then ask `FreeSpace::point_free`).
     ///
     /// ```
     /// use geo::{coord, polygon};
@@ -413,18 +414,27 @@ impl FreeMesh {
     /// assert_eq!(mesh.free_at(coord! { x: 3.1, y: 0.7 }), Some(true));
     /// ```
     pub fn free_at(&self, p: Coord<f64>) -> Option<bool> {
+        let decided = |f: u32| match self.kind[f as usize] {
+            FaceKind::Free => Some(true),
+            FaceKind::Blocked => Some(false),
+            FaceKind::Mixed => None,
+        };
         match self.locate(p)? {
-            Located::Face(f) => match self.kind[f as usize] {
-                FaceKind::Free => Some(true),
-                FaceKind::Blocked => Some(false),
-                FaceKind::Mixed => None,
+            Located::Face(f) => decided(f),
+            Located::Edge(faces) => match faces.as_slice() {
+                &[f, g] if self.kind[f as usize] == self.kind[g as usize] => {
+                    let k = (0..3).find(|&k| self.nbr[f as usize][k] == g)?;
+                    if self.walls[f as usize] >> k & 1 == 0 { decided(f) } else { None }
+                }
+                _ => None,
             },
-            _ => None,
+            Located::Vertex(_) => None,
         }
     }
 
     /// The cone at `x` in `fs` (the free space this mesh triangulates): open in every direction
-    /// when `x` lies strictly inside a free face (no edge passes through it), else
+    /// when `x` lies strictly inside a free face or on an edge between two that is no wall (no
+    /// obstacle edge passes through it), else
     /// `FreeSpace::cone_at`'s exact answer. Cheaper than the exact cone for points in open
     /// ground.
     pub fn cone_at(&self, fs: &FreeSpace, x: Coord<f64>) -> viaplan_geom::Cone {

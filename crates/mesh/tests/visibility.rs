@@ -182,6 +182,18 @@ proptest! {
                 Some(free) => prop_assert_eq!(free, fs.point_free(p), "{:?}", p),
                 None => prop_assert!(mesh.mixed_faces() > 0 || !mesh.covers(p), "{:?} in no decided face", p),
             }
+            // On the lattice itself, where the triangulation's edges and vertices lie: a point
+            // said free is free and open in every direction, as the exact cone has it.
+            let p = Coord { x: f64::from(x) * 0.25, y: f64::from(y) * 0.25 };
+            if let Some(free) = mesh.free_at(p) {
+                prop_assert_eq!(free, fs.point_free(p), "{:?}", p);
+                let exact = fs.cone_at(p);
+                for k in 0..16 {
+                    let a = f64::from(k) * std::f64::consts::TAU / 16.0 + 0.1;
+                    let q = Coord { x: p.x + a.cos(), y: p.y + a.sin() };
+                    prop_assert_eq!(exact.free_sector(q).is_some(), free, "{:?} towards {:?}", p, q);
+                }
+            }
         }
     }
 }
