@@ -776,7 +776,12 @@ impl ObstaclePlanner {
                 .collect::<Vec<_>>()
         };
         let (from, to) = (seeds(s), seeds(g));
-        let (found, settled) = (hl.query(&from, &to), from.len() + to.len());
+        // Every path through a node costs at least the way to it plus the straight line on.
+        let floor = |list: &[(u32, f64)], end: Coord<f64>| -> Vec<f64> {
+            list.iter().map(|&(j, c)| c + dist(self.node_pos[j as usize], end)).collect()
+        };
+        let found = hl.query_bounded(&from, &to, &floor(&from, g), &floor(&to, s));
+        let settled = from.len() + to.len();
         let seconds = t0.elapsed().as_secs_f64();
         let mut r = match found {
             None => PlanResult::failed(Status::NoPath, settled, seconds),

@@ -8,6 +8,9 @@ const NONE: u32 = u32::MAX;
 /// Bytes per label entry: hub, cost, parent.
 const ENTRY_BYTES: usize = 16;
 
+/// Seeds of each side that give [`HubLabels::query_bounded`] its first answer.
+const FIRST_SEEDS: usize = 8;
+
 /// Hub labels of an undirected graph (pruned landmark labeling, Akiba, Iwata and Yoshida 2013):
 /// every node keeps a few hubs with its exact cost to each, such that every pair of nodes has a
 /// hub on one of its shortest paths. The cost between two nodes is then the least sum over
@@ -175,6 +178,64 @@ impl HubLabels {
     /// # Complexity
     /// O((|sources| + |targets|) x label size), with one scratch array per thread.
     pub fn query(&self, sources: &[(u32, f64)], targets: &[(u32, f64)]) -> Option<(f64, Vec<u32>)> {
+        let found = self.join(sources, targets, 0..sources.len(), 0..targets.len())?;
+        Some(self.path_of(sources, targets, found))
+    }
+
+    /// [`HubLabels::query`], given a lower bound on the cost of every path through each source
+    /// (`source_floor[k]`, e.g. its cost plus the straight line on to the goal) and each target:
+    /// the few seeds with the lowest floors give a first answer, and every seed whose floor is
+    /// above its cost is left out of the full join. The same answer as [`HubLabels::query`]
+    /// when the floors are lower bounds; much less work when most seeds lead away.
+    ///
+    /// ```
+    /// use petgraph::graph::UnGraph;
+    /// use petgraph::visit::EdgeRef;
+    /// use viaplan_search::HubLabels;
+    /// let g = UnGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0)]);
+    /// let hl = HubLabels::build(&g, |e| *e.weight(), usize::MAX).unwrap();
+    /// let (s, t) = ([(0, 0.0), (3, 5.0)], [(2, 0.5)]);
+    /// assert_eq!(hl.query_bounded(&s, &t, &[0.0, 5.0], &[0.5]), hl.query(&s, &t));
+    /// ```
+    pub fn query_bounded(
+        &self,
+        sources: &[(u32, f64)],
+        targets: &[(u32, f64)],
+        source_floor: &[f64],
+        target_floor: &[f64],
+    ) -> Option<(f64, Vec<u32>)> {
+        if sources.len() + targets.len() <= 4 * FIRST_SEEDS
+            || source_floor.len() != sources.len()
+            || target_floor.len() != targets.len()
+        {
+            return self.query(sources, targets);
+        }
+        let lowest = |floor: &[f64]| {
+            let mut order: Vec<usize> = (0..floor.len()).collect();
+            order.sort_by(|&a, &b| floor[a].total_cmp(&floor[b]).then(a.cmp(&b)));
+            order.truncate(FIRST_SEEDS);
+            order.sort_unstable();
+            order
+        };
+        let first = self.join(sources, targets, lowest(source_floor).into_iter(), lowest(target_floor).into_iter());
+        let Some((bound, ..)) = first else { return self.query(sources, targets) };
+        // Generous by far more than rounding: a seed on a cheapest path has its floor at most
+        // that path's cost, which is at most `bound`.
+        let limit = bound * (1.0 + 1e-9) + 1e-9;
+        let keep = |floor: &[f64]| (0..floor.len()).filter(|&k| floor[k] <= limit).collect::<Vec<usize>>();
+        let found = self.join(sources, targets, keep(source_floor).into_iter(), keep(target_floor).into_iter())?;
+        Some(self.path_of(sources, targets, found))
+    }
+
+    /// The cheapest (cost, hub, source, target) over the sources and targets of the indexes
+    /// given (in increasing order), with [`HubLabels::query`]'s order of ties.
+    fn join(
+        &self,
+        sources: &[(u32, f64)],
+        targets: &[(u32, f64)],
+        source_ix: impl Iterator<Item = usize>,
+        target_ix: impl Iterator<Item = usize>,
+    ) -> Option<(f64, u32, u32, u32)> {
         thread_local! {
             static BEST: std::cell::RefCell<Vec<(f64, u32)>> = const { std::cell::RefCell::new(Vec::new()) };
         }
@@ -185,7 +246,8 @@ impl HubLabels {
                 best.resize(n, (f64::INFINITY, NONE));
             }
             let mut touched: Vec<u32> = Vec::new();
-            for (k, &(u, cu)) in sources.iter().enumerate() {
+            for k in source_ix {
+                let (u, cu) = sources[k];
                 if u as usize >= n {
                     continue;
                 }
@@ -203,7 +265,8 @@ impl HubLabels {
             // The cheapest (cost, hub, source, target), in that order of ties.
             let mut found: Option<(f64, u32, u32, u32)> = None;
             let mut bound = f64::INFINITY;
-            for (k, &(v, cv)) in targets.iter().enumerate() {
+            for k in target_ix {
+                let (v, cv) = targets[k];
                 if v as usize >= n {
                     continue;
                 }
@@ -224,13 +287,22 @@ impl HubLabels {
             for &h in &touched {
                 best[h as usize] = (f64::INFINITY, NONE);
             }
-            let (c, h, src, tgt) = found?;
-            let mut path = self.path_to_hub(sources[src as usize].0, h);
-            let mut back = self.path_to_hub(targets[tgt as usize].0, h);
-            back.pop(); // the hub, already at the end of `path`
-            path.extend(back.into_iter().rev());
-            Some((c, path))
+            found
         })
+    }
+
+    /// The cost and nodes of what [`HubLabels::join`] found.
+    fn path_of(
+        &self,
+        sources: &[(u32, f64)],
+        targets: &[(u32, f64)],
+        (c, h, src, tgt): (f64, u32, u32, u32),
+    ) -> (f64, Vec<u32>) {
+        let mut path = self.path_to_hub(sources[src as usize].0, h);
+        let mut back = self.path_to_hub(targets[tgt as usize].0, h);
+        back.pop(); // the hub, already at the end of `path`
+        path.extend(back.into_iter().rev());
+        (c, path)
     }
 
     /// The nodes from `v` to the node of hub `h`, following the predecessors the labels keep.
