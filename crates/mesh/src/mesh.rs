@@ -312,8 +312,11 @@ impl FreeMesh {
     }
 
     /// Marks every face free, blocked or mixed: faces joined by non-constraint edges form a
-    /// component; a component crossed by a left-out edge is mixed, any other is decided by one
-    /// exact point test at a point strictly inside one of its faces.
+    /// component; a component crossed by a left-out edge is mixed, any other is decided at a
+    /// point strictly inside one of its faces: by the cone of one of the face's corners that is
+    /// a free-space vertex (the direction to the point lies inside the face, so no edge through
+    /// the corner splits it), else by the exact point test (a ray cast, far dearer: on a 512 x
+    /// 512 grid map with thousands of components it was 40% of the preparation).
     fn classify(
         &mut self,
         fs: &FreeSpace,
@@ -375,7 +378,11 @@ impl FreeMesh {
             let [a, b, d] = t.map(|v| self.pos[v as usize]);
             let m = Coord { x: (a.x + b.x + d.x) / 3.0, y: (a.y + b.y + d.y) / 3.0 };
             if orient(a, b, m) > 0 && orient(b, d, m) > 0 && orient(d, a, m) > 0 {
-                state[c as usize] = Some(if fs.point_free(m) { FaceKind::Free } else { FaceKind::Blocked });
+                let free = match t.iter().find(|&&v| v < self.n_free) {
+                    Some(&v) => fs.vertex_cone(v as usize).free_sector(m).is_some(),
+                    None => fs.point_free(m),
+                };
+                state[c as usize] = Some(if free { FaceKind::Free } else { FaceKind::Blocked });
             }
         }
         for (kind, c) in self.kind.iter_mut().zip(&comp) {

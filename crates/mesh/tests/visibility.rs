@@ -279,7 +279,9 @@ proptest! {
                 prop_assert_eq!(walk, exact, "{:?} to {:?}", a, b);
             }
         }
-        prop_assert!(decided > 0 || pts.len() < 3);
+        // Not vacuous: some walk decides unless no point lies where the mesh decides (all on
+        // obstacle sides, corners or the frame's edge).
+        prop_assert!(decided > 0 || pts.iter().all(|&p| mesh.free_at(p).is_none()));
     }
 }
 
