@@ -288,8 +288,9 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
     /// The faces a segment crosses hold every point of it (sampled at sixteenths, which the
-    /// quarter lattice makes exact points of the segment), between lattice points and corners;
-    /// sorted, each once; `None` only with an end outside the frame.
+    /// quarter lattice makes exact points of the segment; a sample that rounding put beside a
+    /// segment between other corners is skipped), between lattice points and corners; sorted,
+    /// each once; `None` only with an end outside the frame.
     #[test]
     fn the_faces_a_segment_crosses_hold_all_of_it(
         obstacles in scene(),
@@ -313,6 +314,10 @@ proptest! {
                 for k in 0..=16 {
                     let t = f64::from(k) / 16.0;
                     let p = Coord { x: a.x + t * (b.x - a.x), y: a.y + t * (b.y - a.y) };
+                    let within = |u: f64, v: f64, w: f64| u.min(v) <= w && w <= u.max(v);
+                    if viaplan_geom::orient(a, b, p) != 0 || !within(a.x, b.x, p.x) || !within(a.y, b.y, p.y) {
+                        continue;
+                    }
                     let holds = mesh.faces_at(p);
                     prop_assert!(
                         holds.is_empty() || holds.iter().any(|f| crossed.binary_search(f).is_ok()),
