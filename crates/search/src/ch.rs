@@ -255,27 +255,7 @@ impl ContractionHierarchy {
                     this.relax(head(arc, forward), d + arc.weight, a);
                 }
             }
-            let found = best.map(|(cost, meet)| {
-                let mut arcs_fwd = Vec::new();
-                let mut v = meet;
-                while fwd.parent[v as usize] != NONE {
-                    let a = fwd.parent[v as usize];
-                    arcs_fwd.push(a);
-                    v = self.arcs[a as usize].from;
-                }
-                arcs_fwd.reverse();
-                let mut path = vec![v];
-                for a in arcs_fwd {
-                    self.unpack(a, &mut path);
-                }
-                let mut v = meet;
-                while bwd.parent[v as usize] != NONE {
-                    let a = bwd.parent[v as usize];
-                    self.unpack(a, &mut path);
-                    v = self.arcs[a as usize].to;
-                }
-                (cost, path)
-            });
+            let found = best.map(|(cost, meet)| (cost, self.path_through(meet, &fwd.parent, &bwd.parent)));
             fwd.reset();
             bwd.reset();
             (found, settled)
@@ -335,30 +315,7 @@ impl ContractionHierarchy {
                     }
                 }
             }
-            let found = best.map(|(cost, meet)| {
-                // Forward half: arcs from a source up to the meeting node, then the backward
-                // half. A node of one search's list was reached by it, so the arcs found lead
-                // back to a seed.
-                let mut arcs_fwd = Vec::new();
-                let mut v = meet;
-                while front[v as usize] != NONE {
-                    let a = front[v as usize];
-                    arcs_fwd.push(a);
-                    v = self.arcs[a as usize].from;
-                }
-                arcs_fwd.reverse();
-                let mut path = vec![v];
-                for a in arcs_fwd {
-                    self.unpack(a, &mut path);
-                }
-                let mut v = meet;
-                while back[v as usize] != NONE {
-                    let a = back[v as usize];
-                    self.unpack(a, &mut path);
-                    v = self.arcs[a as usize].to;
-                }
-                (cost, path)
-            });
+            let found = best.map(|(cost, meet)| (cost, self.path_through(meet, front, back)));
             for &(v, _, _) in &bwd.reached {
                 back[v as usize] = NONE;
                 back_cost[v as usize] = f64::INFINITY;
@@ -368,6 +325,31 @@ impl ContractionHierarchy {
             }
             found
         })
+    }
+
+    /// The path through `meet`, unpacked: the forward half's arcs from a seed up to it (`front`:
+    /// per node, the arc the forward search reached it by), then the backward half's down to a
+    /// target (`back`). A node either search reached has arcs leading back to one of its seeds.
+    fn path_through(&self, meet: u32, front: &[u32], back: &[u32]) -> Vec<u32> {
+        let mut arcs_fwd = Vec::new();
+        let mut v = meet;
+        while front[v as usize] != NONE {
+            let a = front[v as usize];
+            arcs_fwd.push(a);
+            v = self.arcs[a as usize].from;
+        }
+        arcs_fwd.reverse();
+        let mut path = vec![v];
+        for a in arcs_fwd {
+            self.unpack(a, &mut path);
+        }
+        let mut v = meet;
+        while back[v as usize] != NONE {
+            let a = back[v as usize];
+            self.unpack(a, &mut path);
+            v = self.arcs[a as usize].to;
+        }
+        path
     }
 
     /// Appends the nodes after the tail of arc `a`, unpacked.
