@@ -260,6 +260,13 @@ pub(crate) struct Join {
     pub(crate) p: Coord<f64>,
 }
 
+impl Join {
+    /// Where `p` joins road `r`: its closest point.
+    pub(crate) fn closest(net: &RoadNetwork, r: usize, p: Coord<f64>) -> Option<Join> {
+        net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p })
+    }
+}
+
 /// The way along road `r` from join `j` straight to join `gj` when both are on one stretch and
 /// the road may be driven that way: its length.
 pub(crate) fn along(net: &RoadNetwork, r: usize, j: Join, gj: Join) -> Option<f64> {
@@ -298,7 +305,7 @@ impl Joins {
     ) -> Self {
         let join = |p: Coord<f64>, list: Option<&[usize]>| -> Vec<Option<Join>> {
             let mut out: Vec<Option<Join>> = vec![None; net.road_count()];
-            let mut one = |r: usize| out[r] = net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p });
+            let mut one = |r: usize| out[r] = Join::closest(net, r, p);
             match list {
                 Some(list) => list.iter().for_each(|&r| one(r)),
                 None => (0..net.road_count()).for_each(&mut one),
@@ -556,7 +563,6 @@ const NONE: u32 = u32::MAX;
 /// How many of the nearest roads the first search joins.
 const NEAR_ROADS: usize = 8;
 
-/// The sorted union of two sorted lists.
 /// The roads of both lists with their joins (a road has the same join in both), by index.
 fn union(a: &[(usize, Join)], b: &[(usize, Join)]) -> Vec<(usize, Join)> {
     let mut u: Vec<(usize, Join)> = a.iter().chain(b).copied().collect();
@@ -579,23 +585,18 @@ impl RoadsPlanner {
             }
         }
         seen.sort_unstable();
-        seen.into_iter().filter_map(|r| Some((r, self.join_of(r, p)?))).collect()
-    }
-
-    /// Where `p` joins road `r`: its closest point.
-    fn join_of(&self, r: usize, p: Coord<f64>) -> Option<Join> {
-        self.net.closest_on_road(r, p).map(|(k, t, p)| Join { k, t, p })
+        seen.into_iter().filter_map(|r| Some((r, Join::closest(&self.net, r, p)?))).collect()
     }
 
     /// The roads whose join to `p` could be on a route from `p` to `q` (or back) cheaper than
     /// `best`: a route through the join `j` of road `r` costs at least `factor |p j|` off road
     /// plus the cheapest cost per unit (`m = min(factor, 1)`) times `|j q|`. As `|j q|` is at
     /// least `|p q| - |p j|`, no road farther from `p` than `best / factor` or than
-    /// `(best - m |p q|) / (factor - m)` can pass, so only the stretches within that radius are
-    /// looked at. Sorted by index.
+    /// `(best - m |p q|) / (factor - m)` can pass, so only the roads whose boxes come within
+    /// that radius are looked at. With their joins, sorted by index.
     fn roads_that_may_help(&self, p: Coord<f64>, q: Coord<f64>, best: f64) -> Vec<(usize, Join)> {
         if !best.is_finite() {
-            return (0..self.net.road_count()).filter_map(|r| Some((r, self.join_of(r, p)?))).collect();
+            return (0..self.net.road_count()).filter_map(|r| Some((r, Join::closest(&self.net, r, p)?))).collect();
         }
         let (f, m) = (self.factor, self.factor.min(1.0));
         let pad = 1.0 + 1e-9;
@@ -610,7 +611,7 @@ impl RoadsPlanner {
         let mut near: Vec<usize> =
             self.road_boxes.locate_within_distance([p.x, p.y], radius * radius).map(|b| b.data as usize).collect();
         near.sort_unstable();
-        near.into_iter().filter_map(|r| Some((r, self.join_of(r, p).filter(may_help)?))).collect()
+        near.into_iter().filter_map(|r| Some((r, Join::closest(&self.net, r, p).filter(may_help)?))).collect()
     }
 
     /// One search with the start joined to the roads `starts` and the goal to `goals`.

@@ -364,8 +364,7 @@ impl RoadsPlanner {
             .filter(|a| (a.cost + per_metre * dist(a.join().p, g)) * (1.0 - 1e-12) <= limit)
             .filter_map(|a| {
                 let r = a.road as usize;
-                let (k, t, p) = net.closest_on_road(r, g)?;
-                let gj = Join { k, t, p };
+                let gj = Join::closest(net, r, g)?;
                 let w = along(net, r, a.join(), gj)?;
                 Some((a.cost + w + f * dist(gj.p, g), r, a.join(), gj))
             })
