@@ -67,6 +67,23 @@ impl Cone {
         Cone { apex, kind: ConeKind::Open }
     }
 
+    /// The cone of a point strictly inside the edge from `a` to `b`, blocked on its left (the
+    /// convention of [`crate::BlockedEdge`]), when no other edge passes through the point and
+    /// it lies in no obstacle's interior: free exactly on the right half-plane. For callers that
+    /// know this without the exact test (a triangulation's wall between a free and a blocked
+    /// face); equal in every direction to `FreeSpace::cone_at` there.
+    ///
+    /// ```
+    /// use geo::coord;
+    /// use viaplan_geom::Cone;
+    /// let c = Cone::on_edge(coord! { x: 1.0, y: 0.0 }, coord! { x: 0.0, y: 0.0 }, coord! { x: 2.0, y: 0.0 });
+    /// assert!(c.free_sector(coord! { x: 1.0, y: -1.0 }).is_some());
+    /// assert!(c.free_sector(coord! { x: 1.0, y: 1.0 }).is_none());
+    /// ```
+    pub fn on_edge(apex: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> Self {
+        Cone::from_wedges(apex, &[Wedge { from: b, to: a }])
+    }
+
     pub(crate) fn blocked(apex: Coord<f64>) -> Self {
         Cone { apex, kind: ConeKind::Blocked }
     }

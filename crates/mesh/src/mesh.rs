@@ -439,14 +439,41 @@ impl FreeMesh {
         }
     }
 
-    /// The cone at `x` in `fs` (the free space this mesh triangulates): open in every direction
-    /// when `x` lies strictly inside a free face or on an edge between two that is no wall (no
-    /// obstacle edge passes through it), else
-    /// `FreeSpace::cone_at`'s exact answer. Cheaper than the exact cone for points in open
-    /// ground.
+    /// The cone at `x` in `fs` (the free space this mesh triangulates), equal in every
+    /// direction to `FreeSpace::cone_at`'s exact answer: open when `x` lies strictly inside a
+    /// free face or on an edge between two that is no wall (no obstacle edge passes through
+    /// it), the free face's half-plane on a wall between a free and a blocked face, the stored
+    /// cone at a free-space vertex, else `FreeSpace::cone_at` itself. Cheaper than the exact
+    /// cone for points in open ground, on obstacle sides and at corners.
     pub fn cone_at(&self, fs: &FreeSpace, x: Coord<f64>) -> viaplan_geom::Cone {
-        match self.free_at(x) {
-            Some(true) => viaplan_geom::Cone::open(x),
+        use viaplan_geom::Cone;
+        let kind = |f: u32| self.kind[f as usize];
+        match self.locate(x) {
+            Some(Located::Face(f)) if kind(f) == FaceKind::Free => Cone::open(x),
+            Some(Located::Edge(faces)) => match faces.as_slice() {
+                &[f, g] => {
+                    let Some(k) = (0..3).find(|&k| self.nbr[f as usize][k] == g) else { return fs.cone_at(x) };
+                    let wall = self.walls[f as usize] >> k & 1 == 1;
+                    match (kind(f), kind(g)) {
+                        (FaceKind::Free, FaceKind::Free) if !wall => Cone::open(x),
+                        // A wall between a free and a blocked face: no other edge passes
+                        // through `x` (one crossing the wall there would cross both faces,
+                        // which would then be mixed) and `x` is in no obstacle's interior
+                        // (the free face touches it), so the cone is the free face's
+                        // half-plane. Edge `k` of `f` runs from its corner `k + 1` to `k + 2`,
+                        // with `f` on its left.
+                        (FaceKind::Free, FaceKind::Blocked) | (FaceKind::Blocked, FaceKind::Free) if wall => {
+                            let t = self.tri[f as usize];
+                            let (a, b) = (self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize]);
+                            if kind(f) == FaceKind::Free { Cone::on_edge(x, b, a) } else { Cone::on_edge(x, a, b) }
+                        }
+                        _ => fs.cone_at(x),
+                    }
+                }
+                _ => fs.cone_at(x),
+            },
+            // A free-space vertex (mesh vertices come in the free space's order).
+            Some(Located::Vertex(v)) if v < self.n_free => fs.vertex_cone(v as usize).clone(),
             _ => fs.cone_at(x),
         }
     }

@@ -199,6 +199,48 @@ proptest! {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+    /// The mesh's cone (open in free faces, a half-plane on a wall, the stored cone at a
+    /// vertex) is the exact cone: free in the same directions, with the same directions in one
+    /// sector, at lattice points (on edges and vertices of the triangulation), obstacle
+    /// corners and side midpoints; directions in 16 turns and towards every corner (along
+    /// the sides through the point).
+    #[test]
+    fn mesh_cone_is_the_exact_cone(
+        obstacles in scene(),
+        bounded in any::<bool>(),
+        points in prop::collection::vec((-4i32..88, -4i32..88), 1..30),
+    ) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        let mut at: Vec<Coord<f64>> = points.iter().map(|&(x, y)| Coord { x: f64::from(x) * 0.25, y: f64::from(y) * 0.25 }).collect();
+        for o in &obstacles {
+            for w in o.exterior().0.windows(2) {
+                at.push(w[0]);
+                at.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
+            }
+        }
+        let mut towards: Vec<Coord<f64>> = fs.vertices().to_vec();
+        for p in at {
+            let (exact, cone) = (fs.cone_at(p), mesh.cone_at(&fs, p));
+            prop_assert_eq!(exact.is_free(), cone.is_free(), "{:?}", p);
+            towards.truncate(fs.vertices().len());
+            for k in 0..16 {
+                let a = f64::from(k) * std::f64::consts::TAU / 16.0 + 0.1;
+                towards.push(Coord { x: p.x + a.cos(), y: p.y + a.sin() });
+            }
+            let sectors: Vec<_> = towards.iter().filter(|&&q| q != p).map(|&q| (exact.free_sector(q), cone.free_sector(q), q)).collect();
+            for (i, &(e, c, q)) in sectors.iter().enumerate() {
+                prop_assert_eq!(e.is_some(), c.is_some(), "{:?} towards {:?}", p, q);
+                for &(e2, c2, q2) in &sectors[..i] {
+                    prop_assert_eq!(e.is_some() && e == e2, c.is_some() && c == c2, "{:?} towards {:?} and {:?}", p, q, q2);
+                }
+            }
+        }
+    }
+}
+
+proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
     /// Every point seen from a free point (inside the mesh's frame) lies in a face the expansion
     /// walks: lattice points,
@@ -269,6 +311,14 @@ proptest! {
                 pts.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
             }
         }
+        // Two points just left of the map's box (inside the mesh's frame), at coordinates no
+        // vertex or edge of the lattice scene passes through: strictly inside the frame's
+        // faces (free, or blocked outside a boundary), so the walk between them decides and
+        // the test is never vacuous.
+        let bb = fs.bbox().expect("a map");
+        let w = bb.width().max(bb.height());
+        pts.push(Coord { x: bb.min().x - 0.137 * w, y: bb.min().y - 0.129 * w });
+        pts.push(Coord { x: bb.min().x - 0.137 * w, y: bb.max().y + 0.171 * w });
         let mut decided = 0;
         for (i, &a) in pts.iter().enumerate() {
             for &b in &pts[i + 1..] {
@@ -279,9 +329,7 @@ proptest! {
                 prop_assert_eq!(walk, exact, "{:?} to {:?}", a, b);
             }
         }
-        // Not vacuous: some walk decides unless no point lies where the mesh decides (all on
-        // obstacle sides, corners or the frame's edge).
-        prop_assert!(decided > 0 || pts.iter().all(|&p| mesh.free_at(p).is_none()));
+        prop_assert!(decided > 0, "no walk decided");
     }
 }
 

@@ -454,6 +454,17 @@ impl Planner for ObstaclePlanner {
 }
 
 impl ObstaclePlanner {
+    /// The closed segment `a b` is clear (`FreeSpace::segment_clear`, with the cones at its
+    /// ends already checked by the caller): the straight walk through the mesh's faces from `a`
+    /// (which should not be a mesh vertex: a walk starts strictly inside a face) decides most
+    /// segments, one that runs into a wall after a few faces, and the exact test the rest.
+    fn clear(&self, a: Coord<f64>, b: Coord<f64>) -> bool {
+        if let Some(free) = self.mesh.as_ref().and_then(|mesh| mesh.walk_segment(a, b)) {
+            return free;
+        }
+        self.free().segment_clear(a, b)
+    }
+
     /// Plans `query` with the query-local convex obstacles of `overlay` added: their corners
     /// become path nodes for this query, and every edge into their inside is dropped; the
     /// prepared planner is only read.
@@ -500,7 +511,7 @@ impl ObstaclePlanner {
             && lead_in.is_none()
             && cs.free_sector(g).is_some()
             && cg.free_sector(s).is_some()
-            && fs.segment_clear(s, g)
+            && self.clear(s, g)
         {
             let mut r = PlanResult::found(vec![s, g], dist(s, g), vec![], 1, t0.elapsed().as_secs_f64());
             r.note = self.critical_cos.map(|_| "critical-angle pruning was on: the length is not guaranteed optimal");
@@ -898,14 +909,16 @@ struct ObstacleQuery<'a> {
     extra: Vec<Coord<f64>>,
     /// Points where the overlay meets the prepared obstacles, with their combined cones.
     pinch: Vec<(Coord<f64>, Cone)>,
-    /// The start's edges, found once (a query may search twice).
-    start_edges: std::cell::OnceCell<Vec<ViewEdge>>,
+    /// The start's edges, found once (a query may search twice), and the targets the mesh saw
+    /// along segments inside free faces (sorted; their edges need no segment test).
+    start_edges: std::cell::OnceCell<(Vec<ViewEdge>, Vec<u32>)>,
 }
 
 impl ObstacleQuery<'_> {
     /// The start's or an overlay corner's edges (node `v`): straight to the goal, and to every
-    /// node it may see along a tangent there, and to the overlay's corners.
-    fn edges_seen_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+    /// node it may see along a tangent there, and to the overlay's corners. The nodes the mesh
+    /// sees along segments inside free faces (certainly clear) go to `certain`, sorted.
+    fn edges_seen_from(&self, v: u32, out: &mut Vec<ViewEdge>, certain: &mut Vec<u32>) {
         let nodes = &self.p.nodes;
         let n = nodes.len() as u32;
         let fs = self.p.free();
@@ -915,15 +928,20 @@ impl ObstacleQuery<'_> {
         out.push(edge(v, n + 1, from, self.g));
         let start = out.len();
         let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
-            mesh.visible_from_point(fs, from, |w, _| {
+            mesh.visible_from_point(fs, from, |w, sure| {
                 let j = self.p.node_of[w as usize];
                 if j != u32::MAX && nodes[j as usize].tangent(from) {
                     out.push(edge(v, j, from, nodes[j as usize].pos));
+                    if sure {
+                        certain.push(j);
+                    }
                 }
             })
         });
         if on_mesh {
             dedup_targets(out, start);
+            certain.sort_unstable();
+            certain.dedup();
         } else {
             visible_candidates(fs, &self.p.node_pos, &self.p.node_tree, from, &[], None, |j| {
                 let node = &nodes[j as usize];
@@ -942,11 +960,16 @@ impl ObstacleQuery<'_> {
 
     /// The start's edges: everything it may see (found once per query).
     fn start_edges(&self) -> &[ViewEdge] {
+        &self.start_view().0
+    }
+
+    /// The start's edges and the targets it certainly sees.
+    fn start_view(&self) -> &(Vec<ViewEdge>, Vec<u32>) {
         let n = self.p.nodes.len() as u32;
         self.start_edges.get_or_init(|| {
-            let mut out = Vec::new();
-            self.edges_seen_from(n, &mut out);
-            out
+            let (mut out, mut certain) = (Vec::new(), Vec::new());
+            self.edges_seen_from(n, &mut out, &mut certain);
+            (out, certain)
         })
     }
 
@@ -991,7 +1014,7 @@ impl EdgeSource for ObstacleQuery<'_> {
             return;
         }
         if v > n + 1 {
-            self.edges_seen_from(v, out);
+            self.edges_seen_from(v, out, &mut Vec::new());
             return;
         }
         if v == n + 1 {
@@ -1112,7 +1135,11 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
         if e.target == n + 1 && q.cg.free_sector(a).is_none() {
             return false;
         }
-        q.p.free().segment_clear(a, b)
+        if e.source == n && q.start_view().1.binary_search(&e.target).is_ok() {
+            return true; // seen along a segment inside free faces
+        }
+        // Walked from the end that is no path node (the start, the goal, an overlay corner).
+        if e.source < n { q.p.clear(b, a) } else { q.p.clear(a, b) }
     }
 }
 
