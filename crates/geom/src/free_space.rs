@@ -1,13 +1,14 @@
 //! The free space of a configuration space: an R-tree of every boundary edge, the exact cone
 //! at every vertex, and the point and segment tests built on them.
 
-use crate::cone::{Cone, StoredCones, Wedge};
+use crate::cone::{Cone, StoredCones, Wedge, angle_cmp};
 use crate::measure::{closest_on_segment, signed_area2};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
 use rayon::prelude::*;
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{AABB, PointDistance, RTree, RTreeObject, SelectionFunction};
+use std::cmp::Ordering;
 use std::collections::HashMap;
 
 /// An edge of an obstacle or of the work-space boundary, directed so that the blocked side is on
@@ -359,6 +360,9 @@ impl FreeSpace {
             }
             regions += 1;
         }
+        for (v, wedges) in vertices.iter().zip(corner_wedges.iter_mut()) {
+            repair_pinch(*v, wedges);
+        }
         let (tree, region_boxes) = trees(&edges, regions);
         let bbox = if vertices.is_empty() {
             None
@@ -615,5 +619,43 @@ impl FreeSpace {
     /// Number of obstacle regions.
     pub fn obstacle_count(&self) -> usize {
         self.n_obstacles as usize
+    }
+}
+
+/// Where a ring passes through vertex `v` more than once (a pinch: two cells of a grid map
+/// touching at a corner, traced as one ring), its corner wedges depend on how the ring pairs
+/// the edges at `v`: a ring that comes in from the south and leaves east, then comes in from
+/// the north and leaves west, has two wedges of three quarters each, which block every
+/// direction, while its edges (blocked on their left) block only the two quarters between them.
+/// The blocked side of each edge decides, not the pairing: around `v`, the sector after a ray
+/// out along an edge is blocked for the region and the sector after a ray in along one is free,
+/// so each region's wedges run from each outgoing ray to the next ray, counter-clockwise. Kept
+/// as they are when two of a region's rays share a direction (a spike) or the rays do not
+/// alternate out and in (a region overlapping itself at `v`).
+fn repair_pinch(v: Coord<f64>, wedges: &mut [(Wedge, u32)]) {
+    if wedges.len() < 2 {
+        return;
+    }
+    wedges.sort_by_key(|w| w.1);
+    let mut i = 0;
+    while i < wedges.len() {
+        let region = wedges[i].1;
+        let j = i + wedges[i..].iter().take_while(|w| w.1 == region).count();
+        if j - i >= 2 {
+            // (ray, outgoing): a wedge runs from the ray out along `from` to the ray in along `to`.
+            let mut rays: Vec<(Coord<f64>, bool)> =
+                wedges[i..j].iter().flat_map(|(w, _)| [(w.from, true), (w.to, false)]).collect();
+            rays.sort_by(|a, b| angle_cmp(v, a.0, b.0));
+            let n = rays.len();
+            let distinct = (0..n).all(|k| angle_cmp(v, rays[k].0, rays[(k + 1) % n].0) != Ordering::Equal);
+            let alternate = (0..n).all(|k| rays[k].1 != rays[(k + 1) % n].1);
+            if distinct && alternate {
+                let first = usize::from(!rays[0].1);
+                for (slot, k) in (i..j).zip((first..n).step_by(2)) {
+                    wedges[slot].0 = Wedge { from: rays[k].0, to: rays[(k + 1) % n].0 };
+                }
+            }
+        }
+        i = j;
     }
 }

@@ -9,9 +9,10 @@ fn ring(pts: &[(f64, f64)]) -> LineString<f64> {
     LineString::from(pts.iter().map(|&(x, y)| Coord { x, y }).collect::<Vec<_>>())
 }
 
-/// Boxes and triangles on a lattice (touching, overlapping, nested), some with a hole.
+/// Boxes and triangles on a lattice (touching, overlapping, nested), some with a hole, some two
+/// boxes touching at a corner traced as one ring.
 fn shapes() -> impl Strategy<Value = Vec<Polygon<f64>>> {
-    prop::collection::vec((0i32..30, 0i32..30, 1i32..9, 1i32..9, 0u8..4), 0..25).prop_map(|v| {
+    prop::collection::vec((0i32..30, 0i32..30, 1i32..9, 1i32..9, 0u8..5), 0..25).prop_map(|v| {
         v.into_iter()
             .map(|(x, y, w, h, kind)| {
                 let (x, y, w, h) = (f64::from(x), f64::from(y), f64::from(w), f64::from(h));
@@ -19,6 +20,21 @@ fn shapes() -> impl Strategy<Value = Vec<Polygon<f64>>> {
                     0 => Polygon::new(ring(&[(x, y), (x + w, y), (x + w, y + h), (x, y + h)]), vec![]),
                     1 => Polygon::new(ring(&[(x, y), (x + w, y), (x, y + h)]), vec![]),
                     2 => Polygon::new(ring(&[(x, y + h), (x + w, y + h), (x + w, y)]), vec![]),
+                    // In at the shared corner from below, out to the right: the pairing that
+                    // gives two wedges of three quarters.
+                    4 => Polygon::new(
+                        ring(&[
+                            (x, y),
+                            (x + w, y),
+                            (x + w, y + h),
+                            (x + 2.0 * w, y + h),
+                            (x + 2.0 * w, y + 2.0 * h),
+                            (x + w, y + 2.0 * h),
+                            (x + w, y + h),
+                            (x, y + h),
+                        ]),
+                        vec![],
+                    ),
                     _ if w >= 3.0 && h >= 3.0 => Polygon::new(
                         ring(&[(x, y), (x + w, y), (x + w, y + h), (x, y + h)]),
                         vec![ring(&[
@@ -75,6 +91,29 @@ proptest! {
             let beyond = Coord { x: 2.0 * apex.x - t.x, y: 2.0 * apex.y - t.y };
             prop_assert_eq!(cone.free_sector_away(t), cone.free_sector(beyond));
             prop_assert_eq!(cone.passes_straight(t), cone.passes(t, beyond));
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    /// Every vertex's cone is free in a direction exactly when the points just off the vertex
+    /// that way are free by geo (16 directions off every lattice line and diagonal; lattice
+    /// shapes leave nothing else within 1e-3 of a vertex). Rings touching themselves at a
+    /// corner included.
+    #[test]
+    fn vertex_cones_agree_with_geo(obstacles in shapes(), bounded in any::<bool>()) {
+        let boundary = Polygon::new(ring(&[(1.0, 1.0), (35.0, 1.0), (35.0, 35.0), (1.0, 35.0)]), vec![]);
+        let b = [boundary.clone()];
+        let fs = FreeSpace::new(&obstacles, bounded.then_some(&b[..]));
+        for (i, &v) in fs.vertices().iter().enumerate() {
+            let cone = fs.vertex_cone(i);
+            for k in 0..16 {
+                let a = f64::from(k) * std::f64::consts::TAU / 16.0 + 0.1;
+                let p = Coord { x: v.x + 1e-3 * a.cos(), y: v.y + 1e-3 * a.sin() };
+                let want = obstacles.iter().all(|o| !o.contains(&p)) && (!bounded || boundary.contains(&p));
+                prop_assert_eq!(cone.free_sector(p).is_some(), want, "at {:?} towards {:?}", v, p);
+            }
         }
     }
 }

@@ -378,8 +378,15 @@ impl FreeMesh {
             let [a, b, d] = t.map(|v| self.pos[v as usize]);
             let m = Coord { x: (a.x + b.x + d.x) / 3.0, y: (a.y + b.y + d.y) / 3.0 };
             if orient(a, b, m) > 0 && orient(b, d, m) > 0 && orient(d, a, m) > 0 {
-                let free = match t.iter().find(|&&v| v < self.n_free) {
-                    Some(&v) => fs.vertex_cone(v as usize).free_sector(m).is_some(),
+                // A corner's cone decides only where it has a free sector: a cone blocked all
+                // round may be a spike's (a corner of zero angle, closed whatever lies beside
+                // it), which says nothing of the face.
+                let free = match t
+                    .iter()
+                    .map(|&v| v as usize)
+                    .find(|&v| v < self.n_free as usize && fs.vertex_cone(v).is_free())
+                {
+                    Some(v) => fs.vertex_cone(v).free_sector(m).is_some(),
                     None => fs.point_free(m),
                 };
                 state[c as usize] = Some(if free { FaceKind::Free } else { FaceKind::Blocked });

@@ -9,12 +9,18 @@ use viaplan_mesh::FreeMesh;
 /// Random rectangles and triangles on a coarse lattice (touching, overlapping, sharing edges,
 /// collinear), some turned by 30 degrees.
 fn scene() -> impl Strategy<Value = Vec<Polygon<f64>>> {
-    prop::collection::vec((0i32..16, 0i32..16, 1i32..5, 1i32..5, 0u8..3, any::<bool>()), 1..18).prop_map(|v| {
+    prop::collection::vec((0i32..16, 0i32..16, 1i32..5, 1i32..5, 0u8..4, any::<bool>()), 1..18).prop_map(|v| {
         v.into_iter()
             .map(|(x, y, w, h, shape, turn)| {
                 let (x, y, w, h) = (x as f64, y as f64, w as f64, h as f64);
                 let mut pts: Vec<Coord<f64>> = if shape == 0 {
                     vec![Coord { x: 0.0, y: 0.0 }, Coord { x: w, y: 0.0 }, Coord { x: 0.0, y: h }]
+                } else if shape == 3 {
+                    // Two boxes touching at a corner, traced as one ring that comes into the
+                    // corner from below and leaves to the right (as a grid map's tracer may).
+                    [(0.0, 0.0), (w, 0.0), (w, h), (2.0 * w, h), (2.0 * w, 2.0 * h), (w, 2.0 * h), (w, h), (0.0, h)]
+                        .map(|(x, y)| Coord { x, y })
+                        .to_vec()
                 } else {
                     vec![Coord { x: 0.0, y: 0.0 }, Coord { x: w, y: 0.0 }, Coord { x: w, y: h }, Coord { x: 0.0, y: h }]
                 };
