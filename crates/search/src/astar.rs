@@ -16,27 +16,31 @@ pub struct SearchOutcome<N, K> {
     pub verified: usize,
 }
 
-struct Entry<K, E> {
+/// A queued node. Small (the heap moves entries on every push and pop): a lazy entry's edge,
+/// needed only to verify it when it is popped, waits in a side list at index `lazy`.
+struct Entry<K> {
     f: K,
     g: K,
     node: usize,
     parent: usize,
-    edge: Option<E>,
-    lazy: bool,
+    lazy: u32,
 }
 
-impl<K: PartialOrd, E> PartialEq for Entry<K, E> {
+/// `Entry::lazy` of an entry whose edge needs no check.
+const NOT_LAZY: u32 = u32::MAX;
+
+impl<K: PartialOrd> PartialEq for Entry<K> {
     fn eq(&self, other: &Self) -> bool {
         self.cmp(other) == Ordering::Equal
     }
 }
-impl<K: PartialOrd, E> Eq for Entry<K, E> {}
-impl<K: PartialOrd, E> PartialOrd for Entry<K, E> {
+impl<K: PartialOrd> Eq for Entry<K> {}
+impl<K: PartialOrd> PartialOrd for Entry<K> {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
-impl<K: PartialOrd, E> Ord for Entry<K, E> {
+impl<K: PartialOrd> Ord for Entry<K> {
     /// Reversed for a min-heap: smallest f first, ties broken by the smaller node index, then
     /// by the larger g, then by the parent index: a total, deterministic order.
     fn cmp(&self, other: &Self) -> Ordering {
@@ -172,21 +176,21 @@ where
     let mut st = Scratch::<K>::take(n);
     let s = graph.to_index(start);
     let mut heap = BinaryHeap::new();
+    // The edges of lazy entries (more than `u32::MAX` of them are queued as checked at once).
+    let mut lazy_edges: Vec<G::EdgeRef> = Vec::new();
     st.touch(s);
     st.best_g[s] = Some(K::default());
-    heap.push(Entry { f: heuristic(start), g: K::default(), node: s, parent: usize::MAX, edge: None, lazy: false });
+    heap.push(Entry { f: heuristic(start), g: K::default(), node: s, parent: usize::MAX, lazy: NOT_LAZY });
     let (mut expanded, mut verified) = (0usize, 0usize);
     let mut found = None;
-    while let Some(Entry { g, node, parent: par, edge, lazy, .. }) = heap.pop() {
+    while let Some(Entry { g, node, parent: par, lazy, .. }) = heap.pop() {
         if st.closed.contains(node) {
             continue;
         }
-        if lazy {
+        if lazy != NOT_LAZY {
             verified += 1;
-            if let Some(e) = &edge {
-                if !filter.verify(e) {
-                    continue;
-                }
+            if !filter.verify(&lazy_edges[lazy as usize]) {
+                continue;
             }
         }
         if expanded == max_expanded {
@@ -227,7 +231,22 @@ where
                 st.best_g[t] = Some(ng);
             }
             let f = ng + heuristic(e.target());
-            heap.push(Entry { f, g: ng, node: t, parent: node, edge: Some(e), lazy });
+            let lazy = match lazy.then(|| u32::try_from(lazy_edges.len())) {
+                Some(Ok(k)) if k != NOT_LAZY => {
+                    lazy_edges.push(e);
+                    k
+                }
+                Some(_) => {
+                    // Beyond the side list's reach: checked now instead of when popped.
+                    verified += 1;
+                    if !filter.verify(&e) {
+                        continue;
+                    }
+                    NOT_LAZY
+                }
+                None => NOT_LAZY,
+            };
+            heap.push(Entry { f, g: ng, node: t, parent: node, lazy });
         }
     }
     st.give_back();
