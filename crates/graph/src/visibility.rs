@@ -96,7 +96,9 @@ impl VisibilityGraph {
                 }
                 let a = &nodes[i];
                 found.clear();
-                mesh.visible_from_vertex(fs, a.vertex, Some((a.last, a.first)), |w, certain| {
+                // Rays through another node end there: it sees on along them itself.
+                let relay = |w: u32| w != a.vertex && node_of[w as usize] != u32::MAX;
+                mesh.visible_from_vertex_relayed(fs, a.vertex, Some((a.last, a.first)), &relay, |w, certain| {
                     let j = node_of[w as usize];
                     if j != u32::MAX && j as usize != i {
                         found.push((j, !certain));

@@ -73,6 +73,8 @@ struct Expansion<'m, F> {
     walked: HashMap<u32, bool>,
     /// Every face walked, when asked for (with repeats).
     faces: Option<Vec<u32>>,
+    /// Vertices a ray is not walked on beyond (see [`FreeMesh::visible_from_vertex_relayed`]).
+    relay: Option<&'m dyn Fn(u32) -> bool>,
     emit: F,
 }
 
@@ -124,6 +126,10 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
             if !self.passes(o) {
                 // A straight line cannot go on past `o` (it would enter an obstacle or squeeze
                 // between two that touch there): nothing beyond is seen along this ray.
+                return;
+            }
+            if self.relay.is_some_and(|relay| relay(o)) {
+                // `o` sees on along this ray itself; the caller goes through it.
                 return;
             }
             let po = m.pos[o as usize];
@@ -365,6 +371,35 @@ impl FreeMesh {
         tangent: Option<(Coord<f64>, Coord<f64>)>,
         emit: impl FnMut(u32, bool),
     ) {
+        self.expand_from_vertex(fs, v, tangent, None, emit);
+    }
+
+    /// [`FreeMesh::visible_from_vertex`], except that a ray through a vertex for which `relay`
+    /// holds is not walked on beyond it: what lies beyond along that line is left to that
+    /// vertex's own view. For a graph whose nodes are the relay vertices, an edge from `v`
+    /// through node `o` straight on to `w` has the same length as `v`-`o`-`w`, and `o` sees
+    /// `w` (the line passes `o` straight, within one free sector, and is tangent there), so
+    /// shortest paths are unchanged while grid maps, full of collinear corners, lose many of
+    /// their edges and of the walks along rows and columns.
+    pub fn visible_from_vertex_relayed(
+        &self,
+        fs: &FreeSpace,
+        v: u32,
+        tangent: Option<(Coord<f64>, Coord<f64>)>,
+        relay: &dyn Fn(u32) -> bool,
+        emit: impl FnMut(u32, bool),
+    ) {
+        self.expand_from_vertex(fs, v, tangent, Some(relay), emit);
+    }
+
+    fn expand_from_vertex(
+        &self,
+        fs: &FreeSpace,
+        v: u32,
+        tangent: Option<(Coord<f64>, Coord<f64>)>,
+        relay: Option<&dyn Fn(u32) -> bool>,
+        emit: impl FnMut(u32, bool),
+    ) {
         if v >= self.n_free {
             return;
         }
@@ -377,6 +412,7 @@ impl FreeMesh {
             rays: Vec::new(),
             walked: HashMap::new(),
             faces: None,
+            relay,
             emit,
         };
         e.start_at_vertex(v);
@@ -451,6 +487,7 @@ impl FreeMesh {
             rays: Vec::new(),
             walked: HashMap::new(),
             faces: faces.then(Vec::new),
+            relay: None,
             emit,
         };
         match at {
