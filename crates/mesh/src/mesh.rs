@@ -314,9 +314,10 @@ impl FreeMesh {
     /// Marks every face free, blocked or mixed: faces joined by non-constraint edges form a
     /// component; a component crossed by a left-out edge is mixed, any other is decided at a
     /// point strictly inside one of its faces: by the cone of one of the face's corners that is
-    /// a free-space vertex (the direction to the point lies inside the face, so no edge through
-    /// the corner splits it), else by the exact point test (a ray cast, far dearer: on a 512 x
-    /// 512 grid map with thousands of components it was 40% of the preparation).
+    /// a free-space vertex with a free sector (the direction to the point lies inside the face,
+    /// so no edge through the corner splits it), else by the exact point test (a ray cast, far
+    /// dearer: on a 512 x 512 grid map with thousands of components it was 40% of the
+    /// preparation).
     fn classify(
         &mut self,
         fs: &FreeSpace,
@@ -437,8 +438,8 @@ impl FreeMesh {
             Located::Face(f) => decided(f),
             Located::Edge(faces) => match faces.as_slice() {
                 &[f, g] if self.kind[f as usize] == self.kind[g as usize] => {
-                    let k = (0..3).find(|&k| self.nbr[f as usize][k] == g)?;
-                    if self.walls[f as usize] >> k & 1 == 0 { decided(f) } else { None }
+                    let (_, wall) = self.shared_edge(f, g)?;
+                    if wall { None } else { decided(f) }
                 }
                 _ => None,
             },
@@ -459,8 +460,7 @@ impl FreeMesh {
             Some(Located::Face(f)) if kind(f) == FaceKind::Free => Cone::open(x),
             Some(Located::Edge(faces)) => match faces.as_slice() {
                 &[f, g] => {
-                    let Some(k) = (0..3).find(|&k| self.nbr[f as usize][k] == g) else { return fs.cone_at(x) };
-                    let wall = self.walls[f as usize] >> k & 1 == 1;
+                    let Some((k, wall)) = self.shared_edge(f, g) else { return fs.cone_at(x) };
                     match (kind(f), kind(g)) {
                         (FaceKind::Free, FaceKind::Free) if !wall => Cone::open(x),
                         // A wall between a free and a blocked face: no other edge passes
@@ -483,6 +483,12 @@ impl FreeMesh {
             Some(Located::Vertex(v)) if v < self.n_free => fs.vertex_cone(v as usize).clone(),
             _ => fs.cone_at(x),
         }
+    }
+
+    /// The index in face `f` of its edge shared with face `g`, and whether that edge is a wall.
+    fn shared_edge(&self, f: u32, g: u32) -> Option<(usize, bool)> {
+        let k = (0..3).find(|&k| self.nbr[f as usize][k] == g)?;
+        Some((k, self.walls[f as usize] >> k & 1 == 1))
     }
 
     /// `p` lies in the frame (in a face, on an edge or at a vertex of the triangulation).

@@ -34,6 +34,20 @@ fn scene() -> impl Strategy<Value = Vec<Polygon<f64>>> {
     })
 }
 
+/// Points on the quarter lattice (where the triangulation's edges and vertices lie), then every
+/// corner and side midpoint of `obstacles`.
+fn lattice_corners_midpoints(points: &[(i32, i32)], obstacles: &[Polygon<f64>]) -> Vec<Coord<f64>> {
+    let mut out: Vec<Coord<f64>> =
+        points.iter().map(|&(x, y)| Coord { x: f64::from(x) * 0.25, y: f64::from(y) * 0.25 }).collect();
+    for o in obstacles {
+        for w in o.exterior().0.windows(2) {
+            out.push(w[0]);
+            out.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
+        }
+    }
+    out
+}
+
 fn free_space(obstacles: &[Polygon<f64>], bounded: bool) -> FreeSpace {
     let b = Polygon::new(LineString::from(vec![(-1.0, -1.0), (21.0, -1.0), (21.0, 21.0), (-1.0, 21.0)]), vec![]);
     FreeSpace::new(obstacles, if bounded { Some(std::slice::from_ref(&b)) } else { None })
@@ -219,13 +233,7 @@ proptest! {
     ) {
         let fs = free_space(&obstacles, bounded);
         let mesh = FreeMesh::new(&fs).expect("mesh");
-        let mut at: Vec<Coord<f64>> = points.iter().map(|&(x, y)| Coord { x: f64::from(x) * 0.25, y: f64::from(y) * 0.25 }).collect();
-        for o in &obstacles {
-            for w in o.exterior().0.windows(2) {
-                at.push(w[0]);
-                at.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
-            }
-        }
+        let at = lattice_corners_midpoints(&points, &obstacles);
         let mut towards: Vec<Coord<f64>> = fs.vertices().to_vec();
         for p in at {
             let (exact, cone) = (fs.cone_at(p), mesh.cone_at(&fs, p));
@@ -260,14 +268,7 @@ proptest! {
     ) {
         let fs = free_space(&obstacles, bounded);
         let mesh = FreeMesh::new(&fs).expect("mesh");
-        let mut targets: Vec<Coord<f64>> = to.iter().map(|&(x, y)| Coord { x: x as f64 * 0.25, y: y as f64 * 0.25 }).collect();
-        for o in &obstacles {
-            let ring = &o.exterior().0;
-            for w in ring.windows(2) {
-                targets.push(w[0]);
-                targets.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
-            }
-        }
+        let targets = lattice_corners_midpoints(&to, &obstacles);
         for (x, y) in from {
             let p = Coord { x: x as f64 * 0.5, y: y as f64 * 0.5 };
             if !fs.point_free(p) {
@@ -309,14 +310,7 @@ proptest! {
     ) {
         let fs = free_space(&obstacles, bounded);
         let mesh = FreeMesh::new(&fs).expect("mesh");
-        let mut pts: Vec<Coord<f64>> = points.iter().map(|&(x, y)| Coord { x: x as f64 * 0.25, y: y as f64 * 0.25 }).collect();
-        for o in obstacles.iter().take(3) {
-            let ring = &o.exterior().0;
-            for w in ring.windows(2) {
-                pts.push(w[0]);
-                pts.push(Coord { x: 0.5 * (w[0].x + w[1].x), y: 0.5 * (w[0].y + w[1].y) });
-            }
-        }
+        let mut pts = lattice_corners_midpoints(&points, &obstacles[..obstacles.len().min(3)]);
         // Two points just left of the map's box (inside the mesh's frame), at coordinates no
         // vertex or edge of the lattice scene passes through: strictly inside the frame's
         // faces (free, or blocked outside a boundary), so the walk between them decides and
