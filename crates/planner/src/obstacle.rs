@@ -431,7 +431,7 @@ impl Planner for ObstaclePlanner {
                     if ct.is_free()
                         && cs.free_sector(t).is_some()
                         && ct.free_sector(source).is_some()
-                        && fs.segment_clear(source, t)
+                        && self.clear(source, t)
                     {
                         return Some((straight, straight));
                     }
