@@ -28,6 +28,35 @@ enum ConeKind {
     /// Rays sorted counter-clockwise (by the far points that define them); `free[i]` is the open
     /// sector from ray `i` to ray `i + 1`.
     Sectors { rays: Vec<Coord<f64>>, free: Vec<bool> },
+    /// [`ConeKind::Sectors`] of one or two rays (a plain corner, a point on an edge) kept inline:
+    /// a map's cones are nearly all of these, and loading a prepared map allocates none.
+    Few { n: u8, rays: [Coord<f64>; 2], free: [bool; 2] },
+}
+
+impl ConeKind {
+    /// Sectors, inline when there are at most two rays.
+    fn sectors(rays: Vec<Coord<f64>>, free: Vec<bool>) -> Self {
+        Self::sectors_of(&rays, &free).unwrap_or(ConeKind::Sectors { rays, free })
+    }
+
+    /// The inline sectors of at most two rays, `None` for more.
+    fn sectors_of(rays: &[Coord<f64>], free: &[bool]) -> Option<Self> {
+        (rays.len() <= 2).then(|| {
+            let (mut r, mut f) = ([Coord { x: 0.0, y: 0.0 }; 2], [false; 2]);
+            r[..rays.len()].copy_from_slice(rays);
+            f[..free.len()].copy_from_slice(free);
+            ConeKind::Few { n: rays.len() as u8, rays: r, free: f }
+        })
+    }
+
+    /// The rays and sector flags, `None` for an open or a blocked cone.
+    fn rays(&self) -> Option<(&[Coord<f64>], &[bool])> {
+        match self {
+            ConeKind::Open | ConeKind::Blocked => None,
+            ConeKind::Sectors { rays, free } => Some((rays, free)),
+            ConeKind::Few { n, rays, free } => Some((&rays[..*n as usize], &free[..*n as usize])),
+        }
+    }
 }
 
 /// A blocked open wedge at the apex, from the ray towards `from` counter-clockwise to the ray
@@ -116,7 +145,7 @@ impl Cone {
         if free.iter().all(|f| !f) {
             return Cone::blocked(apex);
         }
-        Cone { apex, kind: ConeKind::Sectors { rays, free } }
+        Cone { apex, kind: ConeKind::sectors(rays, free) }
     }
 
     /// The point this cone describes.
@@ -170,10 +199,10 @@ impl Cone {
 
     /// The free sector holding the direction whose order against each ray `cmp` gives.
     fn free_sector_by(&self, cmp: impl Fn(Coord<f64>) -> Ordering) -> Option<usize> {
-        match &self.kind {
-            ConeKind::Open => Some(usize::MAX),
-            ConeKind::Blocked => None,
-            ConeKind::Sectors { rays, free } => {
+        match (&self.kind, self.kind.rays()) {
+            (ConeKind::Open, _) => Some(usize::MAX),
+            (_, None) => None,
+            (_, Some((rays, free))) => {
                 let n = rays.len();
                 // Index of the first ray strictly after t, counter-clockwise.
                 let pos = rays.partition_point(|r| cmp(*r) != Ordering::Greater);
@@ -202,10 +231,10 @@ impl Cone {
     /// or a plain corner, more at a point where obstacles touch (a path may end there coming
     /// from any of them, but never pass from one to another).
     pub fn free_sector_count(&self) -> usize {
-        match &self.kind {
-            ConeKind::Open => 1,
-            ConeKind::Blocked => 0,
-            ConeKind::Sectors { free, .. } => free.iter().filter(|&&f| f).count(),
+        match (&self.kind, self.kind.rays()) {
+            (ConeKind::Open, _) => 1,
+            (_, None) => 0,
+            (_, Some((_, free))) => free.iter().filter(|&&f| f).count(),
         }
     }
 
@@ -223,9 +252,7 @@ impl Cone {
     /// path can bend around the apex: a convex obstacle corner or a concave boundary corner.
     /// There is at most one. An open cone has none.
     pub fn reflex_sector(&self) -> Option<(usize, Coord<f64>, Coord<f64>)> {
-        let ConeKind::Sectors { rays, free } = &self.kind else {
-            return None;
-        };
+        let (rays, free) = self.kind.rays()?;
         let n = rays.len();
         (0..n).find_map(|i| {
             let (a, b) = (rays[i], rays[(i + 1) % n]);
@@ -273,10 +300,10 @@ impl StoredCones {
         };
         for c in cones {
             s.apex.push(c.apex);
-            let (k, n) = match &c.kind {
-                ConeKind::Open => (0, 0),
-                ConeKind::Blocked => (1, 0),
-                ConeKind::Sectors { rays, free } => {
+            let (k, n) = match (&c.kind, c.kind.rays()) {
+                (ConeKind::Open, _) => (0, 0),
+                (_, None) => (1, 0),
+                (_, Some((rays, free))) => {
                     s.rays.extend_from_slice(rays);
                     s.free.extend_from_slice(free);
                     (2, rays.len() as u32)
@@ -307,12 +334,10 @@ impl StoredCones {
                 1 => ConeKind::Blocked,
                 2 => {
                     let m = self.rays_len[i] as usize;
-                    let k = ConeKind::Sectors {
-                        rays: self.rays[at..at + m].to_vec(),
-                        free: self.free[at..at + m].to_vec(),
-                    };
+                    let (rays, free) = (&self.rays[at..at + m], &self.free[at..at + m]);
                     at += m;
-                    k
+                    ConeKind::sectors_of(rays, free)
+                        .unwrap_or_else(|| ConeKind::Sectors { rays: rays.to_vec(), free: free.to_vec() })
                 }
                 other => return Err(format!("cone {i} has kind {other}")),
             };

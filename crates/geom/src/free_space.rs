@@ -3,11 +3,10 @@
 
 use crate::cone::{Cone, StoredCones, Wedge, angle_cmp};
 use crate::measure::{closest_on_segment, signed_area2};
+use crate::packed_tree::{Box2, PackedTree};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
 use rayon::prelude::*;
-use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{AABB, PointDistance, RTree, RTreeObject, SelectionFunction};
 use std::cmp::Ordering;
 use std::collections::HashMap;
 
@@ -27,43 +26,12 @@ pub struct BlockedEdge {
     pub region: u32,
 }
 
-/// An edge in the R-tree of a [`FreeSpace`]: its index into [`FreeSpace::edges`] and its box.
-#[derive(Debug, Clone, Copy)]
-pub struct EdgeItem {
-    id: u32,
-    env: AABB<[f64; 2]>,
-    a: [f64; 2],
-    b: [f64; 2],
-}
-
-impl EdgeItem {
-    /// Index into [`FreeSpace::edges`].
-    pub fn id(&self) -> u32 {
-        self.id
-    }
-}
-
-impl RTreeObject for EdgeItem {
-    type Envelope = AABB<[f64; 2]>;
-    fn envelope(&self) -> Self::Envelope {
-        self.env
-    }
-}
-
-impl PointDistance for EdgeItem {
-    fn distance_2(&self, p: &[f64; 2]) -> f64 {
-        let c = |v: [f64; 2]| Coord { x: v[0], y: v[1] };
-        let (_, q) = closest_on_segment(c(self.a), c(self.b), c(*p));
-        (q.x - p[0]).powi(2) + (q.y - p[1]).powi(2)
-    }
-}
-
 /// Selects the tree nodes whose boxes meet a segment (a slab test padded by a relative margin,
 /// so it never misses; the exact test follows).
 struct SegmentSelection {
     p: [f64; 2],
     inv: [f64; 2],
-    bbox: AABB<[f64; 2]>,
+    bbox: Box2,
     pad: f64,
 }
 
@@ -74,14 +42,14 @@ impl SegmentSelection {
         SegmentSelection {
             p: [p.x, p.y],
             inv: [1.0 / d[0], 1.0 / d[1]],
-            bbox: AABB::from_corners([p.x, p.y], [q.x, q.y]),
+            bbox: [p.x.min(q.x), p.y.min(q.y), p.x.max(q.x), p.y.max(q.y)],
             pad: scale * 1e-12,
         }
     }
 
-    fn meets(&self, env: &AABB<[f64; 2]>) -> bool {
-        let (lo, hi) = (env.lower(), env.upper());
-        let (blo, bhi) = (self.bbox.lower(), self.bbox.upper());
+    fn meets(&self, env: &Box2) -> bool {
+        let (lo, hi) = ([env[0], env[1]], [env[2], env[3]]);
+        let (blo, bhi) = ([self.bbox[0], self.bbox[1]], [self.bbox[2], self.bbox[3]]);
         if lo[0] > bhi[0] + self.pad
             || hi[0] < blo[0] - self.pad
             || lo[1] > bhi[1] + self.pad
@@ -101,15 +69,6 @@ impl SegmentSelection {
             t1 = t1.min(b);
         }
         t0 <= t1 + 1e-9
-    }
-}
-
-impl SelectionFunction<EdgeItem> for SegmentSelection {
-    fn should_unpack_parent(&self, envelope: &AABB<[f64; 2]>) -> bool {
-        self.meets(envelope)
-    }
-    fn should_unpack_leaf(&self, leaf: &EdgeItem) -> bool {
-        self.meets(&leaf.env)
     }
 }
 
@@ -135,56 +94,64 @@ pub struct FreeSpace {
     vertices: Vec<Coord<f64>>,
     cones: Vec<Cone>,
     edges: Vec<BlockedEdge>,
-    tree: RTree<EdgeItem>,
+    /// Every edge's box (packed, saved as its order).
+    tree: PackedTree,
     n_obstacles: u32,
     has_boundary: bool,
     bbox: Option<Rect<f64>>,
     /// Per vertex: the wedges of the rings with a corner there, and their regions.
-    corner_wedges: Vec<Vec<(Wedge, u32)>>,
+    corner_wedges: Corners,
     /// Regions (obstacles, then boundary regions).
     regions: u32,
-    /// Each region's bounding box, for the inside tests.
-    region_boxes: RegionBoxes,
+    /// Each region's bounding box, for the inside tests (a region without edges has an empty
+    /// box).
+    region_boxes: PackedTree,
+    /// The box of each region.
+    region_box: Vec<Box2>,
 }
 
-/// The R-tree of the edges and of the regions' boxes (bulk loaded, so the same edges always
-/// give the same trees).
-/// Each region's bounding box, with its region.
-type RegionBoxes = RTree<GeomWithData<Rectangle<[f64; 2]>, u32>>;
+/// Per vertex, the corner wedges of the rings with a corner there and their regions, in one
+/// list (CSR: a prepared map loads them without an allocation per vertex).
+#[derive(Debug, Clone, Default)]
+struct Corners {
+    off: Vec<u32>,
+    list: Vec<(Wedge, u32)>,
+}
 
-fn trees(edges: &[BlockedEdge], regions: u32) -> (RTree<EdgeItem>, RegionBoxes) {
-    let items: Vec<EdgeItem> = edges
-        .iter()
-        .enumerate()
-        .map(|(i, e)| EdgeItem {
-            id: i as u32,
-            env: AABB::from_corners([e.a.x, e.a.y], [e.b.x, e.b.y]),
-            a: [e.a.x, e.a.y],
-            b: [e.b.x, e.b.y],
-        })
-        .collect();
-    let mut boxes: Vec<Option<([f64; 2], [f64; 2])>> = vec![None; regions as usize];
+impl Corners {
+    fn new(per_vertex: Vec<Vec<(Wedge, u32)>>) -> Self {
+        let mut c = Corners { off: Vec::with_capacity(per_vertex.len() + 1), list: Vec::new() };
+        c.off.push(0);
+        for w in per_vertex {
+            c.list.extend(w);
+            c.off.push(c.list.len() as u32);
+        }
+        c
+    }
+
+    fn of(&self, v: usize) -> &[(Wedge, u32)] {
+        &self.list[self.off[v] as usize..self.off[v + 1] as usize]
+    }
+}
+
+/// The box of every edge, and of every region (empty for a region without edges).
+fn boxes(edges: &[BlockedEdge], regions: u32) -> (Vec<Box2>, Vec<Box2>) {
+    let edge_boxes = edges.iter().map(|e| [e.a.x.min(e.b.x), e.a.y.min(e.b.y), e.a.x.max(e.b.x), e.a.y.max(e.b.y)]);
+    let mut region_boxes = vec![[f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY]; regions as usize];
     for e in edges {
-        let Some(slot) = boxes.get_mut(e.region as usize) else { continue };
-        let b = slot.get_or_insert(([e.a.x, e.a.y], [e.a.x, e.a.y]));
+        let Some(b) = region_boxes.get_mut(e.region as usize) else { continue };
         for p in [e.a, e.b] {
-            b.0 = [b.0[0].min(p.x), b.0[1].min(p.y)];
-            b.1 = [b.1[0].max(p.x), b.1[1].max(p.y)];
+            *b = [b[0].min(p.x), b[1].min(p.y), b[2].max(p.x), b[3].max(p.y)];
         }
     }
-    let (tree, region_boxes) = rayon::join(
-        || RTree::bulk_load(items),
-        || {
-            RTree::bulk_load(
-                boxes
-                    .into_iter()
-                    .enumerate()
-                    .filter_map(|(r, b)| b.map(|(lo, hi)| GeomWithData::new(Rectangle::from_corners(lo, hi), r as u32)))
-                    .collect(),
-            )
-        },
-    );
-    (tree, region_boxes)
+    (edge_boxes.collect(), region_boxes)
+}
+
+/// The packed trees of the edges and of the regions' boxes, and the regions' boxes (the same
+/// edges always give the same trees).
+fn trees(edges: &[BlockedEdge], regions: u32) -> (PackedTree, PackedTree, Vec<Box2>) {
+    let (e, r) = boxes(edges, regions);
+    (PackedTree::new(&e), PackedTree::new(&r), r)
 }
 
 impl viaplan_store::Flat for BlockedEdge {
@@ -207,7 +174,7 @@ impl viaplan_store::Flat for BlockedEdge {
     }
 }
 
-/// A free space as prepared files store it: flat arrays; the R-trees are bulk loaded again.
+/// A free space as prepared files store it: flat arrays; the trees as their item orders.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Stored {
     #[serde(with = "viaplan_store::flat")]
@@ -218,9 +185,15 @@ struct Stored {
     n_obstacles: u32,
     has_boundary: bool,
     bbox: Option<Rect<f64>>,
-    #[serde(with = "viaplan_store::nested")]
-    corner_wedges: Vec<Vec<(Wedge, u32)>>,
+    #[serde(with = "viaplan_store::flat")]
+    corner_offsets: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
+    corner_wedges: Vec<(Wedge, u32)>,
     regions: u32,
+    #[serde(with = "viaplan_store::flat")]
+    edge_order: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
+    region_order: Vec<u32>,
 }
 
 impl serde::Serialize for FreeSpace {
@@ -232,8 +205,11 @@ impl serde::Serialize for FreeSpace {
             n_obstacles: self.n_obstacles,
             has_boundary: self.has_boundary,
             bbox: self.bbox,
-            corner_wedges: self.corner_wedges.clone(),
+            corner_offsets: self.corner_wedges.off.clone(),
+            corner_wedges: self.corner_wedges.list.clone(),
             regions: self.regions,
+            edge_order: self.tree.order().to_vec(),
+            region_order: self.region_boxes.order().to_vec(),
         }
         .serialize(s)
     }
@@ -246,18 +222,31 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
         let n = st.vertices.len();
         let ids_ok = st.edges.iter().all(|e| (e.a_id as usize) < n && (e.b_id as usize) < n && e.region < st.regions);
         // Every region has edges: a count beyond them is damage (and must not size a buffer);
-        // coordinates are finite (the R-trees are built from them).
+        // coordinates are finite (the trees' boxes are built from them).
         let finite = |c: &Coord<f64>| c.x.is_finite() && c.y.is_finite();
         let coords_ok = st.vertices.iter().all(finite) && st.edges.iter().all(|e| finite(&e.a) && finite(&e.b));
-        if st.corner_wedges.len() != n || !ids_ok || !coords_ok || st.regions as usize > st.edges.len() + 1 {
+        let corners_ok = st.corner_offsets.len() == n + 1
+            && st.corner_offsets.first() == Some(&0)
+            && st.corner_offsets.windows(2).all(|w| w[0] <= w[1])
+            && st.corner_offsets.last().is_some_and(|&l| l as usize == st.corner_wedges.len());
+        if !corners_ok || !ids_ok || !coords_ok || st.regions as usize > st.edges.len() + 1 {
             return Err(D::Error::custom("the free space's edges and corners do not match its vertices"));
         }
-        let (trees, cones) = rayon::join(|| trees(&st.edges, st.regions), || st.cones.cones());
+        let unpack = || {
+            let (e, r) = boxes(&st.edges, st.regions);
+            let tree = PackedTree::from_order(&e, st.edge_order).map_err(|m| format!("the free space's edges: {m}"))?;
+            let regions =
+                PackedTree::from_order(&r, st.region_order).map_err(|m| format!("the free space's regions: {m}"))?;
+            Ok::<_, String>((tree, regions, r))
+        };
+        // At once when big (a small map loads faster without starting the thread pool).
+        let (trees, cones) =
+            if n >= 20_000 { rayon::join(unpack, || st.cones.cones()) } else { (unpack(), st.cones.cones()) };
         let cones = cones.map_err(D::Error::custom)?;
         if cones.len() != n {
             return Err(D::Error::custom("the free space has a cone per vertex"));
         }
-        let (tree, region_boxes) = trees;
+        let (tree, region_boxes, region_box) = trees.map_err(D::Error::custom)?;
         Ok(FreeSpace {
             vertices: st.vertices,
             cones,
@@ -266,9 +255,10 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
             n_obstacles: st.n_obstacles,
             has_boundary: st.has_boundary,
             bbox: st.bbox,
-            corner_wedges: st.corner_wedges,
+            corner_wedges: Corners { off: st.corner_offsets, list: st.corner_wedges },
             regions: st.regions,
             region_boxes,
+            region_box,
         })
     }
 }
@@ -363,7 +353,7 @@ impl FreeSpace {
         for (v, wedges) in vertices.iter().zip(corner_wedges.iter_mut()) {
             repair_pinch(*v, wedges);
         }
-        let (tree, region_boxes) = trees(&edges, regions);
+        let (tree, region_boxes, region_box) = trees(&edges, regions);
         let bbox = if vertices.is_empty() {
             None
         } else {
@@ -382,14 +372,15 @@ impl FreeSpace {
             n_obstacles,
             has_boundary,
             bbox,
-            corner_wedges,
+            corner_wedges: Corners::new(corner_wedges),
             regions,
             region_boxes,
+            region_box,
         };
         // In parallel: each cone may cast a ray (deterministic, `collect` keeps the order).
         let cones: Vec<Cone> = (0..fs.vertices.len())
             .into_par_iter()
-            .map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges[i].clone()))
+            .map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges.of(i).to_vec()))
             .collect();
         fs.cones = cones;
         fs
@@ -412,11 +403,9 @@ impl FreeSpace {
     /// ```
     pub fn cone_with(&self, x: Coord<f64>, extra: &[Vec<Coord<f64>>]) -> Cone {
         let mut wedges: Vec<(Wedge, u32)> = Vec::new();
-        let env = AABB::from_point([x.x, x.y]);
-        if let Some(e) =
-            self.tree.locate_in_envelope_intersecting(&env).map(|i| &self.edges[i.id as usize]).find(|e| e.a == x)
-        {
-            wedges.extend_from_slice(&self.corner_wedges[e.a_id as usize]);
+        let at = [x.x, x.y, x.x, x.y];
+        if let Some(e) = self.tree.intersecting(at).map(|i| &self.edges[i as usize]).find(|e| e.a == x) {
+            wedges.extend_from_slice(self.corner_wedges.of(e.a_id as usize));
         }
         for (k, ring) in extra.iter().enumerate() {
             let region = self.regions + k as u32;
@@ -441,9 +430,8 @@ impl FreeSpace {
     /// The cone at `x`, given the corner wedges of rings that have a vertex at `x`.
     fn cone_with_corners(&self, x: Coord<f64>, mut wedges: Vec<(Wedge, u32)>) -> Cone {
         // Edges that pass through x in their interior block a half-plane each.
-        let env = AABB::from_point([x.x, x.y]);
-        for item in self.tree.locate_in_envelope_intersecting(&env) {
-            let e = &self.edges[item.id as usize];
+        for i in self.tree.intersecting([x.x, x.y, x.x, x.y]) {
+            let e = &self.edges[i as usize];
             if on_open_segment(e.a, e.b, x) {
                 wedges.push((Wedge { from: e.b, to: e.a }, e.region));
             }
@@ -474,13 +462,12 @@ impl FreeSpace {
         // their boxes crosses all the edges that decide.
         let mut candidates: Vec<u32> = Vec::new();
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for item in self.region_boxes.locate_all_at_point(&[x.x, x.y]) {
-            let r = item.data;
+        for r in self.region_boxes.intersecting([x.x, x.y, x.x, x.y]) {
             if touching.binary_search(&r).is_err() {
                 candidates.push(r);
-                let env = item.geom().envelope();
-                lo = [lo[0].min(env.lower()[0]), lo[1].min(env.lower()[1])];
-                hi = [hi[0].max(env.upper()[0]), hi[1].max(env.upper()[1])];
+                let env = self.region_box[r as usize];
+                lo = [lo[0].min(env[0]), lo[1].min(env[1])];
+                hi = [hi[0].max(env[2]), hi[1].max(env[3])];
             }
         }
         if candidates.is_empty() {
@@ -498,15 +485,15 @@ impl FreeSpace {
             _ => Coord { x: -p.y, y: p.x },
         };
         let env = match way {
-            0 => AABB::from_corners([x.x, x.y], [hi[0], x.y]),
-            1 => AABB::from_corners([x.x, x.y], [x.x, hi[1]]),
-            2 => AABB::from_corners([lo[0], x.y], [x.x, x.y]),
-            _ => AABB::from_corners([x.x, lo[1]], [x.x, x.y]),
+            0 => [x.x, x.y, hi[0], x.y],
+            1 => [x.x, x.y, x.x, hi[1]],
+            2 => [lo[0], x.y, x.x, x.y],
+            _ => [x.x, lo[1], x.x, x.y],
         };
         let tx = turn(x);
         let (mut w_obs, mut w_bnd) = (0i64, 0i64);
-        for item in self.tree.locate_in_envelope_intersecting(&env) {
-            let e = &self.edges[item.id as usize];
+        for i in self.tree.intersecting(env) {
+            let e = &self.edges[i as usize];
             if candidates.binary_search(&e.region).is_err() {
                 continue;
             }
@@ -532,9 +519,8 @@ impl FreeSpace {
     /// point's is computed from the edges through it).
     pub fn cone_at(&self, x: Coord<f64>) -> Cone {
         // A vertex? Look it up through the tree (its edges start there).
-        let env = AABB::from_point([x.x, x.y]);
-        for item in self.tree.locate_in_envelope_intersecting(&env) {
-            let e = &self.edges[item.id as usize];
+        for i in self.tree.intersecting([x.x, x.y, x.x, x.y]) {
+            let e = &self.edges[i as usize];
             if e.a == x {
                 return self.cones[e.a_id as usize].clone();
             }
@@ -587,8 +573,8 @@ impl FreeSpace {
     /// within one free sector (the ends are the caller's to check with their cones).
     pub fn segment_clear(&self, p: Coord<f64>, q: Coord<f64>) -> bool {
         let sel = SegmentSelection::new(p, q);
-        for item in self.tree.locate_with_selection_function(sel) {
-            let e = &self.edges[item.id as usize];
+        for i in self.tree.search(|b| sel.meets(b)) {
+            let e = &self.edges[i as usize];
             let oa = orient(p, q, e.a);
             let ob = orient(p, q, e.b);
             if oa * ob < 0 {
@@ -608,11 +594,17 @@ impl FreeSpace {
     /// Indices into [`FreeSpace::edges`] in order of increasing distance from `x`, with the
     /// squared distance (floating point: for ordering and culling, not for decisions).
     pub fn edges_by_distance(&self, x: Coord<f64>) -> impl Iterator<Item = (u32, f64)> + '_ {
-        self.tree.nearest_neighbor_iter_with_distance_2(&[x.x, x.y]).map(|(item, d2)| (item.id, d2))
+        self.tree.nearest([x.x, x.y], move |i| {
+            let e = &self.edges[i as usize];
+            let (_, q) = closest_on_segment(e.a, e.b, x);
+            // Never below the box's (rounding), as the tree's order needs.
+            let b = [e.a.x.min(e.b.x), e.a.y.min(e.b.y), e.a.x.max(e.b.x), e.a.y.max(e.b.y)];
+            ((q.x - x.x).powi(2) + (q.y - x.y).powi(2)).max(PackedTree::box_distance_2(&b, [x.x, x.y]))
+        })
     }
 
     /// The R-tree of all edges (for custom traversals such as visibility sweeps).
-    pub fn edge_tree(&self) -> &RTree<EdgeItem> {
+    pub fn edge_tree(&self) -> &PackedTree {
         &self.tree
     }
 

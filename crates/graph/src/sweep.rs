@@ -4,8 +4,8 @@
 use crate::PathNode;
 use geo::Coord;
 use rstar::primitives::GeomWithData;
-use rstar::{AABB, ParentNode, PointDistance, RTree, RTreeNode};
-use viaplan_geom::{EdgeItem, FreeSpace, orient};
+use rstar::{AABB, PointDistance, RTree, RTreeNode};
+use viaplan_geom::{FreeSpace, PackedTree, TreeChild, TreeNode, orient};
 
 /// Number of angular bins of the depth buffer.
 const BINS: usize = 512;
@@ -163,8 +163,12 @@ impl DepthBuffer {
 
     /// The bins a box covers as seen from `x` (outside it), or `None` when `x` is inside.
     fn box_bins(&self, b: &AABB<[f64; 2]>) -> Option<[(usize, usize); 2]> {
+        self.corner_bins(b.lower(), b.upper())
+    }
+
+    /// [`DepthBuffer::box_bins`] of the box from `lo` to `hi`.
+    fn corner_bins(&self, lo: [f64; 2], hi: [f64; 2]) -> Option<[(usize, usize); 2]> {
         let x = self.x;
-        let (lo, hi) = (b.lower(), b.upper());
         if x.x >= lo[0] && x.x <= hi[0] && x.y >= lo[1] && x.y <= hi[1] {
             return None;
         }
@@ -247,26 +251,29 @@ impl Shadows {
         }
         let px = [x.x, x.y];
         let edges = fs.edges();
-        let mut stack: Vec<&ParentNode<EdgeItem>> = vec![fs.edge_tree().root()];
+        let tree = fs.edge_tree();
+        let mut stack: Vec<TreeNode> = tree.root().into_iter().collect();
         while let Some(p) = stack.pop() {
-            if p.envelope().distance_2(&px) > r2 {
+            let b = tree.node_box(p);
+            let d2 = PackedTree::box_distance_2(b, px);
+            if d2 > r2 {
                 continue;
             }
-            if let Some(bins) = zb.box_bins(&p.envelope()) {
-                if zb.hidden(bins, p.envelope().distance_2(&px)) {
+            if let Some(bins) = zb.corner_bins([b[0], b[1]], [b[2], b[3]]) {
+                if zb.hidden(bins, d2) {
                     continue;
                 }
             }
-            let mut parents: Vec<(f64, &ParentNode<EdgeItem>)> = Vec::new();
-            for c in p.children() {
+            let mut parents: Vec<(f64, TreeNode)> = Vec::new();
+            for (c, b) in tree.children(p) {
                 match c {
-                    RTreeNode::Leaf(l) => {
-                        let e = &edges[l.id() as usize];
+                    TreeChild::Item(id) => {
+                        let e = &edges[id as usize];
                         if e.a != x && e.b != x {
                             zb.add_edge(e.a, e.b);
                         }
                     }
-                    RTreeNode::Parent(q) => parents.push((q.envelope().distance_2(&px), q)),
+                    TreeChild::Node(q) => parents.push((PackedTree::box_distance_2(b, px), q)),
                 }
             }
             // Nearest last, so it is walked first.

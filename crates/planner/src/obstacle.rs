@@ -2,7 +2,7 @@
 //! grown obstacles' convex corners and the dilated boundary's concave corners.
 
 use crate::overlay::Overlay;
-use crate::parts::{Part, decode2};
+use crate::parts::{Part, decode2, join};
 use crate::progress::{Progress, default_memory_limit};
 use crate::search::OrdF64;
 use crate::view::{EdgeSource, QueryView, ViewEdge};
@@ -152,7 +152,8 @@ impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::Error;
         let [cspace, graph, mesh, rest] = <[Part<'de>; 4]>::deserialize(d)?;
-        let (a, b) = rayon::join(
+        let (a, b) = join(
+            &[&cspace, &graph, &mesh, &rest],
             || decode2::<ConfigSpace, Rest>(&cspace, &rest),
             || decode2::<Option<VisibilityGraph>, Option<FreeMesh>>(&graph, &mesh),
         );
@@ -538,9 +539,8 @@ impl ObstaclePlanner {
             let (lo, hi) = ring.iter().fold((ring[0], ring[0]), |(lo, hi), p| {
                 (Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) }, Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) })
             });
-            let env = rstar::AABB::from_corners([lo.x, lo.y], [hi.x, hi.y]);
-            for item in fs.edge_tree().locate_in_envelope_intersecting(&env) {
-                let e = &fs.edges()[item.id() as usize];
+            for id in fs.edge_tree().intersecting([lo.x, lo.y, hi.x, hi.y]) {
+                let e = &fs.edges()[id as usize];
                 for v in [e.a, e.b] {
                     if overlay.on_boundary(v) && !pinch.iter().any(|p| p.0 == v) {
                         pinch.push((v, cone(v)));

@@ -19,6 +19,11 @@ impl Part<'_> {
         bincode::serde::encode_to_vec(value, config()).map(|b| Part(Cow::Owned(b))).map_err(E::custom)
     }
 
+    /// Its size in bytes.
+    pub(crate) fn len(&self) -> usize {
+        self.0.len()
+    }
+
     /// Decodes the part, which must be used to its last byte.
     pub(crate) fn decode<T: DeserializeOwned>(&self) -> Result<T, String> {
         let (value, used) = bincode::serde::decode_from_slice(&self.0, config()).map_err(|e| e.to_string())?;
@@ -57,12 +62,25 @@ impl<'de> Deserialize<'de> for Part<'de> {
     }
 }
 
-/// Decodes two parts at once (rayon), the first error winning.
+/// Parts smaller than this in all are decoded one after the other: starting the thread pool
+/// would cost more than it saves (a fresh process loading a small map).
+const PARALLEL_BYTES: usize = 1 << 20;
+
+/// `a` and `b` at once (rayon) when `parts` are big enough to gain from it, else in turn.
+pub(crate) fn join<A: Send, B: Send>(
+    parts: &[&Part<'_>],
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    if parts.iter().map(|p| p.len()).sum::<usize>() >= PARALLEL_BYTES { rayon::join(a, b) } else { (a(), b()) }
+}
+
+/// Decodes two parts, at once when they are big ([`join`]), the first error winning.
 pub(crate) fn decode2<A, B>(a: &Part<'_>, b: &Part<'_>) -> Result<(A, B), String>
 where
     A: DeserializeOwned + Send,
     B: DeserializeOwned + Send,
 {
-    let (x, y) = rayon::join(|| a.decode::<A>(), || b.decode::<B>());
+    let (x, y) = join(&[a, b], || a.decode::<A>(), || b.decode::<B>());
     Ok((x?, y?))
 }

@@ -1,7 +1,7 @@
 //! Rankin & Crane's roads planner: the shortest route along a network of road centre-lines,
 //! with off-road legs from the start and to the goal.
 
-use crate::parts::{Part, decode2};
+use crate::parts::{Part, decode2, join};
 use crate::roads_nodes::{NodeJoins, node_index};
 use crate::roads_seeds::{ReverseNetwork, Seed, cheapest_road_at, costs_of, undominated};
 use crate::search::{Search, free_ends};
@@ -164,7 +164,8 @@ impl<'de> serde::Deserialize<'de> for RoadsPlanner {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::Error;
         let [cspace, mesh, rest] = <[Part<'de>; 3]>::deserialize(d)?;
-        let (cspace, others) = rayon::join(
+        let (cspace, others) = join(
+            &[&cspace, &mesh, &rest],
             || cspace.decode::<ConfigSpace>(),
             || decode2::<Option<viaplan_mesh::FreeMesh>, Rest>(&mesh, &rest),
         );
