@@ -34,19 +34,15 @@ enum ConeKind {
 }
 
 impl ConeKind {
-    /// Sectors, inline when there are at most two rays.
-    fn sectors(rays: Vec<Coord<f64>>, free: Vec<bool>) -> Self {
-        Self::sectors_of(&rays, &free).unwrap_or(ConeKind::Sectors { rays, free })
-    }
-
-    /// The inline sectors of at most two rays, `None` for more.
-    fn sectors_of(rays: &[Coord<f64>], free: &[bool]) -> Option<Self> {
-        (rays.len() <= 2).then(|| {
-            let (mut r, mut f) = ([Coord { x: 0.0, y: 0.0 }; 2], [false; 2]);
-            r[..rays.len()].copy_from_slice(rays);
-            f[..free.len()].copy_from_slice(free);
-            ConeKind::Few { n: rays.len() as u8, rays: r, free: f }
-        })
+    /// Sectors of these rays and flags, inline when there are at most two rays.
+    fn sectors(rays: &[Coord<f64>], free: &[bool]) -> Self {
+        if rays.len() > 2 {
+            return ConeKind::Sectors { rays: rays.to_vec(), free: free.to_vec() };
+        }
+        let (mut r, mut f) = ([Coord { x: 0.0, y: 0.0 }; 2], [false; 2]);
+        r[..rays.len()].copy_from_slice(rays);
+        f[..free.len()].copy_from_slice(free);
+        ConeKind::Few { n: rays.len() as u8, rays: r, free: f }
     }
 
     /// The rays and sector flags, `None` for an open or a blocked cone.
@@ -145,7 +141,7 @@ impl Cone {
         if free.iter().all(|f| !f) {
             return Cone::blocked(apex);
         }
-        Cone { apex, kind: ConeKind::sectors(rays, free) }
+        Cone { apex, kind: ConeKind::sectors(&rays, &free) }
     }
 
     /// The point this cone describes.
@@ -334,10 +330,9 @@ impl StoredCones {
                 1 => ConeKind::Blocked,
                 2 => {
                     let m = self.rays_len[i] as usize;
-                    let (rays, free) = (&self.rays[at..at + m], &self.free[at..at + m]);
+                    let k = ConeKind::sectors(&self.rays[at..at + m], &self.free[at..at + m]);
                     at += m;
-                    ConeKind::sectors_of(rays, free)
-                        .unwrap_or_else(|| ConeKind::Sectors { rays: rays.to_vec(), free: free.to_vec() })
+                    k
                 }
                 other => return Err(format!("cone {i} has kind {other}")),
             };

@@ -3,7 +3,7 @@
 
 use crate::cone::{Cone, StoredCones, Wedge, angle_cmp};
 use crate::measure::{closest_on_segment, signed_area2};
-use crate::packed_tree::{Box2, PackedTree};
+use crate::packed_tree::{Box2, EMPTY, PackedTree};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
 use rayon::prelude::*;
@@ -134,10 +134,15 @@ impl Corners {
     }
 }
 
+/// An edge's box.
+fn edge_box(e: &BlockedEdge) -> Box2 {
+    [e.a.x.min(e.b.x), e.a.y.min(e.b.y), e.a.x.max(e.b.x), e.a.y.max(e.b.y)]
+}
+
 /// The box of every edge, and of every region (empty for a region without edges).
 fn boxes(edges: &[BlockedEdge], regions: u32) -> (Vec<Box2>, Vec<Box2>) {
-    let edge_boxes = edges.iter().map(|e| [e.a.x.min(e.b.x), e.a.y.min(e.b.y), e.a.x.max(e.b.x), e.a.y.max(e.b.y)]);
-    let mut region_boxes = vec![[f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY]; regions as usize];
+    let edge_boxes = edges.iter().map(edge_box);
+    let mut region_boxes = vec![EMPTY; regions as usize];
     for e in edges {
         let Some(b) = region_boxes.get_mut(e.region as usize) else { continue };
         for p in [e.a, e.b] {
@@ -598,8 +603,7 @@ impl FreeSpace {
             let e = &self.edges[i as usize];
             let (_, q) = closest_on_segment(e.a, e.b, x);
             // Never below the box's (rounding), as the tree's order needs.
-            let b = [e.a.x.min(e.b.x), e.a.y.min(e.b.y), e.a.x.max(e.b.x), e.a.y.max(e.b.y)];
-            ((q.x - x.x).powi(2) + (q.y - x.y).powi(2)).max(PackedTree::box_distance_2(&b, [x.x, x.y]))
+            ((q.x - x.x).powi(2) + (q.y - x.y).powi(2)).max(PackedTree::box_distance_2(&edge_box(e), [x.x, x.y]))
         })
     }
 

@@ -153,7 +153,7 @@ impl PackedTree {
 
     /// A node's box (every box below lies inside it).
     pub fn node_box(&self, n: TreeNode) -> &Box2 {
-        &self.boxes[self.levels[n.level as usize] + n.index as usize]
+        self.child_box(n.level, n.index as usize)
     }
 
     /// The box at a position of a level.
@@ -224,7 +224,8 @@ impl PackedTree {
     }
 }
 
-const EMPTY: Box2 = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+/// The empty box: meets nothing, and is no part of any union.
+pub(crate) const EMPTY: Box2 = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
 
 fn union(a: Box2, b: &Box2) -> Box2 {
     [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]
