@@ -10,7 +10,7 @@ use std::time::Instant;
 use viaplan_geom::Cone;
 use viaplan_graph::{NodeTree, RoadNetwork, Shadows, dist, visible_candidates};
 use viaplan_map::{Map, Query};
-use viaplan_search::EdgeFilter;
+use viaplan_search::{EdgeFilter, Landmarks, costs_from};
 
 /// The merged planner: road edges cost their length, every off-road edge (between the start,
 /// the goal, obstacle corners and road nodes, and to the closest point of every road) costs its
@@ -28,6 +28,10 @@ pub struct MergedPlanner {
     /// With a longest inner leg and a precomputed visibility graph: every prepared node's
     /// off-road candidates that involve a road node, found once at preparation.
     legs: Option<LegTable>,
+    /// With the leg table: costs from a few landmarks over the prepared nodes and every edge a
+    /// query may use between them (legs unchecked, so a supergraph of what verifies), for the
+    /// ALT bound toward the goal.
+    landmarks: Option<Landmarks>,
     /// The faces of the obstacle planner's triangulation that hold each road node, as (face,
     /// road node) sorted, and the road nodes outside its frame: what the start and the goal
     /// may see of the road network follows from the faces their expansion walks.
@@ -79,6 +83,7 @@ impl MergedPlanner {
             factor: roads.off_road_factor,
             max_leg: roads.max_off_road_leg.unwrap_or(f64::INFINITY),
             legs: None,
+            landmarks: None,
             road_faces: Vec::new(),
             roads_outside: Vec::new(),
             prepare_seconds: 0.0,
@@ -95,6 +100,7 @@ impl MergedPlanner {
         }
         if planner.max_leg.is_finite() && planner.obstacle.graph.is_some() {
             planner.legs = Some(planner.leg_table());
+            planner.landmarks = Some(planner.landmarks());
         }
         planner.prepare_seconds = t0.elapsed().as_secs_f64();
         Ok(planner)
@@ -142,6 +148,113 @@ impl MergedPlanner {
 
     fn r(&self) -> u32 {
         self.net.node_count() as u32
+    }
+
+    /// The prepared node `v`'s position (road node or corner).
+    fn prepared_pos(&self, v: u32) -> Coord<f64> {
+        match self.corner(v) {
+            Some(c) => c.pos,
+            None => self.net.nodes()[v as usize],
+        }
+    }
+
+    /// Landmarks at the prepared nodes nearest the corners and side midpoints of their bounding
+    /// box (far apart and on the rim), each one's costs found by Dijkstra over [`Prepared`], in
+    /// parallel.
+    fn landmarks(&self) -> Landmarks {
+        use rayon::prelude::*;
+        let n = self.r() + self.obstacle.nodes.len() as u32;
+        let graph = Prepared(self);
+        let mut out = Vec::new();
+        let has_edges: Vec<u32> = (0..n)
+            .filter(|&v| {
+                out.clear();
+                graph.edges_from(v, &mut out);
+                !out.is_empty()
+            })
+            .collect();
+        let Some(&first) = has_edges.first() else { return Landmarks::default() };
+        let (mut lo, mut hi) = (self.prepared_pos(first), self.prepared_pos(first));
+        for &v in &has_edges {
+            let p = self.prepared_pos(v);
+            lo = Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) };
+            hi = Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) };
+        }
+        let mid = Coord { x: 0.5 * (lo.x + hi.x), y: 0.5 * (lo.y + hi.y) };
+        let rim = [
+            lo,
+            Coord { x: mid.x, y: lo.y },
+            Coord { x: hi.x, y: lo.y },
+            Coord { x: hi.x, y: mid.y },
+            hi,
+            Coord { x: mid.x, y: hi.y },
+            Coord { x: lo.x, y: hi.y },
+            Coord { x: lo.x, y: mid.y },
+        ];
+        let mut ids: Vec<usize> = Vec::new();
+        for p in rim {
+            let best = has_edges.iter().copied().min_by(|&a, &b| {
+                dist(self.prepared_pos(a), p).total_cmp(&dist(self.prepared_pos(b), p)).then(a.cmp(&b))
+            });
+            if let Some(b) = best.map(|b| b as usize)
+                && !ids.contains(&b)
+            {
+                ids.push(b);
+            }
+        }
+        let costs =
+            ids.par_iter().map(|&l| costs_from(QueryView { source: &graph }, l, |e: ViewEdge| e.weight)).collect();
+        Landmarks::new(ids, costs)
+    }
+
+    /// Each goal connector's cost from each landmark (by the connector's road; empty where the
+    /// road has none): the least over the road nodes that lead onto it.
+    fn connector_costs(&self, lm: &Landmarks, joins: &Joins) -> Vec<Vec<f64>> {
+        let mut out = vec![Vec::new(); self.net.road_count()];
+        for (x, c, w) in joins.goal_exits(&self.net) {
+            let costs: &mut Vec<f64> = &mut out[joins.goal_road(c)];
+            if costs.is_empty() {
+                costs.resize(lm.count(), f64::INFINITY);
+            }
+            for (l, d) in costs.iter_mut().enumerate() {
+                *d = d.min(lm.from(l, x as usize) + w);
+            }
+        }
+        out
+    }
+
+    /// Each landmark's cost to the goal `g` over the prepared graph and this query's edges into
+    /// the goal: from the corners and road nodes the goal may see (`corners`, `roads`: a
+    /// superset of those it sees) and from the goal's connectors (`connectors`: each one's cost
+    /// from the landmarks, see [`MergedPlanner::connector_costs`]).
+    fn goal_costs(
+        &self,
+        lm: &Landmarks,
+        g: Coord<f64>,
+        corners: &[u32],
+        roads: &[u32],
+        connectors: &[(Coord<f64>, Vec<f64>)],
+    ) -> Vec<f64> {
+        let (r, f) = (self.r(), self.factor);
+        let mut costs = vec![f64::INFINITY; lm.count()];
+        let mut arrive = |v: u32, leg: f64| {
+            for (l, c) in costs.iter_mut().enumerate() {
+                *c = c.min(lm.from(l, v as usize) + leg);
+            }
+        };
+        for &j in corners {
+            arrive(r + j, f * dist(self.obstacle.nodes[j as usize].pos, g));
+        }
+        for &j in roads {
+            arrive(j, f * dist(self.net.nodes()[j as usize], g));
+        }
+        for (p, from) in connectors {
+            let leg = f * dist(*p, g);
+            for (c, d) in costs.iter_mut().zip(from) {
+                *c = c.min(d + leg);
+            }
+        }
+        costs
     }
 
     /// What the point `x` may see, by triangular expansion: the path nodes (obstacle corners)
@@ -224,6 +337,41 @@ impl MergedPlanner {
                 }
             });
         }
+    }
+}
+
+/// The prepared nodes (road nodes `0..r`, then corners) and every edge between them a query
+/// may use, unchecked: the graph the landmarks' costs are found on. A query adds only its
+/// start (no edges in), its goal (none out) and their connectors, so its costs between
+/// prepared nodes are these, and the ALT bound holds for whatever verifies.
+struct Prepared<'a>(&'a MergedPlanner);
+
+impl EdgeSource for Prepared<'_> {
+    type Edge = ViewEdge;
+
+    fn node_bound(&self) -> usize {
+        self.0.net.node_count() + self.0.obstacle.nodes.len()
+    }
+
+    fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
+        let p = self.0;
+        let (Some(graph), Some(legs)) = (p.obstacle.graph.as_ref(), p.legs.as_ref()) else { return };
+        let (r, f) = (p.r(), p.factor);
+        if v < r {
+            out.extend(p.net.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
+        } else {
+            out.extend(graph.neighbours((v - r) as usize).filter(|&(_, w)| w <= p.max_leg).map(|(t, w)| ViewEdge {
+                source: v,
+                target: r + t,
+                weight: f * w,
+            }));
+        }
+        let x = p.prepared_pos(v);
+        out.extend(legs.of(v).iter().map(|&w| ViewEdge {
+            source: v,
+            target: w,
+            weight: f * dist(x, p.prepared_pos(w)),
+        }));
     }
 }
 
@@ -409,13 +557,24 @@ impl Planner for MergedPlanner {
         let r = self.net.node_count() as u32;
         let start = r + self.obstacle.nodes.len() as u32;
         let mut road_sees_goal = vec![false; self.net.node_count()];
-        match self.seen_from(g) {
-            Some((_, roads)) => roads.into_iter().for_each(|j| road_sees_goal[j as usize] = true),
+        let seen = self.seen_from(g);
+        match &seen {
+            Some((_, roads)) => roads.iter().for_each(|&j| road_sees_goal[j as usize] = true),
             None => visible_candidates(fs, self.net.nodes(), &self.road_tree, g, &[], None, |j| {
                 road_sees_goal[j as usize] = true
             }),
         }
         let joins = Joins::new(&self.net, s, g, start + 2);
+        let alt = self.landmarks.as_ref().zip(seen).map(|(lm, (corners, roads))| {
+            let connectors = self.connector_costs(lm, &joins);
+            let at: Vec<(Coord<f64>, Vec<f64>)> = connectors
+                .iter()
+                .enumerate()
+                .filter_map(|(road, c)| Some((joins.goals[road]?.p, c.clone())).filter(|_| !c.is_empty()))
+                .collect();
+            let to_goal = self.goal_costs(lm, g, &corners, &roads, &at);
+            (lm, to_goal, connectors)
+        });
         let q = MergedQuery { p: self, s, g, cs, cg, joins, road_sees_goal };
         let mut filter = MergedFilter { q: &q };
         let check = MergedFilter { q: &q };
@@ -425,7 +584,23 @@ impl Planner for MergedPlanner {
         };
         let pos = |v: u32| q.pos(v);
         let per_unit = self.factor.min(1.0);
-        let heuristic = |v: u32| per_unit * dist(q.pos(v), g);
+        let prepared = start;
+        let heuristic = |v: u32| {
+            let straight = per_unit * dist(q.pos(v), g);
+            let Some((lm, to_goal, connectors)) = &alt else { return straight };
+            if v < prepared {
+                straight.max(lm.lower_bound(v as usize, to_goal))
+            } else if q.joins.is_goal_connector(v) {
+                let from = &connectors[q.joins.goal_road(v)];
+                to_goal
+                    .iter()
+                    .zip(from)
+                    .filter(|(t, d)| t.is_finite() && d.is_finite())
+                    .fold(straight, |h, (t, d)| h.max(t - d))
+            } else {
+                straight
+            }
+        };
         let search = Search { start, goal: start + 1, heuristic, pos: &pos, kind };
         search.run(&q, &mut filter, t0)
     }
@@ -479,8 +654,8 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
-        /// The table of legs to and from road nodes, and the start's and the goal's legs from
-        /// the triangulation, give the costs the sweeps give.
+        /// The table of legs to and from road nodes, the start's and the goal's legs from the
+        /// triangulation and the landmarks' bound give the costs the sweeps give.
         #[test]
         fn the_leg_table_changes_no_cost((map, queries, f, leg) in scene()) {
             prop_assume!(!map.roads.is_empty());
@@ -488,16 +663,23 @@ mod tests {
             let obstacle = ObstacleOptions { visibility: crate::Visibility::Precomputed, ..ObstacleOptions::default() };
             let with = MergedPlanner::new(&map, &obstacle, &roads).expect("prepare");
             prop_assert!(with.legs.is_some());
-            let mut without = with.clone();
+            prop_assert!(with.landmarks.is_some());
+            let mut euclidean = with.clone();
+            euclidean.landmarks = None;
+            let mut without = euclidean.clone();
             without.legs = None;
             without.obstacle.mesh = None;
             for q in &queries {
-                let (a, b) = (with.plan(q), without.plan(q));
-                prop_assert_eq!(a.status, b.status);
-                match (a.cost, b.cost) {
-                    (Some(x), Some(y)) => prop_assert!((x - y).abs() <= 1e-9 * y.max(1.0), "table {x}, sweeps {y}"),
-                    (None, None) => {}
-                    (x, y) => prop_assert!(false, "table {:?}, sweeps {:?}", x, y),
+                let (a, b, c) = (with.plan(q), euclidean.plan(q), without.plan(q));
+                prop_assert_eq!(a.status, c.status);
+                prop_assert_eq!(b.status, c.status);
+                match (a.cost, b.cost, c.cost) {
+                    (Some(x), Some(e), Some(y)) => {
+                        prop_assert!((x - y).abs() <= 1e-9 * y.max(1.0), "table and landmarks {x}, sweeps {y}");
+                        prop_assert!((e - y).abs() <= 1e-9 * y.max(1.0), "table {e}, sweeps {y}");
+                    }
+                    (None, None, None) => {}
+                    (x, e, y) => prop_assert!(false, "table and landmarks {:?}, table {:?}, sweeps {:?}", x, e, y),
                 }
             }
         }

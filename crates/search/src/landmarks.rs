@@ -17,10 +17,33 @@ use std::collections::BinaryHeap;
 /// let to3: Vec<f64> = (0..lm.count()).map(|l| lm.from(l, 3)).collect();
 /// assert!(lm.lower_bound(1, &to3) <= 2.0);
 /// ```
+///
+/// The costs are kept node by node (a node's costs from all landmarks side by side), so a bound
+/// reads one run of memory per node.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "Stored")]
 pub struct Landmarks {
     ids: Vec<usize>,
-    from: Vec<Vec<f64>>,
+    /// `costs[v * ids.len() + l]`: the cost from landmark `l` to node `v`.
+    costs: Vec<f64>,
+}
+
+/// [`Landmarks`] as read, checked before use.
+#[derive(serde::Deserialize)]
+struct Stored {
+    ids: Vec<usize>,
+    costs: Vec<f64>,
+}
+
+impl TryFrom<Stored> for Landmarks {
+    type Error = String;
+    fn try_from(s: Stored) -> Result<Self, String> {
+        let k = s.ids.len();
+        if k == 0 && !s.costs.is_empty() || k > 0 && s.costs.len() % k != 0 {
+            return Err(format!("{} landmark costs for {k} landmarks", s.costs.len()));
+        }
+        Ok(Landmarks { ids: s.ids, costs: s.costs })
+    }
 }
 
 /// Costs from node index `source` to every node (`f64::INFINITY` where unreachable): Dijkstra's
@@ -108,14 +131,20 @@ impl Landmarks {
             ids.push(next);
             from.push(d);
         }
-        Landmarks { ids, from }
+        Landmarks::new(ids, from)
     }
 
     /// Landmarks chosen by the caller: node indices `ids` and, for each, its costs to every node
     /// (from [`costs_from`]).
+    ///
+    /// # Panics
+    /// If `from` does not hold one list per landmark, all of one length.
     pub fn new(ids: Vec<usize>, from: Vec<Vec<f64>>) -> Self {
-        debug_assert_eq!(ids.len(), from.len());
-        Landmarks { ids, from }
+        assert_eq!(ids.len(), from.len(), "one list of costs per landmark");
+        let n = from.first().map_or(0, Vec::len);
+        assert!(from.iter().all(|d| d.len() == n), "every landmark's costs reach every node");
+        let costs = (0..n).flat_map(|v| from.iter().map(move |d| d[v])).collect();
+        Landmarks { ids, costs }
     }
 
     /// The landmarks' node indices.
@@ -130,15 +159,20 @@ impl Landmarks {
 
     /// The cost from landmark `l` to node index `v`.
     pub fn from(&self, l: usize, v: usize) -> f64 {
-        self.from[l][v]
+        self.costs[v * self.ids.len() + l]
+    }
+
+    /// The costs from every landmark to node index `v`, in landmark order.
+    fn at(&self, v: usize) -> &[f64] {
+        let k = self.ids.len();
+        &self.costs[v * k..v * k + k]
     }
 
     /// The ALT lower bound of the cost from node index `v` to a target whose costs from the
     /// landmarks are `target` (one per landmark): the largest finite `target[l] - d(l, v)`, or 0.
     pub fn lower_bound(&self, v: usize, target: &[f64]) -> f64 {
         let mut best = 0.0f64;
-        for (l, t) in target.iter().enumerate() {
-            let dv = self.from[l][v];
+        for (t, &dv) in target.iter().zip(self.at(v)) {
             if t.is_finite() && dv.is_finite() {
                 best = best.max(t - dv);
             }
@@ -160,8 +194,7 @@ impl Landmarks {
     /// ```
     pub fn lower_bound_undirected(&self, v: usize, target: &[f64]) -> f64 {
         let mut best = 0.0f64;
-        for (l, t) in target.iter().enumerate() {
-            let dv = self.from[l][v];
+        for (t, &dv) in target.iter().zip(self.at(v)) {
             if t.is_finite() && dv.is_finite() {
                 best = best.max((t - dv).abs());
             }
