@@ -108,6 +108,8 @@ pub struct FreeSpace {
     region_boxes: PackedTree,
     /// The box of each region.
     region_box: Vec<Box2>,
+    /// Where each region's edges start in `edges` (they come region by region), then the end.
+    region_edges: Vec<u32>,
 }
 
 /// Per vertex, the corner wedges of the rings with a corner there and their regions, in one
@@ -154,6 +156,32 @@ fn boxes(edges: &[BlockedEdge], regions: u32) -> (Vec<Box2>, Vec<Box2>) {
 
 /// The packed trees of the edges and of the regions' boxes, and the regions' boxes (the same
 /// edges always give the same trees).
+/// How the edge `a -> b` crosses the ray from `x` toward +x: +1 upward with `x` on its left,
+/// -1 downward with `x` on its right, else 0 (half-open in y, so a vertex on the ray counts
+/// once).
+fn crossing(a: Coord<f64>, b: Coord<f64>, x: Coord<f64>) -> i64 {
+    if a.y <= x.y && x.y < b.y && orient(a, b, x) > 0 {
+        1
+    } else if b.y <= x.y && x.y < a.y && orient(a, b, x) < 0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Where each region's edges start, then the end; `None` unless the edges come region by
+/// region.
+fn region_edges(edges: &[BlockedEdge], regions: u32) -> Option<Vec<u32>> {
+    if !edges.windows(2).all(|w| w[0].region <= w[1].region) || edges.iter().any(|e| e.region >= regions) {
+        return None;
+    }
+    Some((0..=regions).map(|r| edges.partition_point(|e| e.region < r) as u32).collect())
+}
+
+/// Up to this many edges, a region's inside test counts its own edges' crossings directly
+/// instead of walking the edge tree along a ray.
+const SMALL_REGION: u32 = 64;
+
 fn trees(edges: &[BlockedEdge], regions: u32) -> (PackedTree, PackedTree, Vec<Box2>) {
     let (e, r) = boxes(edges, regions);
     (PackedTree::new(&e), PackedTree::new(&r), r)
@@ -252,6 +280,8 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
             return Err(D::Error::custom("the free space has a cone per vertex"));
         }
         let (tree, region_boxes, region_box) = trees.map_err(D::Error::custom)?;
+        let region_edges = region_edges(&st.edges, st.regions)
+            .ok_or_else(|| D::Error::custom("the free space's edges do not come region by region"))?;
         Ok(FreeSpace {
             vertices: st.vertices,
             cones,
@@ -264,6 +294,7 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
             regions: st.regions,
             region_boxes,
             region_box,
+            region_edges,
         })
     }
 }
@@ -359,6 +390,7 @@ impl FreeSpace {
             repair_pinch(*v, wedges);
         }
         let (tree, region_boxes, region_box) = trees(&edges, regions);
+        let region_edges = region_edges(&edges, regions).expect("rings are added region by region");
         let bbox = if vertices.is_empty() {
             None
         } else {
@@ -381,6 +413,7 @@ impl FreeSpace {
             regions,
             region_boxes,
             region_box,
+            region_edges,
         };
         // In parallel: each cone may cast a ray (deterministic, `collect` keeps the order).
         let cones: Vec<Cone> = (0..fs.vertices.len())
@@ -465,18 +498,38 @@ impl FreeSpace {
         }
         // Only the regions whose box holds x can hold x; a ray from x to the nearest side of
         // their boxes crosses all the edges that decide.
+        // A small region counts its own edges' crossings of the +x ray; the others go to one ray
+        // through the edge tree. Either way the crossings give each region's winding number
+        // (x lies on no candidate's boundary, so any ray gives the same), summed below.
+        let (mut w_obs, mut w_bnd) = (0i64, 0i64);
         let mut candidates: Vec<u32> = Vec::new();
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let mut any = false;
         for r in self.region_boxes.intersecting([x.x, x.y, x.x, x.y]) {
-            if touching.binary_search(&r).is_err() {
-                candidates.push(r);
-                let env = self.region_box[r as usize];
-                lo = [lo[0].min(env[0]), lo[1].min(env[1])];
-                hi = [hi[0].max(env[2]), hi[1].max(env[3])];
+            if touching.binary_search(&r).is_ok() {
+                continue;
             }
+            any = true;
+            let (first, end) = (self.region_edges[r as usize], self.region_edges[r as usize + 1]);
+            if end - first <= SMALL_REGION {
+                let w: i64 = self.edges[first as usize..end as usize].iter().map(|e| crossing(e.a, e.b, x)).sum();
+                if r < self.n_obstacles {
+                    w_obs += w;
+                } else {
+                    w_bnd += w;
+                }
+                continue;
+            }
+            candidates.push(r);
+            let env = self.region_box[r as usize];
+            lo = [lo[0].min(env[0]), lo[1].min(env[1])];
+            hi = [hi[0].max(env[2]), hi[1].max(env[3])];
+        }
+        if !any {
+            return self.has_boundary && !boundary_touched;
         }
         if candidates.is_empty() {
-            return self.has_boundary && !boundary_touched;
+            return w_obs > 0 || (self.has_boundary && !boundary_touched && w_bnd == 0);
         }
         candidates.sort_unstable();
         // The shortest way out of the candidates' boxes: +x, +y, -x or -y. Each direction is a
@@ -496,20 +549,12 @@ impl FreeSpace {
             _ => [x.x, lo[1], x.x, x.y],
         };
         let tx = turn(x);
-        let (mut w_obs, mut w_bnd) = (0i64, 0i64);
         for i in self.tree.intersecting(env) {
             let e = &self.edges[i as usize];
             if candidates.binary_search(&e.region).is_err() {
                 continue;
             }
-            let (a, b) = (turn(e.a), turn(e.b));
-            let w = if a.y <= tx.y && tx.y < b.y && orient(a, b, tx) > 0 {
-                1
-            } else if b.y <= tx.y && tx.y < a.y && orient(a, b, tx) < 0 {
-                -1
-            } else {
-                0
-            };
+            let w = crossing(turn(e.a), turn(e.b), tx);
             if e.region < self.n_obstacles {
                 w_obs += w;
             } else {

@@ -10,9 +10,9 @@ fn ring(pts: &[(f64, f64)]) -> LineString<f64> {
 }
 
 /// Boxes and triangles on a lattice (touching, overlapping, nested), some with a hole, some two
-/// boxes touching at a corner traced as one ring.
+/// boxes touching at a corner traced as one ring, some staircases of many edges.
 fn shapes() -> impl Strategy<Value = Vec<Polygon<f64>>> {
-    prop::collection::vec((0i32..30, 0i32..30, 1i32..9, 1i32..9, 0u8..5), 0..25).prop_map(|v| {
+    prop::collection::vec((0i32..30, 0i32..30, 1i32..9, 1i32..9, 0u8..6), 0..25).prop_map(|v| {
         v.into_iter()
             .map(|(x, y, w, h, kind)| {
                 let (x, y, w, h) = (f64::from(x), f64::from(y), f64::from(w), f64::from(h));
@@ -44,6 +44,18 @@ fn shapes() -> impl Strategy<Value = Vec<Polygon<f64>>> {
                             (x + 1.0, y + h - 1.0),
                         ])],
                     ),
+                    // A staircase of 66 edges: regions this big are tested by a ray through the
+                    // edge tree, smaller ones edge by edge.
+                    5 => {
+                        let (sx, sy) = (w / 32.0, h / 32.0);
+                        let mut pts = vec![(x, y), (x + w, y)];
+                        for i in 0..32 {
+                            let (i, j) = (f64::from(i), f64::from(i + 1));
+                            pts.push((x + w - i * sx, y + j * sy));
+                            pts.push((x + w - j * sx, y + j * sy));
+                        }
+                        Polygon::new(ring(&pts), vec![])
+                    }
                     _ => Polygon::new(ring(&[(x, y), (x + w, y), (x + w, y + h), (x, y + h)]), vec![]),
                 }
             })
