@@ -66,26 +66,10 @@ impl PackedTree {
     /// # Complexity
     /// O(n log n): one sort of the Hilbert keys, then O(n) to build the levels.
     pub fn new(boxes: &[Box2]) -> Self {
-        let (lo, hi) = boxes
-            .iter()
-            .filter(|b| b[0] <= b[2] && b[1] <= b[3])
-            .fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), b| {
-                ([lo[0].min(b[0]), lo[1].min(b[1])], [hi[0].max(b[2]), hi[1].max(b[3])])
-            });
-        let scale = |v: f64, k: usize| {
-            let w = hi[k] - lo[k];
-            if w > 0.0 { ((v - lo[k]) / w * 65535.0).clamp(0.0, 65535.0) as u32 } else { 0 }
-        };
-        let mut keys: Vec<u64> = boxes
-            .iter()
-            .enumerate()
-            .map(|(i, b)| {
-                let h = hilbert(scale((b[0] + b[2]) * 0.5, 0), scale((b[1] + b[3]) * 0.5, 1));
-                u64::from(h) << 32 | i as u64
-            })
-            .collect();
-        keys.sort_unstable();
-        Self::packed(boxes, keys.into_iter().map(|k| k as u32).collect())
+        // Empty boxes have no centre (NaN): they go to the curve's start.
+        let centres: Vec<[f64; 2]> = boxes.iter().map(|b| [(b[0] + b[2]) * 0.5, (b[1] + b[3]) * 0.5]).collect();
+        let finite: Vec<bool> = boxes.iter().map(|b| b[0] <= b[2] && b[1] <= b[3]).collect();
+        Self::packed(boxes, order_along_curve(&centres, &finite))
     }
 
     /// Rebuilds the tree [`PackedTree::new`] built over `boxes`, from its [`PackedTree::order`]
@@ -229,6 +213,44 @@ pub(crate) const EMPTY: Box2 = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY,
 
 fn union(a: Box2, b: &Box2) -> Box2 {
     [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]
+}
+
+/// The indices of `points`, sorted along a Hilbert curve through their bounding box (ties by
+/// index): nearby points end up near each other, for packing trees and laying out meshes.
+/// Deterministic.
+///
+/// ```
+/// let pts = [[0.0, 0.0], [10.0, 10.0], [0.5, 0.0], [10.0, 9.0]];
+/// let order = viaplan_geom::hilbert_order(&pts);
+/// // The two pairs of neighbours stay together.
+/// let at = |i: u32| order.iter().position(|&j| j == i).unwrap();
+/// assert_eq!(at(0).abs_diff(at(2)), 1);
+/// assert_eq!(at(1).abs_diff(at(3)), 1);
+/// ```
+pub fn hilbert_order(points: &[[f64; 2]]) -> Vec<u32> {
+    order_along_curve(points, &vec![true; points.len()])
+}
+
+/// [`hilbert_order`], the box spanned by the points where `counts` holds only.
+fn order_along_curve(points: &[[f64; 2]], counts: &[bool]) -> Vec<u32> {
+    let (lo, hi) = points
+        .iter()
+        .zip(counts)
+        .filter(|&(_, &c)| c)
+        .fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), (p, _)| {
+            ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
+        });
+    let scale = |v: f64, k: usize| {
+        let w = hi[k] - lo[k];
+        if w > 0.0 { ((v - lo[k]) / w * 65535.0).clamp(0.0, 65535.0) as u32 } else { 0 }
+    };
+    let mut keys: Vec<u64> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| u64::from(hilbert(scale(p[0], 0), scale(p[1], 1))) << 32 | i as u64)
+        .collect();
+    keys.sort_unstable();
+    keys.into_iter().map(|k| k as u32).collect()
 }
 
 /// The position of `(x, y)` (each below 2^16) along a Hilbert curve through the 2^16 x 2^16

@@ -274,27 +274,6 @@ impl FreeMesh {
             nbr.push(nb);
             walls.push(w);
         }
-        let mut fan_off = vec![0u32; pos.len() + 1];
-        for t in &tri {
-            for &v in t {
-                fan_off[v as usize + 1] += 1;
-            }
-        }
-        for i in 0..pos.len() {
-            fan_off[i + 1] += fan_off[i];
-        }
-        let mut fill = fan_off.clone();
-        let mut fan = vec![0u32; fan_off[pos.len()] as usize];
-        for (f, t) in tri.iter().enumerate() {
-            for &v in t {
-                fan[fill[v as usize] as usize] = f as u32;
-                fill[v as usize] += 1;
-            }
-        }
-        let hints = Hints::new(&pos, n_free as usize, |v| {
-            let (a, b) = (fan_off[v] as usize, fan_off[v + 1] as usize);
-            (a < b).then(|| fan[a])
-        });
         let mut mesh = FreeMesh {
             pos,
             n_free,
@@ -302,13 +281,66 @@ impl FreeMesh {
             nbr,
             walls,
             kind: vec![FaceKind::Free; nf],
-            fan_off,
-            fan,
+            fan_off: Vec::new(),
+            fan: Vec::new(),
             skipped: conflicts.len(),
-            hints,
+            hints: Hints::default(),
         };
         mesh.classify(fs, &cdt, &conflicts);
+        drop(cdt);
+        mesh.lay_out_faces();
         Ok(mesh)
+    }
+
+    /// Renumbers the faces along a Hilbert curve through their centroids (the triangulation
+    /// numbers them as it inserts them, scattered over the map), so that an expansion, which
+    /// walks from a face to its neighbours, reads nearby memory; then builds the fans and the
+    /// location hints on the new numbers.
+    fn lay_out_faces(&mut self) {
+        let centroids: Vec<[f64; 2]> = self
+            .tri
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| self.pos[v as usize]);
+                [(a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0]
+            })
+            .collect();
+        let order = viaplan_geom::hilbert_order(&centroids);
+        let mut new_of = vec![NONE; order.len()];
+        for (i, &f) in order.iter().enumerate() {
+            new_of[f as usize] = i as u32;
+        }
+        let pick = |f: &u32| *f as usize;
+        self.tri = order.iter().map(|f| self.tri[pick(f)]).collect();
+        self.nbr = order
+            .iter()
+            .map(|f| self.nbr[pick(f)].map(|n| if n == NONE { NONE } else { new_of[n as usize] }))
+            .collect();
+        self.walls = order.iter().map(|f| self.walls[pick(f)]).collect();
+        self.kind = order.iter().map(|f| self.kind[pick(f)]).collect();
+        let n = self.pos.len();
+        let mut fan_off = vec![0u32; n + 1];
+        for t in &self.tri {
+            for &v in t {
+                fan_off[v as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            fan_off[i + 1] += fan_off[i];
+        }
+        let mut fill = fan_off.clone();
+        let mut fan = vec![0u32; fan_off[n] as usize];
+        for (f, t) in self.tri.iter().enumerate() {
+            for &v in t {
+                fan[fill[v as usize] as usize] = f as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        self.hints = Hints::new(&self.pos, self.n_free as usize, |v| {
+            let (a, b) = (fan_off[v] as usize, fan_off[v + 1] as usize);
+            (a < b).then(|| fan[a])
+        });
+        (self.fan_off, self.fan) = (fan_off, fan);
     }
 
     /// Marks every face free, blocked or mixed: faces joined by non-constraint edges form a
