@@ -216,16 +216,16 @@ where
         let pred = (par != usize::MAX).then(|| graph.from_index(par));
         for e in graph.edges(id) {
             let t = graph.to_index(e.target());
-            if st.closed.contains(t) || !filter.admit(pred, &e) {
+            if st.closed.contains(t) {
                 continue;
             }
             let ng = g + edge_cost(e);
-            let lazy = filter.is_lazy(&e);
-            if let Some(b) = st.best_g[t] {
-                if ng >= b {
-                    continue;
-                }
+            // An edge that cannot lower its target's queued cost is dropped before the filter
+            // is asked (its path-dependent test is the dearer one).
+            if st.best_g[t].is_some_and(|b| ng >= b) || !filter.admit(pred, &e) {
+                continue;
             }
+            let lazy = filter.is_lazy(&e);
             if !lazy {
                 st.touch(t);
                 st.best_g[t] = Some(ng);

@@ -15,9 +15,10 @@ use petgraph::visit::IntoEdges;
 /// }
 /// ```
 pub trait EdgeFilter<G: IntoEdges> {
-    /// Called when `edge` is generated out of a closed node; `pred` is the node before the
-    /// edge's source on the best path found (none at the start). Returning `false` drops the
-    /// edge for this path. Must only drop edges that no optimal path needs after `pred`.
+    /// Called when `edge` is generated out of a closed node and would lower its target's
+    /// queued cost; `pred` is the node before the edge's source on the best path found (none at
+    /// the start). Returning `false` drops the edge for this path. Must only drop edges that no
+    /// optimal path needs after `pred`, and must not depend on being asked.
     fn admit(&mut self, pred: Option<G::NodeId>, edge: &G::EdgeRef) -> bool {
         let _ = (pred, edge);
         true
