@@ -180,17 +180,18 @@ impl MergedPlanner {
             lo = Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) };
             hi = Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) };
         }
-        let mid = Coord { x: 0.5 * (lo.x + hi.x), y: 0.5 * (lo.y + hi.y) };
-        let rim = [
-            lo,
-            Coord { x: mid.x, y: lo.y },
-            Coord { x: hi.x, y: lo.y },
-            Coord { x: hi.x, y: mid.y },
-            hi,
-            Coord { x: mid.x, y: hi.y },
-            Coord { x: lo.x, y: hi.y },
-            Coord { x: lo.x, y: mid.y },
-        ];
+        // Evenly round the box's rim, from its lower left corner counter-clockwise.
+        let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+        let rim = (0..MERGED_LANDMARKS).map(|k| {
+            let t = 4.0 * k as f64 / MERGED_LANDMARKS as f64;
+            let f = t.fract();
+            match t as u32 {
+                0 => Coord { x: lo.x + f * w, y: lo.y },
+                1 => Coord { x: hi.x, y: lo.y + f * h },
+                2 => Coord { x: hi.x - f * w, y: hi.y },
+                _ => Coord { x: lo.x, y: hi.y - f * h },
+            }
+        });
         let mut ids: Vec<usize> = Vec::new();
         for p in rim {
             let best = has_edges.iter().copied().min_by(|&a, &b| {
@@ -339,6 +340,9 @@ impl MergedPlanner {
         }
     }
 }
+
+/// How many landmarks the merged planner's ALT bound uses.
+const MERGED_LANDMARKS: usize = 16;
 
 /// The prepared nodes (road nodes `0..r`, then corners) and every edge between them a query
 /// may use, unchecked: the graph the landmarks' costs are found on. A query adds only its
