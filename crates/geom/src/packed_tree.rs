@@ -174,9 +174,15 @@ impl PackedTree {
     /// test that holds for a box holds for every box around it: "meets a segment", "meets a
     /// box").
     pub fn search<F: FnMut(&Box2) -> bool>(&self, test: F) -> Search<'_, F> {
-        let mut stack = Vec::new();
-        stack.extend(self.root());
-        Search { tree: self, stack, items: 0..0, test }
+        let mut open = [(0u32, 0u32); MAX_LEVELS];
+        let level = match self.root() {
+            Some(r) => {
+                open[r.level as usize] = (0, 1);
+                r.level as usize + 1
+            }
+            None => 0,
+        };
+        Search { tree: self, open, level, items: 0..0, test }
     }
 
     /// The items whose boxes meet the closed box `b`.
@@ -275,10 +281,18 @@ fn hilbert(mut x: u32, mut y: u32) -> u32 {
     d
 }
 
-/// The iterator of [`PackedTree::search`].
+/// Levels a tree can have: 16 children per node and at most 2^32 items give 9.
+const MAX_LEVELS: usize = 12;
+
+/// The iterator of [`PackedTree::search`]: depth first, children in order, with one range of
+/// positions still to visit per level (no allocation: a level's nodes are its parents'
+/// children in a row).
 pub struct Search<'a, F> {
     tree: &'a PackedTree,
-    stack: Vec<TreeNode>,
+    /// Per level, the positions `[first, end)` not yet visited under the current path.
+    open: [(u32, u32); MAX_LEVELS],
+    /// One above the deepest level with positions open (0: none).
+    level: usize,
     /// Item positions of the leaf node being read.
     items: std::ops::Range<usize>,
     test: F,
@@ -294,16 +308,31 @@ impl<F: FnMut(&Box2) -> bool> Iterator for Search<'_, F> {
                     return Some(self.tree.ids[i]);
                 }
             }
-            let n = self.stack.pop()?;
+            // The next open position at the deepest level that has one.
+            let l = loop {
+                if self.level == 0 {
+                    return None;
+                }
+                let (first, end) = self.open[self.level - 1];
+                if first < end {
+                    break self.level - 1;
+                }
+                self.level += 1;
+                if self.level > MAX_LEVELS || self.level > self.tree.levels.len() - 1 {
+                    self.level = 0;
+                }
+            };
+            let n = TreeNode { level: l as u8, index: self.open[l].0 };
+            self.open[l].0 += 1;
             if !(self.test)(self.tree.node_box(n)) {
                 continue;
             }
             let (range, below) = self.tree.child_range(n);
-            if below == 0 {
+            if l == 0 || below == 0 {
                 self.items = range;
             } else {
-                // Reversed, so the first child is read first.
-                self.stack.extend(range.rev().map(|i| TreeNode { level: below, index: i as u32 }));
+                self.open[below as usize] = (range.start as u32, range.end as u32);
+                self.level = below as usize + 1;
             }
         }
     }

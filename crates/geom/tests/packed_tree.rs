@@ -33,7 +33,11 @@ proptest! {
     fn intersecting_equals_brute_force(bs in boxes(), q in (0i32..45, 0i32..45, 0i32..12, 0i32..12)) {
         let tree = PackedTree::new(&bs);
         let q = [f64::from(q.0), f64::from(q.1), f64::from(q.0 + q.2), f64::from(q.1 + q.3)];
-        let mut got: Vec<u32> = tree.intersecting(q).collect();
+        let got: Vec<u32> = tree.intersecting(q).collect();
+        // In packed order (depth first, children in order), each once.
+        let packed: Vec<u32> = tree.order().iter().copied().filter(|&i| meets(&bs[i as usize], &q)).collect();
+        prop_assert_eq!(&got, &packed);
+        let mut got = got;
         got.sort_unstable();
         let want: Vec<u32> = (0..bs.len() as u32).filter(|&i| meets(&bs[i as usize], &q)).collect();
         prop_assert_eq!(got, want);
