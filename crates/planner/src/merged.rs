@@ -173,36 +173,10 @@ impl MergedPlanner {
                 !out.is_empty()
             })
             .collect();
-        let Some(&first) = has_edges.first() else { return Landmarks::default() };
-        let (mut lo, mut hi) = (self.prepared_pos(first), self.prepared_pos(first));
-        for &v in &has_edges {
-            let p = self.prepared_pos(v);
-            lo = Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) };
-            hi = Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) };
-        }
-        // Evenly round the box's rim, from its lower left corner counter-clockwise.
-        let (w, h) = (hi.x - lo.x, hi.y - lo.y);
-        let rim = (0..MERGED_LANDMARKS).map(|k| {
-            let t = 4.0 * k as f64 / MERGED_LANDMARKS as f64;
-            let f = t.fract();
-            match t as u32 {
-                0 => Coord { x: lo.x + f * w, y: lo.y },
-                1 => Coord { x: hi.x, y: lo.y + f * h },
-                2 => Coord { x: hi.x - f * w, y: hi.y },
-                _ => Coord { x: lo.x, y: hi.y - f * h },
-            }
-        });
-        let mut ids: Vec<usize> = Vec::new();
-        for p in rim {
-            let best = has_edges.iter().copied().min_by(|&a, &b| {
-                dist(self.prepared_pos(a), p).total_cmp(&dist(self.prepared_pos(b), p)).then(a.cmp(&b))
-            });
-            if let Some(b) = best.map(|b| b as usize)
-                && !ids.contains(&b)
-            {
-                ids.push(b);
-            }
-        }
+        let Some(bbox) = crate::search::bounding_box(has_edges.iter().map(|&v| self.prepared_pos(v))) else {
+            return Landmarks::default();
+        };
+        let ids = crate::search::rim_sites(bbox, MERGED_LANDMARKS, &has_edges, |v| self.prepared_pos(v));
         let costs =
             ids.par_iter().map(|&l| costs_from(QueryView { source: &graph }, l, |e: ViewEdge| e.weight)).collect();
         Landmarks::new(ids, costs)

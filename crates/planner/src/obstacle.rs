@@ -664,33 +664,10 @@ impl GraphLandmarks {
         if nodes.is_empty() {
             return empty;
         }
-        let (mut lo, mut hi) = (nodes[0].pos, nodes[0].pos);
-        for n in nodes {
-            lo = Coord { x: lo.x.min(n.pos.x), y: lo.y.min(n.pos.y) };
-            hi = Coord { x: hi.x.max(n.pos.x), y: hi.y.max(n.pos.y) };
-        }
-        let mid = Coord { x: 0.5 * (lo.x + hi.x), y: 0.5 * (lo.y + hi.y) };
-        let rim = [
-            lo,
-            Coord { x: mid.x, y: lo.y },
-            Coord { x: hi.x, y: lo.y },
-            Coord { x: hi.x, y: mid.y },
-            hi,
-            Coord { x: mid.x, y: hi.y },
-            Coord { x: lo.x, y: hi.y },
-            Coord { x: lo.x, y: mid.y },
-        ];
-        let mut ids: Vec<usize> = Vec::new();
-        for p in rim.iter().take(LANDMARKS) {
-            let best = (0..nodes.len())
-                .filter(|&i| graph.neighbours(i).next().is_some())
-                .min_by(|&a, &b| dist(nodes[a].pos, *p).total_cmp(&dist(nodes[b].pos, *p)).then(a.cmp(&b)));
-            if let Some(b) = best
-                && !ids.contains(&b)
-            {
-                ids.push(b);
-            }
-        }
+        let Some(bbox) = crate::search::bounding_box(nodes.iter().map(|n| n.pos)) else { return empty };
+        let linked: Vec<u32> =
+            (0..nodes.len() as u32).filter(|&i| graph.neighbours(i as usize).next().is_some()).collect();
+        let ids = crate::search::rim_sites(bbox, LANDMARKS, &linked, |i| nodes[i as usize].pos);
         // At a node where obstacles also touch, a path that goes on around the corner must have
         // arrived in its wide sector: only such arrivals count for it (`wide` is `None` for the
         // plain corners, where every arrival counts).

@@ -97,6 +97,46 @@ pub(crate) fn road_network(map: &viaplan_map::Map) -> viaplan_graph::RoadNetwork
     viaplan_graph::RoadNetwork::build_restricted(&lines, rule, &rules)
 }
 
+/// Landmark sites for an ALT heuristic: for `k` points evenly round the rim of the box
+/// `(lo, hi)` (from its lower left corner, counter-clockwise; 8 give the corners and the side
+/// midpoints), the candidate nearest each (ties to the smaller index), each once. Far apart and
+/// on the rim: the classic planar choice.
+pub(crate) fn rim_sites(
+    (lo, hi): (Coord<f64>, Coord<f64>),
+    k: usize,
+    candidates: &[u32],
+    pos: impl Fn(u32) -> Coord<f64>,
+) -> Vec<usize> {
+    let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+    let mut ids: Vec<usize> = Vec::new();
+    for i in 0..k {
+        let t = 4.0 * i as f64 / k as f64;
+        let f = t.fract();
+        let p = match t as u32 {
+            0 => Coord { x: lo.x + f * w, y: lo.y },
+            1 => Coord { x: hi.x, y: lo.y + f * h },
+            2 => Coord { x: hi.x - f * w, y: hi.y },
+            _ => Coord { x: lo.x, y: hi.y - f * h },
+        };
+        let d = |v: u32| viaplan_graph::dist(pos(v), p);
+        let best = candidates.iter().copied().min_by(|&a, &b| d(a).total_cmp(&d(b)).then(a.cmp(&b)));
+        if let Some(b) = best.map(|b| b as usize)
+            && !ids.contains(&b)
+        {
+            ids.push(b);
+        }
+    }
+    ids
+}
+
+/// The box of `points` (`None` when there are none).
+pub(crate) fn bounding_box(points: impl IntoIterator<Item = Coord<f64>>) -> Option<(Coord<f64>, Coord<f64>)> {
+    points.into_iter().fold(None, |b, p| {
+        let (lo, hi) = b.unwrap_or((p, p));
+        Some((Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) }, Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) }))
+    })
+}
+
 /// A total order on non-negative costs for the matrix heap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct OrdF64(pub(crate) f64);
