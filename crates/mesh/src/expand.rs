@@ -135,7 +135,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
             let po = m.pos[o as usize];
             // The face the ray enters beyond `o`, or the edge it runs along.
             for &f in m.fan(o) {
-                let t = m.tri[f as usize];
+                let t = m.faces[f as usize].tri;
                 let j = t.iter().position(|&x| x == o).unwrap_or(0);
                 let (a, b) = (t[(j + 1) % 3], t[(j + 2) % 3]);
                 let (pa, pb) = (m.pos[a as usize], m.pos[b as usize]);
@@ -147,9 +147,9 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     // Along the edge to `a` (or `b`): no vertex lies between, and it is clear
                     // when a free face borders it (else an edge left out may cross it).
                     let (next, k) = if sa == 0 { (a, (j + 2) % 3) } else { (b, (j + 1) % 3) };
-                    let other = m.nbr[f as usize][k];
-                    let free_side = m.kind[f as usize] == FaceKind::Free
-                        || (other != NONE && m.kind[other as usize] == FaceKind::Free);
+                    let other = m.faces[f as usize].nbr[k];
+                    let free_side = m.faces[f as usize].kind == FaceKind::Free
+                        || (other != NONE && m.faces[other as usize].kind == FaceKind::Free);
                     // The edge bounds `f`: every point along it is in that face's closure.
                     self.walk_face(f);
                     clear = clear && free_side;
@@ -157,7 +157,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     o = next;
                     continue 'vertex;
                 }
-                match m.kind[f as usize] {
+                match m.faces[f as usize].kind {
                     FaceKind::Blocked => return,
                     FaceKind::Mixed => clear = false,
                     FaceKind::Free => {}
@@ -166,20 +166,20 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                 // Strictly inside the face: cross its far edge and walk on through faces.
                 let (mut face, mut k, mut x, mut y) = (f, j, a, b);
                 loop {
-                    if m.walls[face as usize] & (1 << k) != 0 {
+                    if m.faces[face as usize].walls & (1 << k) != 0 {
                         return;
                     }
-                    let g = m.nbr[face as usize][k];
+                    let g = m.faces[face as usize].nbr[k];
                     if g == NONE {
                         return;
                     }
-                    match m.kind[g as usize] {
+                    match m.faces[g as usize].kind {
                         FaceKind::Blocked => return,
                         FaceKind::Mixed => clear = false,
                         FaceKind::Free => {}
                     }
                     self.walk_face(g);
-                    let tg = m.tri[g as usize];
+                    let tg = m.faces[g as usize].tri;
                     let (mut ix, mut iy, mut iw) = (0, 0, 0);
                     for (i, &v) in tg.iter().enumerate() {
                         if v == x {
@@ -219,14 +219,14 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     #[inline]
     fn cross(&mut self, face: u32, k: usize, mut step: Step) {
         let m = self.mesh;
-        if m.walls[face as usize] & (1 << k) != 0 {
+        if m.faces[face as usize].walls & (1 << k) != 0 {
             return;
         }
-        let next = m.nbr[face as usize][k];
+        let next = m.faces[face as usize].nbr[k];
         if next == NONE {
             return;
         }
-        let kind = m.kind[next as usize];
+        let kind = m.faces[next as usize].kind;
         if kind == FaceKind::Blocked {
             return;
         }
@@ -260,7 +260,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                 }
             };
             self.walk_face(s.face);
-            let t = m.tri[s.face as usize];
+            let t = m.faces[s.face as usize].tri;
             let (mut ia, mut ib, mut io) = (0, 0, 0);
             for (i, &v) in t.iter().enumerate() {
                 if v == s.a {
@@ -316,12 +316,12 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     fn start_at_vertex(&mut self, v: u32) {
         let m = self.mesh;
         for &f in m.fan(v) {
-            let kind = m.kind[f as usize];
+            let kind = m.faces[f as usize].kind;
             if kind == FaceKind::Blocked {
                 continue;
             }
             self.walk_face(f);
-            let t = m.tri[f as usize];
+            let t = m.faces[f as usize].tri;
             let j = t.iter().position(|&x| x == v).unwrap_or(0);
             let (a, b) = (t[(j + 1) % 3], t[(j + 2) % 3]);
             // The segments to `a` and `b` are edges of a free face.
@@ -336,13 +336,13 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     /// its other side).
     fn start_in_face(&mut self, f: u32) {
         let m = self.mesh;
-        let kind = m.kind[f as usize];
+        let kind = m.faces[f as usize].kind;
         if kind == FaceKind::Blocked {
             return;
         }
         self.walk_face(f);
         let free = kind == FaceKind::Free;
-        let t = m.tri[f as usize];
+        let t = m.faces[f as usize].tri;
         for k in 0..3 {
             let (x, y) = (t[(k + 1) % 3], t[(k + 2) % 3]);
             self.report_on_ray(t[k], free);

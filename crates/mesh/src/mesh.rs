@@ -51,6 +51,33 @@ impl viaplan_store::Flat for FaceKind {
     }
 }
 
+/// A face of a [`FreeMesh`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Face {
+    /// Its vertices counter-clockwise.
+    pub(crate) tri: [u32; 3],
+    /// The face across the edge opposite vertex `k` (`NONE` outside the hull).
+    pub(crate) nbr: [u32; 3],
+    /// Bit `k`: the edge opposite vertex `k` is a constraint (blocks sight).
+    pub(crate) walls: u8,
+    pub(crate) kind: FaceKind,
+}
+
+impl viaplan_store::Flat for Face {
+    const SIZE: usize = 26;
+    fn put(&self, out: &mut Vec<u8>) {
+        for x in self.tri.iter().chain(&self.nbr) {
+            x.put(out);
+        }
+        out.push(self.walls);
+        self.kind.put(out);
+    }
+    fn get(b: &[u8]) -> Self {
+        let at = |i: usize| u32::get(&b[4 * i..4 * i + 4]);
+        Face { tri: [at(0), at(1), at(2)], nbr: [at(3), at(4), at(5)], walls: b[24], kind: FaceKind::get(&b[25..26]) }
+    }
+}
+
 /// A constrained Delaunay triangulation of a [`FreeSpace`]: every vertex of its obstacles and
 /// boundary, every edge a constraint (where edges of overlapping obstacles cross, one of the
 /// pair is left out and the faces it crosses are marked for exact tests), inside a frame of four
@@ -88,17 +115,9 @@ pub struct FreeMesh {
     pub(crate) pos: Vec<Coord<f64>>,
     /// Number of free-space vertices (mesh vertices at or above it are frame corners).
     pub(crate) n_free: u32,
-    /// Per face, its vertices counter-clockwise.
+    /// The faces, each in one record (an expansion reads all of a face at once).
     #[serde(with = "viaplan_store::flat")]
-    pub(crate) tri: Vec<[u32; 3]>,
-    /// Per face, the face across the edge opposite vertex `k` (`NONE` outside the hull).
-    #[serde(with = "viaplan_store::flat")]
-    pub(crate) nbr: Vec<[u32; 3]>,
-    /// Per face, bit `k`: the edge opposite vertex `k` is a constraint (blocks sight).
-    #[serde(with = "viaplan_store::flat")]
-    pub(crate) walls: Vec<u8>,
-    #[serde(with = "viaplan_store::flat")]
-    pub(crate) kind: Vec<FaceKind>,
+    pub(crate) faces: Vec<Face>,
     /// Faces around each mesh vertex (CSR).
     #[serde(with = "viaplan_store::flat")]
     fan_off: Vec<u32>,
@@ -254,11 +273,9 @@ impl FreeMesh {
             }
         }
         let nf = cdt.num_inner_faces();
-        let mut tri = Vec::with_capacity(nf);
-        let mut nbr = Vec::with_capacity(nf);
-        let mut walls = Vec::with_capacity(nf);
+        let mut faces = Vec::with_capacity(nf);
         for face in cdt.inner_faces() {
-            debug_assert_eq!(face.fix().index(), tri.len() + 1);
+            debug_assert_eq!(face.fix().index(), faces.len() + 1);
             let vs = face.vertices().map(|v| v.fix().index() as u32);
             let mut nb = [NONE; 3];
             let mut w = 0u8;
@@ -270,17 +287,12 @@ impl FreeMesh {
                     w |= 1 << k;
                 }
             }
-            tri.push(vs);
-            nbr.push(nb);
-            walls.push(w);
+            faces.push(Face { tri: vs, nbr: nb, walls: w, kind: FaceKind::Free });
         }
         let mut mesh = FreeMesh {
             pos,
             n_free,
-            tri,
-            nbr,
-            walls,
-            kind: vec![FaceKind::Free; nf],
+            faces,
             fan_off: Vec::new(),
             fan: Vec::new(),
             skipped: conflicts.len(),
@@ -298,10 +310,10 @@ impl FreeMesh {
     /// location hints on the new numbers.
     fn lay_out_faces(&mut self) {
         let centroids: Vec<[f64; 2]> = self
-            .tri
+            .faces
             .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| self.pos[v as usize]);
+            .map(|f| {
+                let [a, b, c] = f.tri.map(|v| self.pos[v as usize]);
                 [(a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0]
             })
             .collect();
@@ -310,18 +322,17 @@ impl FreeMesh {
         for (i, &f) in order.iter().enumerate() {
             new_of[f as usize] = i as u32;
         }
-        let pick = |f: &u32| *f as usize;
-        self.tri = order.iter().map(|f| self.tri[pick(f)]).collect();
-        self.nbr = order
+        self.faces = order
             .iter()
-            .map(|f| self.nbr[pick(f)].map(|n| if n == NONE { NONE } else { new_of[n as usize] }))
+            .map(|&f| {
+                let face = self.faces[f as usize];
+                Face { nbr: face.nbr.map(|n| if n == NONE { NONE } else { new_of[n as usize] }), ..face }
+            })
             .collect();
-        self.walls = order.iter().map(|f| self.walls[pick(f)]).collect();
-        self.kind = order.iter().map(|f| self.kind[pick(f)]).collect();
         let n = self.pos.len();
         let mut fan_off = vec![0u32; n + 1];
-        for t in &self.tri {
-            for &v in t {
+        for face in &self.faces {
+            for &v in &face.tri {
                 fan_off[v as usize + 1] += 1;
             }
         }
@@ -330,8 +341,8 @@ impl FreeMesh {
         }
         let mut fill = fan_off.clone();
         let mut fan = vec![0u32; fan_off[n] as usize];
-        for (f, t) in self.tri.iter().enumerate() {
-            for &v in t {
+        for (f, face) in self.faces.iter().enumerate() {
+            for &v in &face.tri {
                 fan[fill[v as usize] as usize] = f as u32;
                 fill[v as usize] += 1;
             }
@@ -356,7 +367,7 @@ impl FreeMesh {
         cdt: &ConstrainedDelaunayTriangulation<MeshVertex>,
         conflicts: &[[usize; 2]],
     ) {
-        let nf = self.tri.len();
+        let nf = self.faces.len();
         // Faces a left-out edge crosses (or runs along): mixed, and barriers to the fill.
         let mut crossed = vec![false; nf];
         for &[a, b] in conflicts {
@@ -389,9 +400,9 @@ impl FreeMesh {
             stack.push(f0 as u32);
             while let Some(f) = stack.pop() {
                 for k in 0..3 {
-                    let g = self.nbr[f as usize][k];
+                    let g = self.faces[f as usize].nbr[k];
                     if g != NONE
-                        && self.walls[f as usize] & (1 << k) == 0
+                        && self.faces[f as usize].walls & (1 << k) == 0
                         && comp[g as usize] == NONE
                         && !crossed[g as usize]
                     {
@@ -404,7 +415,7 @@ impl FreeMesh {
         }
         // One decided face per region.
         let mut state: Vec<Option<FaceKind>> = vec![None; n_comp as usize];
-        for (t, &c) in self.tri.iter().zip(&comp) {
+        for (t, &c) in self.faces.iter().map(|f| f.tri).zip(&comp) {
             if c == NONE || state[c as usize].is_some() {
                 continue;
             }
@@ -425,14 +436,14 @@ impl FreeMesh {
                 state[c as usize] = Some(if free { FaceKind::Free } else { FaceKind::Blocked });
             }
         }
-        for (kind, c) in self.kind.iter_mut().zip(&comp) {
-            *kind = if *c == NONE { FaceKind::Mixed } else { state[*c as usize].unwrap_or(FaceKind::Mixed) };
+        for (face, c) in self.faces.iter_mut().zip(&comp) {
+            face.kind = if *c == NONE { FaceKind::Mixed } else { state[*c as usize].unwrap_or(FaceKind::Mixed) };
         }
     }
 
     /// Number of faces.
     pub fn face_count(&self) -> usize {
-        self.tri.len()
+        self.faces.len()
     }
 
     /// Obstacle edges that crossed another and so are not constraints (their faces are tested
@@ -443,7 +454,7 @@ impl FreeMesh {
 
     /// Faces whose inside is not known without an exact test (crossed by a left-out edge).
     pub fn mixed_faces(&self) -> usize {
-        self.kind.iter().filter(|&&k| k == FaceKind::Mixed).count()
+        self.faces.iter().filter(|f| f.kind == FaceKind::Mixed).count()
     }
 
     /// Whether `p` is free, from the face it lies strictly inside, or the two faces of the edge
@@ -461,7 +472,7 @@ impl FreeMesh {
     /// assert_eq!(mesh.free_at(coord! { x: 3.1, y: 0.7 }), Some(true));
     /// ```
     pub fn free_at(&self, p: Coord<f64>) -> Option<bool> {
-        let decided = |f: u32| match self.kind[f as usize] {
+        let decided = |f: u32| match self.faces[f as usize].kind {
             FaceKind::Free => Some(true),
             FaceKind::Blocked => Some(false),
             FaceKind::Mixed => None,
@@ -469,7 +480,7 @@ impl FreeMesh {
         match self.locate(p)? {
             Located::Face(f) => decided(f),
             Located::Edge(faces) => match faces.as_slice() {
-                &[f, g] if self.kind[f as usize] == self.kind[g as usize] => {
+                &[f, g] if self.faces[f as usize].kind == self.faces[g as usize].kind => {
                     let (_, wall) = self.shared_edge(f, g)?;
                     if wall { None } else { decided(f) }
                 }
@@ -487,7 +498,7 @@ impl FreeMesh {
     /// cone for points in open ground, on obstacle sides and at corners.
     pub fn cone_at(&self, fs: &FreeSpace, x: Coord<f64>) -> viaplan_geom::Cone {
         use viaplan_geom::Cone;
-        let kind = |f: u32| self.kind[f as usize];
+        let kind = |f: u32| self.faces[f as usize].kind;
         match self.locate(x) {
             Some(Located::Face(f)) if kind(f) == FaceKind::Free => Cone::open(x),
             Some(Located::Edge(faces)) => match faces.as_slice() {
@@ -502,7 +513,7 @@ impl FreeMesh {
                         // half-plane. Edge `k` of `f` runs from its corner `k + 1` to `k + 2`,
                         // with `f` on its left.
                         (FaceKind::Free, FaceKind::Blocked) | (FaceKind::Blocked, FaceKind::Free) if wall => {
-                            let t = self.tri[f as usize];
+                            let t = self.faces[f as usize].tri;
                             let (a, b) = (self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize]);
                             if kind(f) == FaceKind::Free { Cone::on_edge(x, b, a) } else { Cone::on_edge(x, a, b) }
                         }
@@ -519,8 +530,8 @@ impl FreeMesh {
 
     /// The index in face `f` of its edge shared with face `g`, and whether that edge is a wall.
     fn shared_edge(&self, f: u32, g: u32) -> Option<(usize, bool)> {
-        let k = (0..3).find(|&k| self.nbr[f as usize][k] == g)?;
-        Some((k, self.walls[f as usize] >> k & 1 == 1))
+        let k = (0..3).find(|&k| self.faces[f as usize].nbr[k] == g)?;
+        Some((k, self.faces[f as usize].walls >> k & 1 == 1))
     }
 
     /// `p` lies in the frame (in a face, on an edge or at a vertex of the triangulation).
@@ -539,20 +550,20 @@ impl FreeMesh {
         if spade::validate_coordinate(p.x).is_err() || spade::validate_coordinate(p.y).is_err() {
             return None;
         }
-        if self.tri.is_empty() {
+        if self.faces.is_empty() {
             return None;
         }
         // A visibility walk from the hint face: cross an edge that has `p` strictly on its
         // far side until none has. The edge tried first varies (a seeded sequence), which ends
         // the walk in constrained triangulations too, where a fixed order may circle.
         let mut f = self.hints.face[self.hints.cell_of(p)];
-        if f as usize >= self.tri.len() {
+        if f as usize >= self.faces.len() {
             f = 0;
         }
         let mut seed = (p.x.to_bits() ^ p.y.to_bits().rotate_left(29)) | 1;
-        let limit = 4 * self.tri.len() + 64;
+        let limit = 4 * self.faces.len() + 64;
         'walk: for _ in 0..limit {
-            let t = self.tri[f as usize];
+            let t = self.faces[f as usize].tri;
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
@@ -561,7 +572,7 @@ impl FreeMesh {
                 let k = (first + j) % 3;
                 let (a, b) = (self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize]);
                 if orient(a, b, p) < 0 {
-                    let g = self.nbr[f as usize][k];
+                    let g = self.faces[f as usize].nbr[k];
                     if g == NONE {
                         return None; // outside the frame
                     }
@@ -572,9 +583,9 @@ impl FreeMesh {
             return Some(self.where_in(f, p));
         }
         // Not reached in practice; every face, to be sure.
-        (0..self.tri.len() as u32)
+        (0..self.faces.len() as u32)
             .find(|&f| {
-                let t = self.tri[f as usize];
+                let t = self.faces[f as usize].tri;
                 (0..3).all(|k| orient(self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize], p) >= 0)
             })
             .map(|f| self.where_in(f, p))
@@ -582,14 +593,14 @@ impl FreeMesh {
 
     /// Where `p`, in the closed face `f`, lies: inside it, on an edge, or at a vertex.
     fn where_in(&self, f: u32, p: Coord<f64>) -> Located {
-        let t = self.tri[f as usize];
+        let t = self.faces[f as usize].tri;
         let on: Vec<usize> = (0..3)
             .filter(|&k| orient(self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize], p) == 0)
             .collect();
         match on.as_slice() {
             [] => Located::Face(f),
             [k] => {
-                let g = self.nbr[f as usize][*k];
+                let g = self.faces[f as usize].nbr[*k];
                 Located::Edge(if g == NONE { vec![f] } else { vec![f, g] })
             }
             // On two edges' lines: at the vertex they share.
@@ -613,9 +624,9 @@ mod tests {
 
     /// Every face whose closed triangle holds `p`, by brute force.
     fn holding(mesh: &FreeMesh, p: Coord<f64>) -> Vec<u32> {
-        (0..mesh.tri.len() as u32)
+        (0..mesh.faces.len() as u32)
             .filter(|&f| {
-                let t = mesh.tri[f as usize];
+                let t = mesh.faces[f as usize].tri;
                 (0..3).all(|k| orient(mesh.pos[t[(k + 1) % 3] as usize], mesh.pos[t[(k + 2) % 3] as usize], p) >= 0)
             })
             .collect()

@@ -30,13 +30,13 @@ impl FreeMesh {
     pub fn walk_segment(&self, a: Coord<f64>, b: Coord<f64>) -> Option<bool> {
         let Located::Face(mut f) = self.locate(a)? else { return None };
         let mut all_free = true;
-        for _ in 0..self.tri.len() + 1 {
-            match self.kind[f as usize] {
+        for _ in 0..self.faces.len() + 1 {
+            match self.faces[f as usize].kind {
                 FaceKind::Blocked => return Some(false),
                 FaceKind::Mixed => all_free = false,
                 FaceKind::Free => {}
             }
-            let t = self.tri[f as usize];
+            let t = self.faces[f as usize].tri;
             let p = [self.pos[t[0] as usize], self.pos[t[1] as usize], self.pos[t[2] as usize]];
             // The edge opposite vertex k runs from p[k + 1] to p[k + 2]; the inside is on its
             // left. `b` beyond an edge's line: the segment leaves the face through that edge
@@ -45,7 +45,7 @@ impl FreeMesh {
             if !beyond.iter().any(|&x| x) {
                 // `b` is in this closed face: clear only strictly inside a free face.
                 let inside = (0..3).all(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) > 0);
-                return (inside && all_free && self.kind[f as usize] == FaceKind::Free).then_some(true);
+                return (inside && all_free && self.faces[f as usize].kind == FaceKind::Free).then_some(true);
             }
             // The side of the line a-b each vertex lies on.
             let side: [i8; 3] = std::array::from_fn(|k| orient(a, b, p[k]));
@@ -56,12 +56,12 @@ impl FreeMesh {
                 // Through a vertex (or along an edge): the exact test decides.
                 return None;
             };
-            if self.walls[f as usize] & (1 << k) != 0 {
+            if self.faces[f as usize].walls & (1 << k) != 0 {
                 // Across the inside of an obstacle or boundary edge, from this face's side to
                 // the other: into an obstacle or out of the work space.
                 return Some(false);
             }
-            let g = self.nbr[f as usize][k];
+            let g = self.faces[f as usize].nbr[k];
             if g == NONE {
                 return None;
             }
@@ -97,7 +97,7 @@ impl FreeMesh {
             return None;
         }
         let meets = |f: u32| {
-            let t = self.tri[f as usize];
+            let t = self.faces[f as usize].tri;
             let p = [self.pos[t[0] as usize], self.pos[t[1] as usize], self.pos[t[2] as usize]];
             // The segment's line leaves every corner strictly on one side: apart.
             let side: [i8; 3] = std::array::from_fn(|k| orient(a, b, p[k]));
@@ -114,7 +114,7 @@ impl FreeMesh {
         let mut out = Vec::new();
         while let Some(f) = stack.pop() {
             out.push(f);
-            for &g in &self.nbr[f as usize] {
+            for &g in &self.faces[f as usize].nbr {
                 if g != NONE && !seen.contains(&g) && meets(g) {
                     seen.insert(g);
                     stack.push(g);
