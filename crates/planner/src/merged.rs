@@ -8,7 +8,7 @@ use crate::{LegKind, ObstacleOptions, ObstaclePlanner, PlanError, PlanResult, Pl
 use geo::Coord;
 use std::time::Instant;
 use viaplan_geom::Cone;
-use viaplan_graph::{NodeTree, RoadNetwork, Shadows, dist, visible_candidates};
+use viaplan_graph::{NodeTree, RoadNetwork, Shadows, VisibilityGraph, dist, visible_candidates};
 use viaplan_map::{Map, Query};
 use viaplan_search::{EdgeFilter, Landmarks, costs_from};
 
@@ -158,7 +158,28 @@ impl MergedPlanner {
         }
     }
 
-    /// Landmarks at the prepared nodes nearest the corners and side midpoints of their bounding
+    /// The precomputed graph's edges out of corner `v`, legs up to the longest inner leg, at
+    /// the off-road cost.
+    fn corner_edges(&self, graph: &VisibilityGraph, v: u32, out: &mut Vec<ViewEdge>) {
+        let (r, f) = (self.r(), self.factor);
+        out.extend(graph.neighbours((v - r) as usize).filter(|&(_, w)| w <= self.max_leg).map(|(t, w)| ViewEdge {
+            source: v,
+            target: r + t,
+            weight: f * w,
+        }));
+    }
+
+    /// The leg table's edges out of prepared node `v`, at the off-road cost.
+    fn table_legs(&self, legs: &LegTable, v: u32, out: &mut Vec<ViewEdge>) {
+        let (x, f) = (self.prepared_pos(v), self.factor);
+        out.extend(legs.of(v).iter().map(|&w| ViewEdge {
+            source: v,
+            target: w,
+            weight: f * dist(x, self.prepared_pos(w)),
+        }));
+    }
+
+    /// Landmarks at the prepared nodes nearest 16 points evenly round the rim of their bounding
     /// box (far apart and on the rim), each one's costs found by Dijkstra over [`Prepared`], in
     /// parallel.
     fn landmarks(&self) -> Landmarks {
@@ -201,14 +222,14 @@ impl MergedPlanner {
     /// Each landmark's cost to the goal `g` over the prepared graph and this query's edges into
     /// the goal: from the corners and road nodes the goal may see (`corners`, `roads`: a
     /// superset of those it sees) and from the goal's connectors (`connectors`: each one's cost
-    /// from the landmarks, see [`MergedPlanner::connector_costs`]).
+    /// from the landmarks by road, see [`MergedPlanner::connector_costs`]).
     fn goal_costs(
         &self,
         lm: &Landmarks,
         g: Coord<f64>,
-        corners: &[u32],
-        roads: &[u32],
-        connectors: &[(Coord<f64>, Vec<f64>)],
+        (corners, roads): (&[u32], &[u32]),
+        joins: &Joins,
+        connectors: &[Vec<f64>],
     ) -> Vec<f64> {
         let (r, f) = (self.r(), self.factor);
         let mut costs = vec![f64::INFINITY; lm.count()];
@@ -223,8 +244,9 @@ impl MergedPlanner {
         for &j in roads {
             arrive(j, f * dist(self.net.nodes()[j as usize], g));
         }
-        for (p, from) in connectors {
-            let leg = f * dist(*p, g);
+        for (from, join) in connectors.iter().zip(&joins.goals).filter(|(from, _)| !from.is_empty()) {
+            let Some(join) = join else { continue };
+            let leg = f * dist(join.p, g);
             for (c, d) in costs.iter_mut().zip(from) {
                 *c = c.min(d + leg);
             }
@@ -334,22 +356,12 @@ impl EdgeSource for Prepared<'_> {
     fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
         let p = self.0;
         let (Some(graph), Some(legs)) = (p.obstacle.graph.as_ref(), p.legs.as_ref()) else { return };
-        let (r, f) = (p.r(), p.factor);
-        if v < r {
+        if v < p.r() {
             out.extend(p.net.out_edges(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
         } else {
-            out.extend(graph.neighbours((v - r) as usize).filter(|&(_, w)| w <= p.max_leg).map(|(t, w)| ViewEdge {
-                source: v,
-                target: r + t,
-                weight: f * w,
-            }));
+            p.corner_edges(graph, v, out);
         }
-        let x = p.prepared_pos(v);
-        out.extend(legs.of(v).iter().map(|&w| ViewEdge {
-            source: v,
-            target: w,
-            weight: f * dist(x, p.prepared_pos(w)),
-        }));
+        p.table_legs(legs, v, out);
     }
 }
 
@@ -382,26 +394,15 @@ impl MergedQuery<'_> {
     /// when there is one, else by a sweep (road nodes only; a corner without the table sweeps
     /// for corners and road nodes together, see `edges_from`).
     fn prepared_legs(&self, v: u32, out: &mut Vec<ViewEdge>) {
-        let f = self.p.factor;
         match &self.p.legs {
-            Some(t) => {
-                let x = self.pos(v);
-                out.extend(t.of(v).iter().map(|&w| ViewEdge {
-                    source: v,
-                    target: w,
-                    weight: f * dist(x, self.pos(w)),
-                }));
-            }
+            Some(t) => self.p.table_legs(t, v, out),
             None => self.p.off_road_from(v, self.pos(v), &[], true, self.p.max_leg, out),
         }
     }
 
     fn pos(&self, v: u32) -> Coord<f64> {
-        let r = self.r();
-        if v < r {
-            self.p.net.nodes()[v as usize]
-        } else if let Some(c) = self.corner(v) {
-            c.pos
+        if v < self.start() {
+            self.p.prepared_pos(v)
         } else if v == self.start() {
             self.s
         } else if v == self.goal() {
@@ -433,13 +434,7 @@ impl EdgeSource for MergedQuery<'_> {
             // Corner to corner from the precomputed graph if there is one, else by a sweep.
             let graph = self.p.obstacle.graph.as_ref();
             if let Some(graph) = graph {
-                out.extend(
-                    graph.neighbours((v - r) as usize).filter(|&(_, w)| w <= self.p.max_leg).map(|(t, w)| ViewEdge {
-                        source: v,
-                        target: r + t,
-                        weight: f * w,
-                    }),
-                );
+                self.p.corner_edges(graph, v, out);
             }
             if graph.is_some() && self.p.legs.is_some() {
                 self.prepared_legs(v, out);
@@ -545,12 +540,7 @@ impl Planner for MergedPlanner {
         let joins = Joins::new(&self.net, s, g, start + 2);
         let alt = self.landmarks.as_ref().zip(seen).map(|(lm, (corners, roads))| {
             let connectors = self.connector_costs(lm, &joins);
-            let at: Vec<(Coord<f64>, Vec<f64>)> = connectors
-                .iter()
-                .enumerate()
-                .filter_map(|(road, c)| Some((joins.goals[road]?.p, c.clone())).filter(|_| !c.is_empty()))
-                .collect();
-            let to_goal = self.goal_costs(lm, g, &corners, &roads, &at);
+            let to_goal = self.goal_costs(lm, g, (&corners, &roads), &joins, &connectors);
             (lm, to_goal, connectors)
         });
         let q = MergedQuery { p: self, s, g, cs, cg, joins, road_sees_goal };
@@ -569,12 +559,7 @@ impl Planner for MergedPlanner {
             if v < prepared {
                 straight.max(lm.lower_bound(v as usize, to_goal))
             } else if q.joins.is_goal_connector(v) {
-                let from = &connectors[q.joins.goal_road(v)];
-                to_goal
-                    .iter()
-                    .zip(from)
-                    .filter(|(t, d)| t.is_finite() && d.is_finite())
-                    .fold(straight, |h, (t, d)| h.max(t - d))
+                straight.max(Landmarks::bound(&connectors[q.joins.goal_road(v)], to_goal))
             } else {
                 straight
             }

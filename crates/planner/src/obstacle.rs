@@ -536,9 +536,7 @@ impl ObstaclePlanner {
             }
         }
         for ring in overlay.rings() {
-            let (lo, hi) = ring.iter().fold((ring[0], ring[0]), |(lo, hi), p| {
-                (Coord { x: lo.x.min(p.x), y: lo.y.min(p.y) }, Coord { x: hi.x.max(p.x), y: hi.y.max(p.y) })
-            });
+            let Some((lo, hi)) = crate::search::bounding_box(ring.iter().copied()) else { continue };
             for id in fs.edge_tree().intersecting([lo.x, lo.y, hi.x, hi.y]) {
                 let e = &fs.edges()[id as usize];
                 for v in [e.a, e.b] {

@@ -171,8 +171,21 @@ impl Landmarks {
     /// The ALT lower bound of the cost from node index `v` to a target whose costs from the
     /// landmarks are `target` (one per landmark): the largest finite `target[l] - d(l, v)`, or 0.
     pub fn lower_bound(&self, v: usize, target: &[f64]) -> f64 {
+        Self::bound(self.at(v), target)
+    }
+
+    /// [`Landmarks::lower_bound`] for a node that is not one of the landmarks' (a query's own),
+    /// given its costs from the landmarks `from`: the largest finite `target[l] - from[l]`, or 0.
+    /// Consistent with the landmarks' nodes when `from` are true costs over the same graph.
+    ///
+    /// ```
+    /// use viaplan_search::Landmarks;
+    /// assert_eq!(Landmarks::bound(&[1.0, f64::INFINITY], &[4.0, 9.0]), 3.0);
+    /// assert_eq!(Landmarks::bound(&[5.0], &[4.0]), 0.0);
+    /// ```
+    pub fn bound(from: &[f64], target: &[f64]) -> f64 {
         let mut best = 0.0f64;
-        for (t, &dv) in target.iter().zip(self.at(v)) {
+        for (t, &dv) in target.iter().zip(from) {
             if t.is_finite() && dv.is_finite() {
                 best = best.max(t - dv);
             }
