@@ -154,8 +154,6 @@ fn boxes(edges: &[BlockedEdge], regions: u32) -> (Vec<Box2>, Vec<Box2>) {
     (edge_boxes.collect(), region_boxes)
 }
 
-/// The packed trees of the edges and of the regions' boxes, and the regions' boxes (the same
-/// edges always give the same trees).
 /// How the edge `a -> b` crosses the ray from `x` toward +x: +1 upward with `x` on its left,
 /// -1 downward with `x` on its right, else 0 (half-open in y, so a vertex on the ray counts
 /// once).
@@ -182,6 +180,8 @@ fn region_edges(edges: &[BlockedEdge], regions: u32) -> Option<Vec<u32>> {
 /// instead of walking the edge tree along a ray.
 const SMALL_REGION: u32 = 64;
 
+/// The packed trees of the edges and of the regions' boxes, and the regions' boxes (the same
+/// edges always give the same trees).
 fn trees(edges: &[BlockedEdge], regions: u32) -> (PackedTree, PackedTree, Vec<Box2>) {
     let (e, r) = boxes(edges, regions);
     (PackedTree::new(&e), PackedTree::new(&r), r)
@@ -496,28 +496,23 @@ impl FreeSpace {
         } else {
             return false;
         }
-        // Only the regions whose box holds x can hold x; a ray from x to the nearest side of
-        // their boxes crosses all the edges that decide.
-        // A small region counts its own edges' crossings of the +x ray; the others go to one ray
-        // through the edge tree. Either way the crossings give each region's winding number
-        // (x lies on no candidate's boundary, so any ray gives the same), summed below.
-        let (mut w_obs, mut w_bnd) = (0i64, 0i64);
+        // Only the regions whose box holds x can hold x. A small region counts its own edges'
+        // crossings of the +x ray; the others share one ray from x to the nearest side of their
+        // boxes, through the edge tree. Either way the crossings give each region's winding
+        // number (x lies on no candidate's boundary, so any ray gives the same), summed apart
+        // for obstacles and for boundary regions.
+        let mut winds = [0i64; 2];
+        let kind = |r: u32| usize::from(r >= self.n_obstacles);
         let mut candidates: Vec<u32> = Vec::new();
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        let mut any = false;
         for r in self.region_boxes.intersecting([x.x, x.y, x.x, x.y]) {
             if touching.binary_search(&r).is_ok() {
                 continue;
             }
-            any = true;
             let (first, end) = (self.region_edges[r as usize], self.region_edges[r as usize + 1]);
             if end - first <= SMALL_REGION {
-                let w: i64 = self.edges[first as usize..end as usize].iter().map(|e| crossing(e.a, e.b, x)).sum();
-                if r < self.n_obstacles {
-                    w_obs += w;
-                } else {
-                    w_bnd += w;
-                }
+                winds[kind(r)] +=
+                    self.edges[first as usize..end as usize].iter().map(|e| crossing(e.a, e.b, x)).sum::<i64>();
                 continue;
             }
             candidates.push(r);
@@ -525,12 +520,22 @@ impl FreeSpace {
             lo = [lo[0].min(env[0]), lo[1].min(env[1])];
             hi = [hi[0].max(env[2]), hi[1].max(env[3])];
         }
-        if !any {
-            return self.has_boundary && !boundary_touched;
+        if !candidates.is_empty() {
+            self.ray_windings(x, &mut candidates, (lo, hi), |r, w| winds[kind(r)] += w);
         }
-        if candidates.is_empty() {
-            return w_obs > 0 || (self.has_boundary && !boundary_touched && w_bnd == 0);
-        }
+        // Obstacles wind +1 around their inside; boundary regions (clockwise) wind -1.
+        winds[0] > 0 || (self.has_boundary && !boundary_touched && winds[1] == 0)
+    }
+
+    /// The crossings of the edges of `candidates` (regions) with one ray from `x` out of their
+    /// boxes (`(lo, hi)`, their union), by the shortest way: `add(region, crossing)` for each.
+    fn ray_windings(
+        &self,
+        x: Coord<f64>,
+        candidates: &mut [u32],
+        (lo, hi): ([f64; 2], [f64; 2]),
+        mut add: impl FnMut(u32, i64),
+    ) {
         candidates.sort_unstable();
         // The shortest way out of the candidates' boxes: +x, +y, -x or -y. Each direction is a
         // rotation of the +x ray (rotations keep orientation, so the crossing rule is the same).
@@ -554,15 +559,8 @@ impl FreeSpace {
             if candidates.binary_search(&e.region).is_err() {
                 continue;
             }
-            let w = crossing(turn(e.a), turn(e.b), tx);
-            if e.region < self.n_obstacles {
-                w_obs += w;
-            } else {
-                w_bnd += w;
-            }
+            add(e.region, crossing(turn(e.a), turn(e.b), tx));
         }
-        // Obstacles wind +1 around their inside; boundary regions (clockwise) wind -1.
-        w_obs > 0 || (self.has_boundary && !boundary_touched && w_bnd == 0)
     }
 
     /// The cone of free directions at any point `x` (a vertex's cone is looked up, any other
