@@ -147,8 +147,9 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     // Along the edge to `a` (or `b`): no vertex lies between, and it is clear
                     // when a free face borders it (else an edge left out may cross it).
                     let (next, k) = if sa == 0 { (a, (j + 2) % 3) } else { (b, (j + 1) % 3) };
-                    let other = m.faces[f as usize].nbr[k];
-                    let free_side = m.faces[f as usize].kind == FaceKind::Free
+                    let here = &m.faces[f as usize];
+                    let other = here.nbr[k];
+                    let free_side = here.kind == FaceKind::Free
                         || (other != NONE && m.faces[other as usize].kind == FaceKind::Free);
                     // The edge bounds `f`: every point along it is in that face's closure.
                     self.walk_face(f);
@@ -166,10 +167,11 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                 // Strictly inside the face: cross its far edge and walk on through faces.
                 let (mut face, mut k, mut x, mut y) = (f, j, a, b);
                 loop {
-                    if m.faces[face as usize].walls & (1 << k) != 0 {
+                    let here = &m.faces[face as usize];
+                    if here.wall(k) {
                         return;
                     }
-                    let g = m.faces[face as usize].nbr[k];
+                    let g = here.nbr[k];
                     if g == NONE {
                         return;
                     }
@@ -219,10 +221,11 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     #[inline]
     fn cross(&mut self, face: u32, k: usize, mut step: Step) {
         let m = self.mesh;
-        if m.faces[face as usize].walls & (1 << k) != 0 {
+        let here = &m.faces[face as usize];
+        if here.wall(k) {
             return;
         }
-        let next = m.faces[face as usize].nbr[k];
+        let next = here.nbr[k];
         if next == NONE {
             return;
         }

@@ -63,6 +63,19 @@ pub(crate) struct Face {
     pub(crate) kind: FaceKind,
 }
 
+impl Face {
+    /// The edge opposite vertex `k` is a wall.
+    #[inline]
+    pub(crate) fn wall(&self, k: usize) -> bool {
+        self.walls & (1 << k) != 0
+    }
+}
+
+/// The centroid of a triangle.
+fn centroid([a, b, c]: [Coord<f64>; 3]) -> Coord<f64> {
+    Coord { x: (a.x + b.x + c.x) / 3.0, y: (a.y + b.y + c.y) / 3.0 }
+}
+
 impl viaplan_store::Flat for Face {
     const SIZE: usize = 26;
     fn put(&self, out: &mut Vec<u8>) {
@@ -313,8 +326,8 @@ impl FreeMesh {
             .faces
             .iter()
             .map(|f| {
-                let [a, b, c] = f.tri.map(|v| self.pos[v as usize]);
-                [(a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0]
+                let m = centroid(f.tri.map(|v| self.pos[v as usize]));
+                [m.x, m.y]
             })
             .collect();
         let order = viaplan_geom::hilbert_order(&centroids);
@@ -401,10 +414,7 @@ impl FreeMesh {
             while let Some(f) = stack.pop() {
                 for k in 0..3 {
                     let g = self.faces[f as usize].nbr[k];
-                    if g != NONE
-                        && self.faces[f as usize].walls & (1 << k) == 0
-                        && comp[g as usize] == NONE
-                        && !crossed[g as usize]
+                    if g != NONE && !self.faces[f as usize].wall(k) && comp[g as usize] == NONE && !crossed[g as usize]
                     {
                         comp[g as usize] = n_comp;
                         stack.push(g);
@@ -420,7 +430,7 @@ impl FreeMesh {
                 continue;
             }
             let [a, b, d] = t.map(|v| self.pos[v as usize]);
-            let m = Coord { x: (a.x + b.x + d.x) / 3.0, y: (a.y + b.y + d.y) / 3.0 };
+            let m = centroid([a, b, d]);
             if orient(a, b, m) > 0 && orient(b, d, m) > 0 && orient(d, a, m) > 0 {
                 // A corner's cone decides only where it has a free sector: a cone blocked all
                 // round may be a spike's (a corner of zero angle, closed whatever lies beside
@@ -530,8 +540,9 @@ impl FreeMesh {
 
     /// The index in face `f` of its edge shared with face `g`, and whether that edge is a wall.
     fn shared_edge(&self, f: u32, g: u32) -> Option<(usize, bool)> {
-        let k = (0..3).find(|&k| self.faces[f as usize].nbr[k] == g)?;
-        Some((k, self.faces[f as usize].walls >> k & 1 == 1))
+        let face = &self.faces[f as usize];
+        let k = (0..3).find(|&k| face.nbr[k] == g)?;
+        Some((k, face.wall(k)))
     }
 
     /// `p` lies in the frame (in a face, on an edge or at a vertex of the triangulation).

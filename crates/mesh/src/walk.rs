@@ -56,7 +56,7 @@ impl FreeMesh {
                 // Through a vertex (or along an edge): the exact test decides.
                 return None;
             };
-            if self.faces[f as usize].walls & (1 << k) != 0 {
+            if self.faces[f as usize].wall(k) {
                 // Across the inside of an obstacle or boundary edge, from this face's side to
                 // the other: into an obstacle or out of the work space.
                 return Some(false);
