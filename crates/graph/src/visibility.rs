@@ -88,6 +88,7 @@ impl VisibilityGraph {
         let node_of = node_of_vertex(fs, nodes);
         let (done, entries, over) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
         let n = nodes.len();
+        let reach = limits.max_length.unwrap_or(f64::INFINITY);
         let tangents: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
             .map_init(Vec::new, |found, i| {
@@ -98,7 +99,7 @@ impl VisibilityGraph {
                 found.clear();
                 // Rays through another node end there: it sees on along them itself.
                 let relay = |w: u32| w != a.vertex && node_of[w as usize] != u32::MAX;
-                mesh.visible_from_vertex_relayed(fs, a.vertex, Some((a.last, a.first)), &relay, |w, certain| {
+                mesh.visible_from_vertex_relayed(fs, a.vertex, Some((a.last, a.first)), &relay, reach, |w, certain| {
                     let j = node_of[w as usize];
                     if j != u32::MAX && j as usize != i {
                         found.push((j, !certain));
@@ -111,7 +112,7 @@ impl VisibilityGraph {
                     .iter()
                     .filter(|&&(j, test)| {
                         let b = &nodes[j as usize];
-                        a.tangent(b.pos) && (!test || fs.segment_clear(a.pos, b.pos))
+                        dist(a.pos, b.pos) <= reach && a.tangent(b.pos) && (!test || fs.segment_clear(a.pos, b.pos))
                     })
                     .map(|c| c.0)
                     .collect();
@@ -237,11 +238,17 @@ pub struct BuildLimits<'a> {
     pub max_bytes: Option<usize>,
     /// Called now and then with the nodes done and the nodes in all, from any thread.
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Keep only the edges at most this long ([`dist`] of their ends), and walk each node's
+    /// view only that far: the graph of a planner whose legs are bounded (`None`: every edge).
+    pub max_length: Option<f64>,
 }
 
 impl std::fmt::Debug for BuildLimits<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("BuildLimits").field("max_bytes", &self.max_bytes).finish_non_exhaustive()
+        f.debug_struct("BuildLimits")
+            .field("max_bytes", &self.max_bytes)
+            .field("max_length", &self.max_length)
+            .finish_non_exhaustive()
     }
 }
 

@@ -75,6 +75,9 @@ struct Expansion<'m, F> {
     faces: Option<Vec<u32>>,
     /// Vertices a ray is not walked on beyond (see [`FreeMesh::visible_from_vertex_relayed`]).
     relay: Option<&'m dyn Fn(u32) -> bool>,
+    /// Nothing farther from the viewpoint than this need be reported: an edge (or a ray's
+    /// vertex) farther than it, with a margin for rounding, is not walked past.
+    reach: f64,
     emit: F,
 }
 
@@ -91,6 +94,16 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     fn report(&mut self, v: u32, certain: bool) {
         if v < self.mesh.n_free {
             (self.emit)(v, certain);
+        }
+    }
+
+    /// Every point of the mesh edge `(a, b)` lies beyond the reach (so does all that is seen
+    /// across it).
+    #[inline]
+    fn out_of_reach(&self, a: u32, b: u32) -> bool {
+        self.reach.is_finite() && {
+            let m = self.mesh;
+            segment_distance(self.p, m.pos[a as usize], m.pos[b as usize]) > self.reach
         }
     }
 
@@ -132,6 +145,10 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                 // `o` sees on along this ray itself; the caller goes through it.
                 return;
             }
+            if self.out_of_reach(o, o) {
+                // All beyond `o` along the ray is farther still.
+                return;
+            }
             let po = m.pos[o as usize];
             // The face the ray enters beyond `o`, or the edge it runs along.
             for &f in m.fan(o) {
@@ -168,7 +185,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                 let (mut face, mut k, mut x, mut y) = (f, j, a, b);
                 loop {
                     let here = &m.faces[face as usize];
-                    if here.wall(k) {
+                    if here.wall(k) || self.out_of_reach(x, y) {
                         return;
                     }
                     let g = here.nbr[k];
@@ -222,7 +239,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     fn cross(&mut self, face: u32, k: usize, mut step: Step) {
         let m = self.mesh;
         let here = &m.faces[face as usize];
-        if here.wall(k) {
+        if here.wall(k) || self.out_of_reach(here.tri[(k + 1) % 3], here.tri[(k + 2) % 3]) {
             return;
         }
         let next = here.nbr[k];
@@ -374,7 +391,7 @@ impl FreeMesh {
         tangent: Option<(Coord<f64>, Coord<f64>)>,
         emit: impl FnMut(u32, bool),
     ) {
-        self.expand_from_vertex(fs, v, tangent, None, emit);
+        self.expand_from_vertex(fs, v, tangent, None, f64::INFINITY, emit);
     }
 
     /// [`FreeMesh::visible_from_vertex`], except that a ray through a vertex for which `relay`
@@ -384,15 +401,24 @@ impl FreeMesh {
     /// `w` (the line passes `o` straight, within one free sector, and is tangent there), so
     /// shortest paths are unchanged while grid maps, full of collinear corners, lose many of
     /// their edges and of the walks along rows and columns.
+    ///
+    /// Vertices farther from `v` than `reach` may be left out (the walk does not cross an edge
+    /// that lies wholly beyond it); all those within it come out as without (`f64::INFINITY`:
+    /// no bound).
     pub fn visible_from_vertex_relayed(
         &self,
         fs: &FreeSpace,
         v: u32,
         tangent: Option<(Coord<f64>, Coord<f64>)>,
         relay: &dyn Fn(u32) -> bool,
+        reach: f64,
         emit: impl FnMut(u32, bool),
     ) {
-        self.expand_from_vertex(fs, v, tangent, Some(relay), emit);
+        // A margin for the rounding of the distances compared (a vertex exactly at the reach,
+        // as the caller measures it, must still come out).
+        let p = self.pos.get(v as usize).copied().unwrap_or_default();
+        let reach = reach + 1e-9 * (reach + p.x.abs() + p.y.abs() + 1.0);
+        self.expand_from_vertex(fs, v, tangent, Some(relay), reach, emit);
     }
 
     fn expand_from_vertex(
@@ -401,6 +427,7 @@ impl FreeMesh {
         v: u32,
         tangent: Option<(Coord<f64>, Coord<f64>)>,
         relay: Option<&dyn Fn(u32) -> bool>,
+        reach: f64,
         emit: impl FnMut(u32, bool),
     ) {
         if v >= self.n_free {
@@ -416,6 +443,7 @@ impl FreeMesh {
             walked: HashMap::new(),
             faces: None,
             relay,
+            reach,
             emit,
         };
         e.start_at_vertex(v);
@@ -491,6 +519,7 @@ impl FreeMesh {
             walked: HashMap::new(),
             faces: faces.then(Vec::new),
             relay: None,
+            reach: f64::INFINITY,
             emit,
         };
         match at {
@@ -501,4 +530,13 @@ impl FreeMesh {
         e.run();
         Some(e.faces)
     }
+}
+
+/// The distance from `p` to the segment `a`-`b`.
+fn segment_distance(p: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let (x, y) = (a.x + t * dx - p.x, a.y + t * dy - p.y);
+    x.hypot(y)
 }

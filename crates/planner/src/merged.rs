@@ -71,7 +71,9 @@ impl MergedPlanner {
         roads.check(map, "merged")?;
         let mut options = obstacle.clone();
         options.scaling_width = options.scaling_width.or(roads.scaling_width);
-        let obstacle = ObstaclePlanner::new(map, &options)?;
+        // Inner legs up to the longest allowed: the graph needs no longer edges.
+        let max_leg = roads.max_off_road_leg.filter(|l| l.is_finite());
+        let obstacle = ObstaclePlanner::new_with_legs_up_to(map, &options, max_leg)?;
         let net = crate::search::road_network(map);
         let road_tree = NodeTree::from_points(net.nodes());
         let road_cones = net.nodes().iter().map(|&p| obstacle.cspace.free.cone_at(p)).collect();

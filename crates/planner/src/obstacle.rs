@@ -187,11 +187,25 @@ impl ObstaclePlanner {
     /// # Errors
     /// [`PlanError::Geometry`] when the work space vanishes after dilation.
     pub fn new(map: &Map, options: &ObstacleOptions) -> Result<Self, PlanError> {
+        Self::new_with_legs_up_to(map, options, None)
+    }
+
+    /// [`ObstaclePlanner::new`] for a planner that uses this one's corners and graph with its
+    /// own search, taking no corner-to-corner edge longer than `max_leg` (the merged planner
+    /// with [`crate::RoadsOptions::max_off_road_leg`]): the precomputed graph keeps only such
+    /// edges, each corner's view is walked only that far, and no landmarks are prepared (their
+    /// costs would be over the shortened graph; such a planner brings its own). Its own
+    /// queries are not for answering.
+    pub(crate) fn new_with_legs_up_to(
+        map: &Map,
+        options: &ObstacleOptions,
+        max_leg: Option<f64>,
+    ) -> Result<Self, PlanError> {
         let t0 = Instant::now();
         let rs = options.scaling_width.unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
         let obstacles: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
         let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
-        Self::from_config_space(cspace, options, t0)
+        Self::prepare(cspace, options, max_leg, t0)
     }
 
     /// Prepares a planner over an existing configuration space.
@@ -200,6 +214,15 @@ impl ObstaclePlanner {
     /// [`PlanError::Graph`] when a precomputed visibility graph was asked for
     /// ([`Visibility::Precomputed`]) and would not fit in the memory limit.
     pub fn from_config_space(cspace: ConfigSpace, options: &ObstacleOptions, t0: Instant) -> Result<Self, PlanError> {
+        Self::prepare(cspace, options, None, t0)
+    }
+
+    fn prepare(
+        cspace: ConfigSpace,
+        options: &ObstacleOptions,
+        max_leg: Option<f64>,
+        t0: Instant,
+    ) -> Result<Self, PlanError> {
         let nodes = path_nodes(&cspace.free);
         let precompute = match options.visibility {
             Visibility::Precomputed => true,
@@ -219,7 +242,7 @@ impl ObstaclePlanner {
             Visibility::Auto => Some(limit.map_or(AUTO_GRAPH_BYTES, |l| l.min(AUTO_GRAPH_BYTES))),
             _ => limit,
         };
-        let limits = BuildLimits { max_bytes, progress: Some(&progress) };
+        let limits = BuildLimits { max_bytes, progress: Some(&progress), max_length: max_leg };
         let (graph, landmarks) = match (&mesh, precompute) {
             (_, false) => (None, None),
             (Some(mesh), true) => {
@@ -231,7 +254,7 @@ impl ObstaclePlanner {
                         };
                         // On small maps a search expands a handful of nodes: landmarks would
                         // cost more to prepare than they save.
-                        let lm = (nodes.len() >= options.landmark_min_nodes)
+                        let lm = (max_leg.is_none() && nodes.len() >= options.landmark_min_nodes)
                             .then(|| GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, see));
                         (Some(graph), lm)
                     }
