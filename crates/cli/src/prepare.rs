@@ -54,7 +54,8 @@ pub(crate) struct PlannerArgs {
     reverse_factor: f64,
     /// The most memory the precomputed visibility graph may take (`512MiB`, `2GiB`, bytes
     /// without a unit; default three quarters of the memory available). Beyond it, `auto`
-    /// finds visibility on demand and `precomputed` stops with the figure it needed.
+    /// finds visibility on demand and `precomputed` stops with the figure it needed; so do
+    /// the roads planner's node joins.
     #[arg(long, value_parser = parse_bytes, value_name = "SIZE")]
     memory_limit: Option<usize>,
     /// Obstacle planner: also build the index for the fastest exact queries (hub labels of
@@ -98,6 +99,7 @@ impl PlannerArgs {
         options.roads.scaling_width = self.scaling_width;
         options.roads.max_off_road_leg = self.max_off_road_leg;
         options.roads.node_joins = self.node_joins;
+        options.roads.memory_limit = self.memory_limit;
         options.car =
             CarOptions { pose_step: self.pose_step, cusp_cost: self.cusp_cost, reverse_factor: self.reverse_factor };
         options

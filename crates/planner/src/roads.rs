@@ -34,11 +34,16 @@ pub struct RoadsOptions {
     /// preparation (the default), else by A* with landmarks over the network. Same costs.
     pub contraction_hierarchy: bool,
     /// Roads planner with the contraction hierarchy: find, at preparation, which joins can
-    /// matter for a query between two road nodes, so such a query is one search of the
-    /// hierarchy (Monaco: 68 us against 7.9 ms). Same costs; preparation takes longer
-    /// (Monaco's 16,398 nodes: 2.2 s -> 14 s on 2 cores), so it is asked for, as the obstacle
+    /// matter for a query between two road nodes, and keep the hierarchy's searches from them,
+    /// so such a query is one merge of two sorted lists (Monaco: 14 us against 4 ms). Same
+    /// costs; preparation takes longer (Monaco's 16,398 nodes: 1.8 s -> 11 s on 2 cores) and
+    /// memory grows (about 8 KB a node in open ground), so it is asked for, as the obstacle
     /// planner's index is, and saved with `viaplan prepare`. Default off.
     pub node_joins: bool,
+    /// The most memory the node joins may take, in bytes (`None`: three quarters of the memory
+    /// available, see [`crate::default_memory_limit`]); beyond it preparation fails with the
+    /// figure needed.
+    pub memory_limit: Option<usize>,
 }
 
 impl RoadsOptions {
@@ -65,6 +70,7 @@ impl Default for RoadsOptions {
             max_off_road_leg: None,
             contraction_hierarchy: true,
             node_joins: false,
+            memory_limit: None,
         }
     }
 }
@@ -86,7 +92,7 @@ pub struct RoadsPlanner {
     /// Every road's bounding box, to find the roads within a distance (not saved).
     road_boxes: RoadBoxes,
     /// The hierarchy's one-to-all order, for the bounds on a query's seeds.
-    sweep: Option<Sweep>,
+    pub(crate) sweep: Option<Sweep>,
     /// The joins of every road node that can matter, found at preparation.
     pub(crate) node_joins: Option<NodeJoins>,
     /// The road node at each position (not saved).
@@ -187,7 +193,10 @@ impl<'de> serde::Deserialize<'de> for RoadsPlanner {
             factor,
             prepare_seconds,
         };
-        if p.node_joins.is_some() {
+        if let Some(joins) = &p.node_joins {
+            if !joins.fits(&p) {
+                return Err(D::Error::custom("the prepared joins of the road nodes do not fit the road network"));
+            }
             p.node_at = node_index(&p);
         }
         Ok(p)
@@ -240,7 +249,8 @@ impl RoadsPlanner {
             prepare_seconds: 0.0,
         };
         if options.node_joins && p.ch.is_some() {
-            p.node_joins = Some(NodeJoins::build(&p));
+            let max_bytes = options.memory_limit.or_else(crate::default_memory_limit).unwrap_or(usize::MAX);
+            p.node_joins = Some(NodeJoins::build(&p, max_bytes)?);
             p.node_at = node_index(&p);
         }
         p.prepare_seconds = t0.elapsed().as_secs_f64();
@@ -791,7 +801,9 @@ impl RoadsPlanner {
             {
                 // The connectors: the cheapest seed at each end of the path.
                 let (first, last) = (path[0], path[path.len() - 1]);
-                if let (Some(rs), Some(rg)) = (cheapest_road_at(&sources, first), cheapest_road_at(&targets, last)) {
+                if let (Some(rs), Some(rg)) =
+                    (cheapest_road_at(sources.iter().copied(), first), cheapest_road_at(targets.iter().copied(), last))
+                {
                     best = Some((c, path, rs, rg));
                 }
             }

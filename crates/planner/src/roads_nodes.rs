@@ -9,24 +9,26 @@
 //!   which its stretch meets ([`viaplan_mesh::FreeMesh::faces_crossed`], per stretch, once);
 //!   their legs are checked, one segment for both ends;
 //! - the start seeds (a road node reached through a clear join, at the factor times the leg
-//!   plus the way along the stretch) that no other clear seed beats over the network, by
-//!   [`crate::roads_seeds::undominated_within`] within a budget of nodes settled (the seeds not
-//!   reached within it are kept: a superset); the same for the goal seeds, against the edges;
+//!   plus the way along the stretch) that no other clear seed beats over the network, exactly,
+//!   from one one-to-all sweep of the hierarchy ([`crate::roads_seeds::undominated_swept`]);
+//!   the same for the goal seeds, against the edges;
 //! - the joins whose straight way along their own stretch, to a goal's join on the same stretch,
-//!   no way over the network can match (the node's own roads reach the stretch's first node,
-//!   then go along it, as cheaply): the only routes that meet no road node.
+//!   no way over the network can match (the start, through any clear seed, reaches the
+//!   stretch's first node, or on a two-way road either end, then goes along it as cheaply): the
+//!   only routes that meet no road node;
+//! - the hierarchy's upward search from the start seeds, and backward from the goal seeds, kept
+//!   as labels ([`viaplan_search::ContractionHierarchy::label`]).
 //!
-//! A query between two road nodes is then one search of the hierarchy from the start's seeds to
-//! the goal's, and the way along a stretch from the few joins left: the same costs as joining
-//! every road at query time.
+//! A query between two road nodes is then one merge of the start's forward label with the
+//! goal's backward one (no search at query time), and the way along a stretch from the few
+//! joins left: the same costs as joining every road at query time. The labels are most of the
+//! memory: Andorra's 16,574 nodes keep 7.8M label entries of 16 bytes (473 a node, 170 MB
+//! saved), Monaco's 16,371 nodes 2.0M.
 
 use crate::roads::{Join, RoadsPlanner, along, joined_legs};
-use crate::roads_seeds::{Seed, cheapest_road_at, costs_of, undominated_within};
+use crate::roads_seeds::{Seed, cheapest_road_at, costs_of, undominated_swept};
 
-/// The most nodes one node's searches over the network settle at preparation: beyond, the
-/// seeds left are kept (a superset, so the same costs) rather than searched for.
-const SEARCH_BUDGET: usize = 1024;
-use crate::{PlanResult, Status};
+use crate::{PlanError, PlanResult, Status};
 use geo::Coord;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -34,6 +36,7 @@ use std::time::Instant;
 use viaplan_geom::Cone;
 use viaplan_graph::dist;
 use viaplan_mesh::FreeMesh;
+use viaplan_search::{ContractionHierarchy, LabelEntry, Sweep};
 
 /// A start join whose way along its own stretch might be the best: road, chain edge,
 /// parameter, point, and its off-road cost (the factor times the leg).
@@ -94,72 +97,180 @@ pub(crate) struct NodeJoins {
     /// (road node, cost on to the goal node, road) per node.
     goals: Lists<(u32, f64, u32)>,
     along: Lists<AlongJoin>,
+    /// Per node: the hierarchy's upward search from its start seeds, kept (a label).
+    from: Lists<LabelEntry>,
+    /// Per node: the upward search backward from its goal seeds.
+    to: Lists<LabelEntry>,
     /// Per node: its joins were kept (false where they were more than [`NODE_LIMIT`]: such a
     /// node's queries join every road at query time, as without node joins).
     kept: Vec<bool>,
 }
 
-/// The most seeds and joins kept for one node. In open ground a node sees most roads, and
-/// seeds beyond the search budget are kept unsearched; past this many, a prepared query would
-/// cost about as much as joining at query time, and memory would grow with the roads times the
-/// nodes (Andorra: 1.2 GB), so the node is left to the query-time joins.
+/// The most seeds and joins kept for one node; past this many the node is left to the
+/// query-time joins, so that memory cannot grow with the roads times the nodes. With the
+/// seeds thinned exactly none of the bench's nodes comes near it (Andorra, open ground where a
+/// node sees most roads: 116 seeds and 10 joins a node on average).
 const NODE_LIMIT: usize = 512;
 
 /// A seed as saved: (road node, cost, road).
 type SavedSeed = (u32, f64, u32);
 
-/// One node's start seeds, goal seeds and joins along their stretch.
-type OneNode = (Vec<SavedSeed>, Vec<SavedSeed>, Vec<AlongJoin>);
+/// One node's start seeds, goal seeds and joins along their stretch, and the labels of its
+/// start and goal seeds.
+#[derive(Default)]
+struct OneNode {
+    starts: Vec<SavedSeed>,
+    goals: Vec<SavedSeed>,
+    along: Vec<AlongJoin>,
+    from: Vec<LabelEntry>,
+    to: Vec<LabelEntry>,
+}
+
+impl OneNode {
+    /// The bytes the lists take once saved in [`NodeJoins`] (and in memory there).
+    fn bytes(&self) -> usize {
+        use std::mem::size_of;
+        (self.starts.len() + self.goals.len()) * size_of::<SavedSeed>()
+            + self.along.len() * size_of::<AlongJoin>()
+            + (self.from.len() + self.to.len()) * size_of::<LabelEntry>()
+            + 5 * size_of::<u32>()
+            + 1
+    }
+}
+
+/// One node's prepared joins, as a query between road nodes reads them.
+pub(crate) struct NodeLists<'a> {
+    pub(crate) starts: &'a [SavedSeed],
+    pub(crate) goals: &'a [SavedSeed],
+    pub(crate) along: &'a [AlongJoin],
+    pub(crate) from: &'a [LabelEntry],
+    pub(crate) to: &'a [LabelEntry],
+}
 
 /// A seed as saved.
 fn saved(x: &Seed) -> SavedSeed {
     (x.0, x.1, x.2 as u32)
 }
 
+/// Saved seeds as seeds.
+fn unsaved(l: &[SavedSeed]) -> impl Iterator<Item = Seed> + '_ {
+    l.iter().map(|x| (x.0, x.1, x.2 as usize))
+}
+
 impl NodeJoins {
-    /// Node `v`'s start seeds, goal seeds and joins along their stretch; `None` for a node
-    /// without prepared joins.
-    pub(crate) fn of(&self, v: u32) -> Option<(Vec<Seed>, Vec<Seed>, &[AlongJoin])> {
+    /// Node `v`'s prepared joins; `None` for a node without.
+    pub(crate) fn of(&self, v: u32) -> Option<NodeLists<'_>> {
         let v = v as usize;
         if v >= self.starts.len() || !self.kept.get(v).copied().unwrap_or(false) {
             return None;
         }
-        let seeds = |l: &[(u32, f64, u32)]| l.iter().map(|x| (x.0, x.1, x.2 as usize)).collect::<Vec<_>>();
-        Some((seeds(self.starts.get(v)), seeds(self.goals.get(v)), self.along.get(v)))
+        Some(NodeLists {
+            starts: self.starts.get(v),
+            goals: self.goals.get(v),
+            along: self.along.get(v),
+            from: self.from.get(v),
+            to: self.to.get(v),
+        })
+    }
+
+    /// Whether these lists, read from a file, fit `p`'s network and hierarchy: one entry per
+    /// node that is no copy, offsets in order and in range, and every label one the hierarchy
+    /// could have made (a path is read from them).
+    pub(crate) fn fits(&self, p: &RoadsPlanner) -> bool {
+        let n = self.kept.len();
+        let ch = p.ch.as_ref();
+        let lists_fit = |offsets: &[u32], len: usize| {
+            offsets.len() == n + 1
+                && offsets.first() == Some(&0)
+                && offsets.windows(2).all(|w| w[0] <= w[1])
+                && offsets.last().is_some_and(|&l| l as usize == len)
+        };
+        let nodes = p.net.node_count() as u32;
+        let seeds_fit = |l: &Lists<SavedSeed>| {
+            lists_fit(&l.offsets, l.items.len())
+                && l.items.iter().all(|x| x.0 < nodes && (x.2 as usize) < p.net.road_count())
+        };
+        let labels_fit = |l: &Lists<LabelEntry>, forward: bool| {
+            lists_fit(&l.offsets, l.items.len()) && ch.is_some_and(|ch| (0..n).all(|v| ch.is_label(l.get(v), forward)))
+        };
+        n <= p.net.node_count()
+            && seeds_fit(&self.starts)
+            && seeds_fit(&self.goals)
+            && lists_fit(&self.along.offsets, self.along.items.len())
+            && self.along.items.iter().all(|a| {
+                (a.road as usize) < p.net.road_count() && (a.k as usize + 1) < p.net.chain(a.road as usize).len()
+            })
+            && labels_fit(&self.from, true)
+            && labels_fit(&self.to, false)
     }
 
     /// The joins of every node of `p`'s network that is no copy, in parallel.
-    pub(crate) fn build(p: &RoadsPlanner) -> Self {
+    ///
+    /// # Errors
+    /// [`PlanError::Unsupported`] as soon as the lists found so far, projected over all nodes,
+    /// need more than `max_bytes`, with the figure they would need.
+    pub(crate) fn build(p: &RoadsPlanner, max_bytes: usize) -> Result<Self, PlanError> {
+        use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+        let (Some(ch), Some(sweep)) = (p.ch.as_ref(), p.sweep.as_ref()) else {
+            // Nothing prepared: every query joins at query time.
+            return Ok(NodeJoins::default());
+        };
         let net = &p.net;
         let faces = p.mesh.as_ref().map(|m| RoadFaces::new(p, m));
         // Every node up to the last that is no copy (copies come after the nodes they copy).
         let count = (0..net.node_count() as u32).filter(|&v| net.original(v) == v).max().map_or(0, |v| v + 1);
+        let (done, bytes, over) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
+        let projected = |bytes: usize, done: usize| (bytes as f64 / done.max(1) as f64 * f64::from(count)) as usize;
         // A node over the limit drops its lists as soon as they are found, so they never add
         // up in memory.
         let per: Vec<(OneNode, bool)> = (0..count)
             .into_par_iter()
             .map(|v| {
-                let lists = if net.original(v) == v { one_node(p, faces.as_ref(), v) } else { Default::default() };
-                if lists.0.len() + lists.1.len() + lists.2.len() <= NODE_LIMIT {
-                    (lists, true)
-                } else {
-                    (Default::default(), false)
+                if over.load(Ordering::Relaxed) {
+                    return Default::default();
                 }
+                let lists =
+                    if net.original(v) == v { one_node(p, (ch, sweep), faces.as_ref(), v) } else { Default::default() };
+                let keep = lists.starts.len() + lists.goals.len() + lists.along.len() <= NODE_LIMIT;
+                let lists = if keep { lists } else { OneNode::default() };
+                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                let b = bytes.fetch_add(lists.bytes(), Ordering::Relaxed) + lists.bytes();
+                if k >= 256.min(count as usize) && projected(b, k) > max_bytes {
+                    over.store(true, Ordering::Relaxed);
+                }
+                (lists, keep)
             })
             .collect();
-        let (mut starts, mut goals, mut along, mut kept) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for ((s, g, a), keep) in per {
-            kept.push(keep);
-            starts.push(s);
-            goals.push(g);
-            along.push(a);
+        if over.load(Ordering::Relaxed) {
+            let needed = projected(bytes.load(Ordering::Relaxed), done.load(Ordering::Relaxed));
+            return Err(PlanError::Unsupported {
+                planner: "roads",
+                reason: format!(
+                    "the prepared joins of its {count} road nodes would need about {}, more than the {} allowed \
+                     (leave out --node-joins)",
+                    viaplan_graph::human_bytes(needed),
+                    viaplan_graph::human_bytes(max_bytes)
+                ),
+            });
         }
-        NodeJoins {
+        let (mut starts, mut goals, mut along, mut kept) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut from, mut to) = (Vec::new(), Vec::new());
+        for (one, keep) in per {
+            kept.push(keep);
+            starts.push(one.starts);
+            goals.push(one.goals);
+            along.push(one.along);
+            from.push(one.from);
+            to.push(one.to);
+        }
+        Ok(NodeJoins {
             starts: Lists::from_parts(starts),
             goals: Lists::from_parts(goals),
             along: Lists::from_parts(along),
+            from: Lists::from_parts(from),
+            to: Lists::from_parts(to),
             kept,
-        }
+        })
     }
 }
 
@@ -218,63 +329,12 @@ impl RoadFaces {
     }
 }
 
-/// The network's costs from `seeds` to the nodes cheaper than `bound` (a Dijkstra that stops
-/// there, or after settling `budget` nodes).
-fn costs_within(
-    net: &viaplan_graph::RoadNetwork,
-    seeds: &[(u32, f64)],
-    bound: f64,
-    budget: usize,
-) -> HashMap<u32, f64> {
-    use crate::search::OrdF64;
-    use std::cmp::Reverse;
-    thread_local! {
-        /// Per node: the best cost pushed yet (infinite: none); reset after each call.
-        static BEST: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
-    }
-    BEST.with(|cell| {
-        let mut best = cell.borrow_mut();
-        if best.len() < net.node_count() {
-            best.resize(net.node_count(), f64::INFINITY);
-        }
-        let mut touched = Vec::new();
-        let mut settled: HashMap<u32, f64> = HashMap::new();
-        let mut heap: std::collections::BinaryHeap<Reverse<(OrdF64, u32)>> = std::collections::BinaryHeap::new();
-        for &(v, c) in seeds {
-            if c < best[v as usize] {
-                touched.push(v);
-                best[v as usize] = c;
-                heap.push(Reverse((OrdF64(c), v)));
-            }
-        }
-        while let Some(Reverse((OrdF64(c), v))) = heap.pop() {
-            if c > bound {
-                break;
-            }
-            if c > best[v as usize] || settled.contains_key(&v) {
-                continue;
-            }
-            settled.insert(v, c);
-            if settled.len() >= budget {
-                break;
-            }
-            for (w, len) in net.out_edges(v as usize) {
-                let nc = c + len;
-                if nc < best[w as usize] && nc <= bound {
-                    touched.push(w);
-                    best[w as usize] = nc;
-                    heap.push(Reverse((OrdF64(nc), w)));
-                }
-            }
-        }
-        for v in touched {
-            best[v as usize] = f64::INFINITY;
-        }
-        settled
-    })
-}
-
-fn one_node(p: &RoadsPlanner, faces: Option<&RoadFaces>, v: u32) -> OneNode {
+fn one_node(
+    p: &RoadsPlanner,
+    hierarchy: (&ContractionHierarchy, &Sweep),
+    faces: Option<&RoadFaces>,
+    v: u32,
+) -> OneNode {
     let (net, f) = (&p.net, p.factor);
     let n = net.node_count() as u32;
     let s = net.nodes()[v as usize];
@@ -303,31 +363,34 @@ fn one_node(p: &RoadsPlanner, faces: Option<&RoadFaces>, v: u32) -> OneNode {
     let roads: Vec<usize> = roads.iter().copied().filter(|&r| ok[r]).collect();
     let from = joins.start_seeds(net, s, f, roads.iter().copied());
     let to = joins.goal_seeds(net, s, f, |r| ok[r]);
-    let starts = undominated_within(net, &p.reversed, &from, false, |_| true, SEARCH_BUDGET);
-    let goals = undominated_within(net, &p.reversed, &to, true, |_| true, SEARCH_BUDGET);
-    // Joins whose way along their stretch (to a goal's join beyond them) the own roads (joins
-    // at this node) do not match by reaching the stretch's first node (or, on a two-way road,
-    // its last) and going along: where that node has copies for turn restrictions it may not
-    // be left along the road, so the join stays.
-    let own: Vec<(u32, f64)> =
-        from.iter().filter(|x| joins.starts[x.2].is_some_and(|j| j.p == s)).map(|x| (x.0, x.1)).collect();
-    let bound = roads.iter().filter_map(|&r| joins.starts[r]).map(|j| f * dist(s, j.p)).fold(0.0, f64::max);
-    let reach = costs_within(net, &own, bound, SEARCH_BUDGET);
+    // Every seed's leg is clear: which of them no other beats, and each node's cost from the
+    // start through them, by one sweep of the hierarchy each way (exact, with no budget).
+    let (starts, reach) = undominated_swept(net, &p.reversed, hierarchy, &from, false);
+    let (goals, _) = undominated_swept(net, &p.reversed, hierarchy, &to, true);
+    // Joins whose way along their stretch (to a goal's join beyond them on the same stretch)
+    // the network does not match from the start (through any seed) by reaching the stretch's
+    // first node (or, on a two-way road, either end) and going along: where that node has
+    // copies for turn restrictions it may not be left along the road, so it matches nothing.
     let mut along_joins = Vec::new();
     for &r in &roads {
         let Some(j) = joins.starts[r] else { continue };
         let cost = f * dist(s, j.p);
         let chain = net.chain(r);
         let (a, b) = (chain[j.k], chain[j.k + 1]);
-        let matched = |x: u32| {
-            net.copies(x).is_empty() && reach.get(&x).is_some_and(|&c| c + dist(net.nodes()[x as usize], j.p) <= cost)
-        };
-        if matched(a) && (net.is_oneway(r) || matched(b)) {
+        let matched =
+            |x: u32| net.copies(x).is_empty() && reach[x as usize] + dist(net.nodes()[x as usize], j.p) <= cost;
+        if matched(a) || (!net.is_oneway(r) && matched(b)) {
             continue;
         }
         along_joins.push(AlongJoin { road: r as u32, k: j.k as u32, t: j.t, p: [j.p.x, j.p.y], cost });
     }
-    (starts.iter().map(saved).collect(), goals.iter().map(saved).collect(), along_joins)
+    OneNode {
+        from: hierarchy.0.label(&costs_of(&starts), true),
+        to: hierarchy.0.label(&costs_of(&goals), false),
+        starts: starts.iter().map(saved).collect(),
+        goals: goals.iter().map(saved).collect(),
+        along: along_joins,
+    }
 }
 
 impl RoadsPlanner {
@@ -344,13 +407,21 @@ impl RoadsPlanner {
     ) -> Option<PlanResult> {
         let (prepared, ch) = (self.node_joins.as_ref()?, self.ch.as_ref()?);
         let (&vs, &vg) = (self.node_at.get(&key(s))?, self.node_at.get(&key(g))?);
-        let ((sources, _, alongs), (_, targets, _)) = (prepared.of(vs)?, prepared.of(vg)?);
+        let (from, to) = (prepared.of(vs)?, prepared.of(vg)?);
+        let (sources, targets, alongs) = (from.starts, to.goals, from.along);
         let (net, f) = (&self.net, self.factor);
-        let (found, settled) = ch.query_counted(&costs_of(&sources), &costs_of(&targets));
+        // The two labels met: the search of the hierarchy, done at preparation.
+        let found = ch.meet_labels(from.from, to.to);
+        let settled = from.from.len() + to.to.len();
         let secs = || t0.elapsed().as_secs_f64();
         let found = found.and_then(|(c, path)| {
             // The connectors: the cheapest seed at each end of the path.
-            Some((c, cheapest_road_at(&sources, path[0])?, cheapest_road_at(&targets, path[path.len() - 1])?, path))
+            Some((
+                c,
+                cheapest_road_at(unsaved(sources), path[0])?,
+                cheapest_road_at(unsaved(targets), path[path.len() - 1])?,
+                path,
+            ))
         });
         // Along one stretch: the cheapest way whose goal leg is clear, while it can beat the
         // search (on a tie the way along wins, as when every road is joined at query time).
@@ -385,5 +456,49 @@ impl RoadsPlanner {
         };
         let (via, legs) = joined_legs(&pts);
         Some(PlanResult::found(via, cost, legs, settled, secs()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use viaplan_map::{Map, Road};
+
+    /// Lists that do not fit the network or the hierarchy (as a foreign or doctored file could
+    /// hold, its checksum right) are refused before a query reads a path from them.
+    #[test]
+    fn lists_that_do_not_fit_are_refused() {
+        let c = |x: f64, y: f64| Coord { x, y };
+        let roads: Vec<Road> = (0..4)
+            .flat_map(|i| {
+                let x = f64::from(i) * 10.0;
+                [
+                    Road { points: vec![c(x, 0.0), c(x, 15.0), c(x, 30.0)], ..Road::default() },
+                    Road { points: vec![c(0.0, x), c(15.0, x), c(30.0, x)], oneway: i == 1, ..Road::default() },
+                ]
+            })
+            .collect();
+        let map = Map { roads, ..Map::default() };
+        let options = crate::RoadsOptions { node_joins: true, ..Default::default() };
+        let p = RoadsPlanner::new(&map, &options).expect("prepare");
+        let joins = p.node_joins.clone().expect("node joins");
+        assert!(joins.fits(&p));
+        let busiest = (0..joins.kept.len()).max_by_key(|&v| joins.from.get(v).len()).expect("a node");
+        let at = joins.from.offsets[busiest] as usize;
+        assert!(joins.from.get(busiest).len() >= 3, "a label to spoil");
+        let spoilt: Vec<Box<dyn Fn(&mut NodeJoins)>> = vec![
+            Box::new(|j| j.from.items[at].node = u32::MAX - 1),
+            Box::new(|j| j.from.items.swap(at, at + 1)),
+            Box::new(|j| j.from.items[at + 1].node = j.from.items[at].node),
+            Box::new(|j| j.to.items = j.from.items.clone()),
+            Box::new(|j| j.from.offsets[1] = u32::MAX),
+            Box::new(|j| j.starts.items[0].2 = u32::MAX),
+            Box::new(|j| j.kept.push(true)),
+        ];
+        for (k, spoil) in spoilt.iter().enumerate() {
+            let mut bad = joins.clone();
+            spoil(&mut bad);
+            assert!(!bad.fits(&p), "spoilt list {k} was taken");
+        }
     }
 }

@@ -11,6 +11,7 @@ use std::cell::RefCell;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use viaplan_graph::RoadNetwork;
+use viaplan_search::{ContractionHierarchy, Sweep};
 
 /// The network's edges reversed (CSR): for each node, the nodes with an edge to it and the
 /// edge's length. Rebuilt at preparation and at loading (not saved).
@@ -59,8 +60,8 @@ pub(crate) fn costs_of(seeds: &[Seed]) -> Vec<(u32, f64)> {
 
 /// The road of the cheapest seed at node `v` (ties to the smaller road), the connector a path
 /// found from these seeds starts (or ends) by.
-pub(crate) fn cheapest_road_at(seeds: &[Seed], v: u32) -> Option<usize> {
-    seeds.iter().filter(|x| x.0 == v).min_by(|p, q| p.1.total_cmp(&q.1).then(p.2.cmp(&q.2))).map(|x| x.2)
+pub(crate) fn cheapest_road_at(seeds: impl IntoIterator<Item = Seed>, v: u32) -> Option<usize> {
+    seeds.into_iter().filter(|x| x.0 == v).min_by(|p, q| p.1.total_cmp(&q.1).then(p.2.cmp(&q.2))).map(|x| x.2)
 }
 
 thread_local! {
@@ -163,4 +164,50 @@ pub(crate) fn undominated_within(
         }
         kept
     })
+}
+
+/// [`undominated`] for seeds whose legs are all clear, from the costs of one one-to-all sweep
+/// of the hierarchy (no search settling the network node by node): a seed is kept when no way
+/// over the network arrives at its node as cheaply (the cheapest neighbour's cost plus the
+/// edge) and no other seed there is cheaper (or as cheap and listed first), which is the
+/// Dijkstra's rule; kept in the order the Dijkstra settles them. Also returns every node's
+/// cost from the seeds (to the goal through them when `backward`). The costs a sweep sums over
+/// shortcuts may differ from the Dijkstra's in the last bits, so a seed that ties a way over
+/// the network to rounding may go either way: either keeps the least cost, to rounding.
+pub(crate) fn undominated_swept(
+    net: &RoadNetwork,
+    rev: &ReverseNetwork,
+    (ch, sweep): (&ContractionHierarchy, &Sweep),
+    seeds: &[Seed],
+    backward: bool,
+) -> (Vec<Seed>, Vec<f64>) {
+    let seeded = costs_of(seeds);
+    let d = if backward { sweep.costs_to(ch, &seeded) } else { sweep.costs_from(ch, &seeded) };
+    // The cheapest way over the network onto `v` (forward) or on from it (backward).
+    let arrival = |v: u32| -> f64 {
+        if backward {
+            net.out_edges(v as usize).map(|(w, len)| len + d[w as usize]).fold(f64::INFINITY, f64::min)
+        } else {
+            rev.in_edges(v as usize).iter().map(|&(w, len)| d[w as usize] + len).fold(f64::INFINITY, f64::min)
+        }
+    };
+    // Seeds by (node, cost, place): the first of each node is the only one that may stay.
+    let mut order: Vec<u32> = (0..seeds.len() as u32).collect();
+    order.sort_unstable_by(|&a, &b| {
+        let (x, y) = (&seeds[a as usize], &seeds[b as usize]);
+        x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)).then(a.cmp(&b))
+    });
+    let mut kept: Vec<u32> = Vec::new();
+    for (k, &i) in order.iter().enumerate() {
+        let x = &seeds[i as usize];
+        let first = k == 0 || seeds[order[k - 1] as usize].0 != x.0;
+        if first && x.1 < arrival(x.0) {
+            kept.push(i);
+        }
+    }
+    kept.sort_unstable_by(|&a, &b| {
+        let (x, y) = (&seeds[a as usize], &seeds[b as usize]);
+        x.1.total_cmp(&y.1).then(x.0.cmp(&y.0)).then(a.cmp(&b))
+    });
+    (kept.into_iter().map(|i| seeds[i as usize]).collect(), d)
 }

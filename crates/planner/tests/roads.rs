@@ -340,3 +340,25 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn node_joins_beyond_the_memory_limit_say_what_they_need() {
+    // A grid of streets: every node joins every road.
+    let roads: Vec<Road> = (0..6)
+        .flat_map(|i| {
+            let x = f64::from(i) * 10.0;
+            [
+                Road { points: vec![c(x, 0.0), c(x, 25.0), c(x, 50.0)], ..Road::default() },
+                Road { points: vec![c(0.0, x), c(25.0, x), c(50.0, x)], ..Road::default() },
+            ]
+        })
+        .collect();
+    let map = Map { roads, ..Map::default() };
+    let tight = RoadsOptions { node_joins: true, memory_limit: Some(2_000), ..Default::default() };
+    let e = RoadsPlanner::new(&map, &tight).expect_err("too big");
+    let text = e.to_string();
+    assert!(text.contains("prepared joins of its") && text.contains("more than the 2.0 KiB allowed"), "{text}");
+    assert!(text.contains("leave out --node-joins"), "{text}");
+    let roomy = RoadsOptions { node_joins: true, memory_limit: Some(1 << 30), ..Default::default() };
+    assert!(RoadsPlanner::new(&map, &roomy).is_ok());
+}

@@ -255,7 +255,9 @@ impl ContractionHierarchy {
                     this.relax(head(arc, forward), d + arc.weight, a);
                 }
             }
-            let found = best.map(|(cost, meet)| (cost, self.path_through(meet, &fwd.parent, &bwd.parent)));
+            let found = best.map(|(cost, meet)| {
+                (cost, self.path_through(meet, |v| fwd.parent[v as usize], |v| bwd.parent[v as usize]))
+            });
             fwd.reset();
             bwd.reset();
             (found, settled)
@@ -266,18 +268,99 @@ impl ContractionHierarchy {
     /// met with a [`ContractionHierarchy::backward`] search by [`ContractionHierarchy::meet`].
     /// Searching the two halves apart lets a caller redo one side only when its seeds change.
     pub fn forward(&self, sources: &[(u32, f64)]) -> UpwardSearch {
-        self.upward(sources, true, true)
+        self.upward(sources, true, Space::Stalled)
     }
 
     /// The upward search backward from `targets` (node, cost from it on).
     pub fn backward(&self, targets: &[(u32, f64)]) -> UpwardSearch {
-        self.upward(targets, false, true)
+        self.upward(targets, false, Space::Stalled)
     }
 
     /// The whole upward search space of `seeds` with exact costs on it (no stalling), as a
     /// one-to-all sweep needs: forward, or backward from targets.
     pub(crate) fn upward_space(&self, seeds: &[(u32, f64)], forward: bool) -> UpwardSearch {
-        self.upward(seeds, forward, false)
+        self.upward(seeds, forward, Space::Exact)
+    }
+
+    /// The upward search from `seeds` (forward, or backward from targets) kept to answer
+    /// queries later, with no search: the nodes it settles, by node, each with its cost and the
+    /// arc it was reached by, leaving out those a node above reaches more cheaply (stalled: no
+    /// shortest up-down path meets there). Two labels meet in
+    /// [`ContractionHierarchy::meet_labels`].
+    ///
+    /// ```
+    /// use petgraph::graph::DiGraph;
+    /// use petgraph::visit::EdgeRef;
+    /// use viaplan_search::ContractionHierarchy;
+    /// let g = DiGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (0, 2, 3.0), (2, 3, 1.0)]);
+    /// let ch = ContractionHierarchy::build(&g, |e| *e.weight());
+    /// let (from, to) = (ch.label(&[(0, 0.0)], true), ch.label(&[(3, 0.5)], false));
+    /// assert_eq!(ch.meet_labels(&from, &to), Some((3.5, vec![0, 1, 2, 3])));
+    /// let (back, home) = (ch.label(&[(3, 0.0)], true), ch.label(&[(0, 0.0)], false));
+    /// assert_eq!(ch.meet_labels(&back, &home), None); // one way
+    /// assert!(ch.is_label(&from, true) && ch.is_label(&to, false));
+    /// ```
+    pub fn label(&self, seeds: &[(u32, f64)], forward: bool) -> Vec<LabelEntry> {
+        let mut entries: Vec<LabelEntry> = self
+            .upward(seeds, forward, Space::Pruned)
+            .reached
+            .into_iter()
+            .map(|(node, cost, arc)| LabelEntry { node, arc, cost })
+            .collect();
+        entries.sort_unstable_by_key(|e| e.node);
+        entries
+    }
+
+    /// The cheapest path through a forward label and a backward one (see
+    /// [`ContractionHierarchy::label`]): the cost and the nodes along it, unpacked, as
+    /// [`ContractionHierarchy::query`] from the labels' seeds gives (ties to the smaller meeting
+    /// node). One merge of the two sorted lists.
+    pub fn meet_labels(&self, fwd: &[LabelEntry], bwd: &[LabelEntry]) -> Option<(f64, Vec<u32>)> {
+        let (mut i, mut j) = (0, 0);
+        let mut best: Option<(f64, u32)> = None;
+        while i < fwd.len() && j < bwd.len() {
+            let (a, b) = (&fwd[i], &bwd[j]);
+            match a.node.cmp(&b.node) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => {
+                    let c = a.cost + b.cost;
+                    if best.is_none_or(|(x, _)| c < x) {
+                        best = Some((c, a.node));
+                    }
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+        let arc_in =
+            |label: &[LabelEntry], v: u32| label.binary_search_by_key(&v, |e| e.node).map_or(NONE, |k| label[k].arc);
+        best.map(|(cost, meet)| (cost, self.path_through(meet, |v| arc_in(fwd, v), |v| arc_in(bwd, v))))
+    }
+
+    /// Whether `label` could be one of this hierarchy's labels (forward or backward): sorted by
+    /// node, each node once and in range, each arc one of the hierarchy's arcs into the node
+    /// (out of it, backward) from another node of the label. A label read from a file is
+    /// checked before it is used, since a bad one could send a path round in circles.
+    pub fn is_label(&self, label: &[LabelEntry], forward: bool) -> bool {
+        let n = self.node_count() as u32;
+        label.windows(2).all(|w| w[0].node < w[1].node)
+            && label.iter().all(|e| {
+                e.node < n
+                    && !e.cost.is_nan()
+                    && (e.arc == NONE
+                        || self.arcs.get(e.arc as usize).is_some_and(|a| {
+                            let (head, tail) = if forward { (a.to, a.from) } else { (a.from, a.to) };
+                            // Up the hierarchy: listed among its tail's upward arcs (its head's
+                            // downward ones, backward).
+                            let (off, list) =
+                                if forward { (&self.up_off, &self.up) } else { (&self.down_off, &self.down) };
+                            let listed = off.get(tail as usize..tail as usize + 2).is_some_and(|r| {
+                                list.get(r[0] as usize..r[1] as usize).is_some_and(|l| l.contains(&e.arc))
+                            });
+                            head == e.node && listed && label.binary_search_by_key(&tail, |x| x.node).is_ok()
+                        }))
+            })
     }
 
     /// The cheapest path through the two searches: cost and nodes, unpacked (ties to the
@@ -315,7 +398,8 @@ impl ContractionHierarchy {
                     }
                 }
             }
-            let found = best.map(|(cost, meet)| (cost, self.path_through(meet, front, back)));
+            let found =
+                best.map(|(cost, meet)| (cost, self.path_through(meet, |v| front[v as usize], |v| back[v as usize])));
             for &(v, _, _) in &bwd.reached {
                 back[v as usize] = NONE;
                 back_cost[v as usize] = f64::INFINITY;
@@ -330,11 +414,11 @@ impl ContractionHierarchy {
     /// The path through `meet`, unpacked: the forward half's arcs from a seed up to it (`front`:
     /// per node, the arc the forward search reached it by), then the backward half's down to a
     /// target (`back`). A node either search reached has arcs leading back to one of its seeds.
-    fn path_through(&self, meet: u32, front: &[u32], back: &[u32]) -> Vec<u32> {
+    fn path_through(&self, meet: u32, front: impl Fn(u32) -> u32, back: impl Fn(u32) -> u32) -> Vec<u32> {
         let mut arcs_fwd = Vec::new();
         let mut v = meet;
-        while front[v as usize] != NONE {
-            let a = front[v as usize];
+        while front(v) != NONE {
+            let a = front(v);
             arcs_fwd.push(a);
             v = self.arcs[a as usize].from;
         }
@@ -344,8 +428,8 @@ impl ContractionHierarchy {
             self.unpack(a, &mut path);
         }
         let mut v = meet;
-        while back[v as usize] != NONE {
-            let a = back[v as usize];
+        while back(v) != NONE {
+            let a = back(v);
             self.unpack(a, &mut path);
             v = self.arcs[a as usize].to;
         }
@@ -368,7 +452,8 @@ impl ContractionHierarchy {
     /// above it is settled but not expanded (its cost may be too high, never too low, and no
     /// shortest up-down path needs it). Only the nodes reached are touched (a thread's scratch
     /// arrays are reused), so a query costs what it settles, not the graph's size.
-    fn upward(&self, seeds: &[(u32, f64)], forward: bool, stall: bool) -> UpwardSearch {
+    fn upward(&self, seeds: &[(u32, f64)], forward: bool, space: Space) -> UpwardSearch {
+        let stall = space != Space::Exact;
         let n = self.node_count();
         let (off, lists, stall_off, stall_lists) = if forward {
             (&self.up_off, &self.up, &self.down_off, &self.down)
@@ -406,7 +491,6 @@ impl ContractionHierarchy {
                     continue;
                 }
                 done[v as usize] = true;
-                reached.push((v, d, parent[v as usize]));
                 let stalled = stall
                     && stall_lists[stall_off[v as usize] as usize..stall_off[v as usize + 1] as usize].iter().any(
                         |&a| {
@@ -414,6 +498,9 @@ impl ContractionHierarchy {
                             dist[if forward { arc.from } else { arc.to } as usize] + arc.weight < d
                         },
                     );
+                if !stalled || space == Space::Stalled {
+                    reached.push((v, d, parent[v as usize]));
+                }
                 if stalled {
                     continue;
                 }
@@ -439,6 +526,29 @@ impl ContractionHierarchy {
             UpwardSearch { reached }
         })
     }
+}
+
+/// What an upward search keeps of the nodes it settles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Space {
+    /// No stalling: every node at its exact cost (a one-to-all sweep's upward half).
+    Exact,
+    /// Stall-on-demand, the stalled nodes kept (their costs may be too high).
+    Stalled,
+    /// Stall-on-demand, the stalled nodes left out.
+    Pruned,
+}
+
+/// One entry of a label ([`ContractionHierarchy::label`]): a node the upward search settled,
+/// its cost and the arc it was reached by.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LabelEntry {
+    /// The node.
+    pub node: u32,
+    /// The arc the search reached it by (none for a seed).
+    arc: u32,
+    /// Its cost from the seeds (to the targets, backward).
+    pub cost: f64,
 }
 
 /// One half of a contraction hierarchy query: what its upward search settled (node, cost,

@@ -9,7 +9,7 @@ mod landmarks;
 mod sweep;
 
 pub use astar::{SearchOutcome, astar, astar_filtered, astar_filtered_within};
-pub use ch::{ContractionHierarchy, UpwardSearch};
+pub use ch::{ContractionHierarchy, LabelEntry, UpwardSearch};
 pub use filter::{EdgeFilter, NoFilter};
 pub use hub_labels::HubLabels;
 pub use landmarks::{Landmarks, costs_from};

@@ -45,6 +45,20 @@ proptest! {
         // The two halves searched apart (stalled) and met give the same cost.
         let met = ch.meet(&ch.forward(&s), &ch.backward(&t));
         prop_assert_eq!(met.map(|g| g.0), want);
+        // So do the two labels, kept and met with no search, and their path is as real.
+        let (from, to) = (ch.label(&s, true), ch.label(&t, false));
+        prop_assert!(ch.is_label(&from, true) && ch.is_label(&to, false));
+        let labelled = ch.meet_labels(&from, &to);
+        prop_assert_eq!(labelled.as_ref().map(|g| g.0), want);
+        if let Some((cost, path)) = &labelled {
+            let first = s.iter().filter(|x| x.0 == path[0]).map(|x| x.1).reduce(f64::min);
+            let last = t.iter().filter(|x| x.0 == *path.last().unwrap_or(&u32::MAX)).map(|x| x.1).reduce(f64::min);
+            let mut total = first.unwrap_or(f64::NAN) + last.unwrap_or(f64::NAN);
+            for w in path.windows(2) {
+                total += g.edges_connecting(NodeIndex::new(w[0] as usize), NodeIndex::new(w[1] as usize)).map(|e| *e.weight()).fold(f64::INFINITY, f64::min);
+            }
+            prop_assert!((total - cost).abs() < 1e-9, "label path {:?} costs {} vs {}", path, total, cost);
+        }
         if let Some((cost, path)) = got {
             // A real path: a source first, a target last, every step an edge; its cost adds up.
             let cheapest = |list: &[(u32, f64)], v: u32| list.iter().filter(|x| x.0 == v).map(|x| x.1).reduce(f64::min);
