@@ -486,7 +486,8 @@ mod tests {
         let busiest = (0..joins.kept.len()).max_by_key(|&v| joins.from.get(v).len()).expect("a node");
         let at = joins.from.offsets[busiest] as usize;
         assert!(joins.from.get(busiest).len() >= 3, "a label to spoil");
-        let spoilt: Vec<Box<dyn Fn(&mut NodeJoins)>> = vec![
+        type Spoil = Box<dyn Fn(&mut NodeJoins)>;
+        let spoilt: Vec<Spoil> = vec![
             Box::new(|j| j.from.items[at].node = u32::MAX - 1),
             Box::new(|j| j.from.items.swap(at, at + 1)),
             Box::new(|j| j.from.items[at + 1].node = j.from.items[at].node),
