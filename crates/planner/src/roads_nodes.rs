@@ -486,7 +486,7 @@ mod tests {
         let busiest = (0..joins.kept.len()).max_by_key(|&v| joins.from.get(v).len()).expect("a node");
         let at = joins.from.offsets[busiest] as usize;
         assert!(joins.from.get(busiest).len() >= 3, "a label to spoil");
-        type Spoil = Box<dyn Fn(&mut NodeJoins)>;
+        type Spoil<'a> = Box<dyn Fn(&mut NodeJoins) + 'a>;
         let spoilt: Vec<Spoil> = vec![
             Box::new(|j| j.from.items[at].node = u32::MAX - 1),
             Box::new(|j| j.from.items.swap(at, at + 1)),
