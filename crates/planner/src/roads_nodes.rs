@@ -487,7 +487,7 @@ mod tests {
         let at = joins.from.offsets[busiest] as usize;
         assert!(joins.from.get(busiest).len() >= 3, "a label to spoil");
         type Spoil<'a> = Box<dyn Fn(&mut NodeJoins) + 'a>;
-        let spoilt: Vec<Spoil> = vec![
+        let spoilt: Vec<Spoil<'_>> = vec![
             Box::new(|j| j.from.items[at].node = u32::MAX - 1),
             Box::new(|j| j.from.items.swap(at, at + 1)),
             Box::new(|j| j.from.items[at + 1].node = j.from.items[at].node),
