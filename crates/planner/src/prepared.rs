@@ -181,20 +181,28 @@ impl Prepared {
     /// # Errors
     /// [`PlanError::PreparedFile`] if the planner could not be encoded (it always can).
     pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
-        let payload = bincode::serde::encode_to_vec(PayloadRef { map: &self.map, planner: &self.planner }, config())
-            .map_err(|e| bad(format!("could not encode the planner: {e}")))?;
+        let (head, payload) = self.encoded()?;
         let mut out = Vec::with_capacity(HEADER + payload.len());
-        out.extend_from_slice(&PREPARED_MAGIC);
-        out.extend_from_slice(&PREPARED_VERSION.to_le_bytes());
-        out.extend_from_slice(&padded(self.planner.name()));
-        out.extend_from_slice(&padded(env!("CARGO_PKG_VERSION")));
-        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        let crc = checksum(&out, &payload);
-        out.extend_from_slice(&crc.to_le_bytes());
-        out.extend_from_slice(&[0; 4]);
-        debug_assert_eq!(out.len(), HEADER);
+        out.extend_from_slice(&head);
         out.extend_from_slice(&payload);
         Ok(out)
+    }
+
+    /// The header and the payload, apart (a file is written from them without a third copy).
+    fn encoded(&self) -> Result<(Vec<u8>, Vec<u8>), PlanError> {
+        let payload = bincode::serde::encode_to_vec(PayloadRef { map: &self.map, planner: &self.planner }, config())
+            .map_err(|e| bad(format!("could not encode the planner: {e}")))?;
+        let mut head = Vec::with_capacity(HEADER);
+        head.extend_from_slice(&PREPARED_MAGIC);
+        head.extend_from_slice(&PREPARED_VERSION.to_le_bytes());
+        head.extend_from_slice(&padded(self.planner.name()));
+        head.extend_from_slice(&padded(env!("CARGO_PKG_VERSION")));
+        head.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        let crc = checksum(&head, &payload);
+        head.extend_from_slice(&crc.to_le_bytes());
+        head.extend_from_slice(&[0; 4]);
+        debug_assert_eq!(head.len(), HEADER);
+        Ok((head, payload))
     }
 
     /// Reads a prepared file's bytes. Everything is checked before it is used: the magic, the
@@ -273,12 +281,15 @@ impl Prepared {
     /// # Errors
     /// [`PlanError::PreparedFile`] naming the path when it cannot be written.
     pub fn write(&self, path: impl AsRef<Path>) -> Result<(), PlanError> {
+        use std::io::Write;
         let path = path.as_ref();
-        let bytes = self.to_bytes()?;
-        std::fs::write(path, bytes).map_err(|e| PlanError::PreparedFile {
+        let (head, payload) = self.encoded()?;
+        let cannot = |e: std::io::Error| PlanError::PreparedFile {
             path: Some(path.display().to_string()),
             problem: format!("cannot write: {e}"),
-        })
+        };
+        let mut file = std::fs::File::create(path).map_err(cannot)?;
+        file.write_all(&head).and_then(|()| file.write_all(&payload)).map_err(cannot)
     }
 
     /// Reads a file written by [`Prepared::write`].

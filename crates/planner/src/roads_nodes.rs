@@ -63,21 +63,17 @@ struct Lists<T> {
 }
 
 impl<T> Default for Lists<T> {
+    /// No node's list yet.
     fn default() -> Self {
-        Lists { offsets: Vec::new(), items: Vec::new() }
+        Lists { offsets: vec![0], items: Vec::new() }
     }
 }
 
 impl<T> Lists<T> {
-    fn from_parts(parts: Vec<Vec<T>>) -> Self {
-        let mut offsets = Vec::with_capacity(parts.len() + 1);
-        offsets.push(0u32);
-        let mut items = Vec::with_capacity(parts.iter().map(Vec::len).sum());
-        for p in parts {
-            items.extend(p);
-            offsets.push(items.len() as u32);
-        }
-        Lists { offsets, items }
+    /// Appends the next node's list.
+    fn push(&mut self, list: Vec<T>) {
+        self.items.extend(list);
+        self.offsets.push(self.items.len() as u32);
     }
 
     fn get(&self, v: usize) -> &[T] {
@@ -222,57 +218,61 @@ impl NodeJoins {
         let (done, bytes, over) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
         let projected = |bytes: usize, done: usize| (bytes as f64 / done.max(1) as f64 * f64::from(count)) as usize;
         // A node over the limit drops its lists as soon as they are found, so they never add
-        // up in memory.
-        let per: Vec<(OneNode, bool)> = (0..count)
-            .into_par_iter()
-            .map(|v| {
-                if over.load(Ordering::Relaxed) {
-                    return Default::default();
-                }
-                let lists =
-                    if net.original(v) == v { one_node(p, (ch, sweep), faces.as_ref(), v) } else { Default::default() };
-                let keep = lists.starts.len() + lists.goals.len() + lists.along.len() <= NODE_LIMIT;
-                let lists = if keep { lists } else { OneNode::default() };
-                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-                let b = bytes.fetch_add(lists.bytes(), Ordering::Relaxed) + lists.bytes();
-                if k >= 256.min(count as usize) && projected(b, k) > max_bytes {
-                    over.store(true, Ordering::Relaxed);
-                }
-                (lists, keep)
-            })
-            .collect();
-        if over.load(Ordering::Relaxed) {
-            let needed = projected(bytes.load(Ordering::Relaxed), done.load(Ordering::Relaxed));
-            return Err(PlanError::Unsupported {
-                planner: "roads",
-                reason: format!(
-                    "the prepared joins of its {count} road nodes would need about {}, more than the {} allowed \
-                     (leave out --node-joins)",
-                    viaplan_graph::human_bytes(needed),
-                    viaplan_graph::human_bytes(max_bytes)
-                ),
-            });
+        // up in memory; the nodes go in chunks, each chunk's lists moved into the joins before
+        // the next is found, so the lists are held once and a chunk twice.
+        let mut joins = NodeJoins::default();
+        let mut first = 0;
+        while first < count {
+            let last = count.min(first + CHUNK);
+            let per: Vec<(OneNode, bool)> = (first..last)
+                .into_par_iter()
+                .map(|v| {
+                    if over.load(Ordering::Relaxed) {
+                        return Default::default();
+                    }
+                    let lists = if net.original(v) == v {
+                        one_node(p, (ch, sweep), faces.as_ref(), v)
+                    } else {
+                        Default::default()
+                    };
+                    let keep = lists.starts.len() + lists.goals.len() + lists.along.len() <= NODE_LIMIT;
+                    let lists = if keep { lists } else { OneNode::default() };
+                    let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    let b = bytes.fetch_add(lists.bytes(), Ordering::Relaxed) + lists.bytes();
+                    if k >= 256.min(count as usize) && projected(b, k) > max_bytes {
+                        over.store(true, Ordering::Relaxed);
+                    }
+                    (lists, keep)
+                })
+                .collect();
+            if over.load(Ordering::Relaxed) {
+                let needed = projected(bytes.load(Ordering::Relaxed), done.load(Ordering::Relaxed));
+                return Err(PlanError::Unsupported {
+                    planner: "roads",
+                    reason: format!(
+                        "the prepared joins of its {count} road nodes would need about {}, more than the {} \
+                         allowed (leave out --node-joins)",
+                        viaplan_graph::human_bytes(needed),
+                        viaplan_graph::human_bytes(max_bytes)
+                    ),
+                });
+            }
+            for (one, keep) in per {
+                joins.kept.push(keep);
+                joins.starts.push(one.starts);
+                joins.goals.push(one.goals);
+                joins.along.push(one.along);
+                joins.from.push(one.from);
+                joins.to.push(one.to);
+            }
+            first = last;
         }
-        let (mut starts, mut goals, mut along, mut kept) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let (mut from, mut to) = (Vec::new(), Vec::new());
-        for (one, keep) in per {
-            kept.push(keep);
-            starts.push(one.starts);
-            goals.push(one.goals);
-            along.push(one.along);
-            from.push(one.from);
-            to.push(one.to);
-        }
-        Ok(NodeJoins {
-            starts: Lists::from_parts(starts),
-            goals: Lists::from_parts(goals),
-            along: Lists::from_parts(along),
-            from: Lists::from_parts(from),
-            to: Lists::from_parts(to),
-            kept,
-        })
+        Ok(joins)
     }
 }
+
+/// Nodes whose joins are found at once (in parallel) before they are moved into the lists.
+const CHUNK: u32 = 2048;
 
 /// The position of every node that is no copy, for finding a query point's node.
 pub(crate) fn node_index(p: &RoadsPlanner) -> HashMap<(u64, u64), u32> {
