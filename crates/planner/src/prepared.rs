@@ -136,6 +136,26 @@ struct PayloadRef<'a> {
     planner: &'a PreparedPlanner,
 }
 
+/// A writer that counts and checksums what passes through it.
+struct Checksummed<'a, W> {
+    to: &'a mut W,
+    crc: crc32fast::Hasher,
+    len: u64,
+}
+
+impl<W: std::io::Write> std::io::Write for Checksummed<'_, W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.to.write(buf)?;
+        self.crc.update(&buf[..n]);
+        self.len += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.to.flush()
+    }
+}
+
 #[derive(serde::Deserialize)]
 struct Payload {
     map: Map,
@@ -181,28 +201,35 @@ impl Prepared {
     /// # Errors
     /// [`PlanError::PreparedFile`] if the planner could not be encoded (it always can).
     pub fn to_bytes(&self) -> Result<Vec<u8>, PlanError> {
-        let (head, payload) = self.encoded()?;
-        let mut out = Vec::with_capacity(HEADER + payload.len());
-        out.extend_from_slice(&head);
+        let payload = bincode::serde::encode_to_vec(self.payload(), config())
+            .map_err(|e| bad(format!("could not encode the planner: {e}")))?;
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(&payload);
+        let mut out = self.header(payload.len() as u64, &crc);
         out.extend_from_slice(&payload);
         Ok(out)
     }
 
-    /// The header and the payload, apart (a file is written from them without a third copy).
-    fn encoded(&self) -> Result<(Vec<u8>, Vec<u8>), PlanError> {
-        let payload = bincode::serde::encode_to_vec(PayloadRef { map: &self.map, planner: &self.planner }, config())
-            .map_err(|e| bad(format!("could not encode the planner: {e}")))?;
+    fn payload(&self) -> PayloadRef<'_> {
+        PayloadRef { map: &self.map, planner: &self.planner }
+    }
+
+    /// The header before a payload of `len` bytes whose CRC so far is `payload_crc`.
+    fn header(&self, len: u64, payload_crc: &crc32fast::Hasher) -> Vec<u8> {
         let mut head = Vec::with_capacity(HEADER);
         head.extend_from_slice(&PREPARED_MAGIC);
         head.extend_from_slice(&PREPARED_VERSION.to_le_bytes());
         head.extend_from_slice(&padded(self.planner.name()));
         head.extend_from_slice(&padded(env!("CARGO_PKG_VERSION")));
-        head.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        let crc = checksum(&head, &payload);
-        head.extend_from_slice(&crc.to_le_bytes());
+        head.extend_from_slice(&len.to_le_bytes());
+        // The checksum of `checksum`: these 52 bytes, then the payload.
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(&head);
+        crc.combine(payload_crc);
+        head.extend_from_slice(&crc.finalize().to_le_bytes());
         head.extend_from_slice(&[0; 4]);
         debug_assert_eq!(head.len(), HEADER);
-        Ok((head, payload))
+        head
     }
 
     /// Reads a prepared file's bytes. Everything is checked before it is used: the magic, the
@@ -281,15 +308,23 @@ impl Prepared {
     /// # Errors
     /// [`PlanError::PreparedFile`] naming the path when it cannot be written.
     pub fn write(&self, path: impl AsRef<Path>) -> Result<(), PlanError> {
-        use std::io::Write;
+        use std::io::{Seek, Write};
         let path = path.as_ref();
-        let (head, payload) = self.encoded()?;
         let cannot = |e: std::io::Error| PlanError::PreparedFile {
             path: Some(path.display().to_string()),
             problem: format!("cannot write: {e}"),
         };
-        let mut file = std::fs::File::create(path).map_err(cannot)?;
-        file.write_all(&head).and_then(|()| file.write_all(&payload)).map_err(cannot)
+        // The payload goes straight to the file, counted and checksummed on the way (no copy
+        // of it in memory), after room for the header, which is written last: a file cut
+        // short while writing has no magic and is refused as not a prepared file.
+        let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(cannot)?);
+        file.write_all(&[0; HEADER]).map_err(cannot)?;
+        let mut out = Checksummed { to: &mut file, crc: crc32fast::Hasher::new(), len: 0 };
+        bincode::serde::encode_into_std_write(self.payload(), &mut out, config())
+            .map_err(|e| bad(format!("could not encode the planner: {e}")))?;
+        let head = self.header(out.len, &out.crc);
+        let mut file = file.into_inner().map_err(|e| cannot(e.into_error()))?;
+        file.rewind().and_then(|()| file.write_all(&head)).and_then(|()| file.flush()).map_err(cannot)
     }
 
     /// Reads a file written by [`Prepared::write`].

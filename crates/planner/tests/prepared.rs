@@ -38,6 +38,13 @@ fn round_trip(map: Map, name: &str, options: &PlannerOptions, queries: &[Query])
     );
     // Saving the loaded planner gives the same file: nothing is lost or reordered.
     assert_eq!(loaded.to_bytes().expect("encode again"), bytes, "{name}: the file is not stable");
+    // A file written (streamed, its header last) holds these very bytes, and reads back.
+    let path = std::env::temp_dir().join(format!("viaplan-round-trip-{name}-{}.vpp", std::process::id()));
+    fresh.write(&path).expect("write");
+    let written = std::fs::read(&path).expect("read back");
+    assert!(written == bytes, "{name}: the written file differs from to_bytes");
+    assert_eq!(answers(&Prepared::read(&path).expect("read").planner, queries), a);
+    std::fs::remove_file(&path).ok();
     bytes.len()
 }
 
