@@ -323,7 +323,11 @@ impl Joins {
             }
             out
         };
-        Self::with(net, first, join(s, only.map(|o| o.0)), join(g, only.map(|o| o.1)))
+        let starts = join(s, only.map(|o| o.0));
+        // The same point with the same roads (a road node's own joins) is joined once.
+        let goals =
+            if s == g && only.is_none_or(|(a, b)| a == b) { starts.clone() } else { join(g, only.map(|o| o.1)) };
+        Self::with(net, first, starts, goals)
     }
 
     /// The joins given as (road, join), none to the other roads.

@@ -271,6 +271,10 @@ impl NodeJoins {
     }
 }
 
+/// From this many seeds on, a node's own roads are swept first, to leave out the seeds they
+/// beat before those seeds' legs are checked.
+const MANY_SEEDS: usize = 512;
+
 /// Nodes whose joins are found at once (in parallel) before they are moved into the lists.
 const CHUNK: u32 = 2048;
 
@@ -354,15 +358,33 @@ fn one_node(
         .unwrap_or_else(|| (0..net.road_count()).collect());
     // Those roads' joins, as at query time with the start and the goal both here.
     let joins = crate::roads::Joins::some(net, s, s, n + 2, Some((&roads, &roads)));
-    // The leg to a join is one segment for both ends: the roads whose leg is clear, each
-    // checked once (checking them all first keeps the blocked seeds out of the searches below).
-    let mut ok = vec![false; net.road_count()];
-    for &r in &roads {
-        ok[r] = joins.starts[r].is_some_and(|j| p.leg_from_clear(s, &cone, j.p));
-    }
-    let roads: Vec<usize> = roads.iter().copied().filter(|&r| ok[r]).collect();
-    let from = joins.start_seeds(net, s, f, roads.iter().copied());
-    let to = joins.goal_seeds(net, s, f, |r| ok[r]);
+    // The leg to a join is one segment for both ends, checked at most once per road, and only
+    // for a seed (or a way along) that could still matter: most far roads' seeds are beaten by
+    // the node's own roads over the network, whatever their legs (a seed the own roads reach
+    // as cheaply is dropped by the thinning below too, since the own roads' seeds take part).
+    let mut ok: Vec<Option<bool>> = vec![None; net.road_count()];
+    let mut clear =
+        |r: usize| *ok[r].get_or_insert_with(|| joins.starts[r].is_some_and(|j| p.leg_from_clear(s, &cone, j.p)));
+    let own = |r: usize| joins.starts[r].is_some_and(|j| j.p == s);
+    let (ch, sweep) = hierarchy;
+    let every_start = joins.start_seeds(net, s, f, roads.iter().copied());
+    let every_goal = joins.goal_seeds(net, s, f, |_| true);
+    // The own roads' costs take a sweep each way: worth it where many legs would be checked.
+    let own_costs = |seeds: &[Seed], forward: bool| {
+        let own_seeds: Vec<(u32, f64)> = seeds.iter().filter(|x| own(x.2)).map(|x| (x.0, x.1)).collect();
+        if seeds.len() < MANY_SEEDS {
+            vec![f64::INFINITY; net.node_count()]
+        } else if forward {
+            sweep.costs_from(ch, &own_seeds)
+        } else {
+            sweep.costs_to(ch, &own_seeds)
+        }
+    };
+    let (from_own, to_own) = (own_costs(&every_start, true), own_costs(&every_goal, false));
+    let from: Vec<Seed> =
+        every_start.into_iter().filter(|x| (own(x.2) || x.1 < from_own[x.0 as usize]) && clear(x.2)).collect();
+    let to: Vec<Seed> =
+        every_goal.into_iter().filter(|x| (own(x.2) || x.1 < to_own[x.0 as usize]) && clear(x.2)).collect();
     // Every seed's leg is clear: which of them no other beats, and each node's cost from the
     // start through them, by one sweep of the hierarchy each way (exact, with no budget).
     let (starts, reach) = undominated_swept(net, &p.reversed, hierarchy, &from, false);
@@ -379,7 +401,7 @@ fn one_node(
         let (a, b) = (chain[j.k], chain[j.k + 1]);
         let matched =
             |x: u32| net.copies(x).is_empty() && reach[x as usize] + dist(net.nodes()[x as usize], j.p) <= cost;
-        if matched(a) || (!net.is_oneway(r) && matched(b)) {
+        if matched(a) || (!net.is_oneway(r) && matched(b)) || !clear(r) {
             continue;
         }
         along_joins.push(AlongJoin { road: r as u32, k: j.k as u32, t: j.t, p: [j.p.x, j.p.y], cost });
