@@ -571,8 +571,12 @@ fn obstacle_table(
     );
     for (name, path) in &maps {
         let big = name.starts_with("random") || name.starts_with("maze") || name.starts_with("monaco");
+        // Queries of microseconds (the small maps) are timed over 30 rounds on both sides: with 3,
+        // this machine's drift moved their medians by half.
+        let small = ["v1000", "arena"].contains(&name.as_str());
+        let rounds = if small { "30" } else { "3" };
         let mut cmd = Command::new(bin.join("viaplan-bench"));
-        cmd.arg(path).args(["--spread", "40", "--repeat", if big { "1" } else { "3" }, "--query-repeat", "3"]);
+        cmd.arg(path).args(["--spread", "40", "--repeat", if big { "1" } else { "3" }, "--query-repeat", rounds]);
         let Some(v) = viaplan_bench(cmd)? else { continue };
         let p = match peer {
             Some(peer) => {
@@ -585,7 +589,7 @@ fn obstacle_table(
                     "polyanya",
                     &env,
                     &tmp.join(format!("{}.polyanya.json", name.replace(' ', "-"))),
-                    if big { "1" } else { "3" },
+                    if big { "1" } else { rounds },
                 )?
             }
             None => None,
