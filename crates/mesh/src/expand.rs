@@ -14,7 +14,7 @@
 use crate::mesh::{FaceKind, FreeMesh, Located, NONE};
 use geo::Coord;
 use std::collections::HashMap;
-use viaplan_geom::{FreeSpace, orient};
+use viaplan_geom::{FreeSpace, closest_on_segment, orient};
 
 /// A face entered across its edge `(a, b)`, `a` on the right and `b` on the left as seen from
 /// the viewpoint, with the window of directions from ray `r` (right) to ray `l` (left).
@@ -103,7 +103,8 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     fn out_of_reach(&self, a: u32, b: u32) -> bool {
         self.reach.is_finite() && {
             let m = self.mesh;
-            segment_distance(self.p, m.pos[a as usize], m.pos[b as usize]) > self.reach
+            let (_, c) = closest_on_segment(m.pos[a as usize], m.pos[b as usize], self.p);
+            (c.x - self.p.x).hypot(c.y - self.p.y) > self.reach
         }
     }
 
@@ -530,13 +531,4 @@ impl FreeMesh {
         e.run();
         Some(e.faces)
     }
-}
-
-/// The distance from `p` to the segment `a`-`b`.
-fn segment_distance(p: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> f64 {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    let (x, y) = (a.x + t * dx - p.x, a.y + t * dy - p.y);
-    x.hypot(y)
 }

@@ -369,22 +369,19 @@ fn one_node(
     let (ch, sweep) = hierarchy;
     let every_start = joins.start_seeds(net, s, f, roads.iter().copied());
     let every_goal = joins.goal_seeds(net, s, f, |_| true);
-    // The own roads' costs take a sweep each way: worth it where many legs would be checked.
+    // The own roads' costs take a sweep each way: worth it where many legs would be checked
+    // (`None`: not swept, every seed goes on to its leg check).
     let own_costs = |seeds: &[Seed], forward: bool| {
-        let own_seeds: Vec<(u32, f64)> = seeds.iter().filter(|x| own(x.2)).map(|x| (x.0, x.1)).collect();
-        if seeds.len() < MANY_SEEDS {
-            vec![f64::INFINITY; net.node_count()]
-        } else if forward {
-            sweep.costs_from(ch, &own_seeds)
-        } else {
-            sweep.costs_to(ch, &own_seeds)
-        }
+        (seeds.len() >= MANY_SEEDS).then(|| {
+            let own_seeds: Vec<(u32, f64)> = seeds.iter().filter(|x| own(x.2)).map(|x| (x.0, x.1)).collect();
+            if forward { sweep.costs_from(ch, &own_seeds) } else { sweep.costs_to(ch, &own_seeds) }
+        })
     };
     let (from_own, to_own) = (own_costs(&every_start, true), own_costs(&every_goal, false));
-    let from: Vec<Seed> =
-        every_start.into_iter().filter(|x| (own(x.2) || x.1 < from_own[x.0 as usize]) && clear(x.2)).collect();
-    let to: Vec<Seed> =
-        every_goal.into_iter().filter(|x| (own(x.2) || x.1 < to_own[x.0 as usize]) && clear(x.2)).collect();
+    let unbeaten =
+        |x: &Seed, by_own: &Option<Vec<f64>>| own(x.2) || by_own.as_ref().is_none_or(|d| x.1 < d[x.0 as usize]);
+    let from: Vec<Seed> = every_start.into_iter().filter(|x| unbeaten(x, &from_own) && clear(x.2)).collect();
+    let to: Vec<Seed> = every_goal.into_iter().filter(|x| unbeaten(x, &to_own) && clear(x.2)).collect();
     // Every seed's leg is clear: which of them no other beats, and each node's cost from the
     // start through them, by one sweep of the hierarchy each way (exact, with no budget).
     let (starts, reach) = undominated_swept(net, &p.reversed, hierarchy, &from, false);

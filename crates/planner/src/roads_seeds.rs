@@ -78,20 +78,7 @@ pub(crate) fn undominated(
     rev: &ReverseNetwork,
     seeds: &[Seed],
     backward: bool,
-    clear: impl FnMut(usize) -> bool,
-) -> Vec<Seed> {
-    undominated_within(net, rev, seeds, backward, clear, usize::MAX)
-}
-
-/// As [`undominated`], settling at most `budget` nodes: the seeds not reached by then are kept
-/// if their leg is clear (some of them may be beaten; none that is not is dropped).
-pub(crate) fn undominated_within(
-    net: &RoadNetwork,
-    rev: &ReverseNetwork,
-    seeds: &[Seed],
-    backward: bool,
     mut clear: impl FnMut(usize) -> bool,
-    budget: usize,
 ) -> Vec<Seed> {
     if seeds.len() <= 1 {
         return seeds.iter().copied().filter(|s| clear(s.2)).collect();
@@ -131,21 +118,6 @@ pub(crate) fn undominated_within(
             settled[vi] = c;
             touched.push(v);
             if waiting == 0 {
-                break;
-            }
-            if touched.len() >= budget {
-                // The seeds still waiting, each the first of its node not settled yet.
-                let mut rest: Vec<(OrdF64, u32, u32)> = heap
-                    .into_iter()
-                    .filter(|Reverse((_, kind, w, _))| *kind == 1 && settled[*w as usize].is_infinite())
-                    .map(|Reverse((c, _, w, i))| (c, w, i))
-                    .collect();
-                rest.sort_unstable();
-                for (_, _, i) in rest {
-                    if clear(seeds[i as usize].2) {
-                        kept.push(seeds[i as usize]);
-                    }
-                }
                 break;
             }
             let mut relax = |w: u32, len: f64| {
