@@ -16,7 +16,7 @@ use viaplan_graph::{
 };
 use viaplan_map::{Map, Query};
 use viaplan_mesh::FreeMesh;
-use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_within, costs_from};
+use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_within, costs_from_seeds};
 
 /// How the obstacle planner finds which nodes see each other.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -709,14 +709,20 @@ impl GraphLandmarks {
                 let at = nodes[l].pos;
                 let mut seen = Vec::new();
                 see(at, &mut seen);
-                // First legs: to every node the landmark sees, tangent there (it may bend there).
-                let first: Vec<ViewEdge> = seen
-                    .iter()
-                    .filter(|&&v| v as usize != l && nodes[v as usize].tangent(at))
-                    .map(|&v| ViewEdge { source: l as u32, target: v, weight: dist(at, nodes[v as usize].pos) })
+                // First legs: to every node the landmark sees, tangent there (it may bend there),
+                // in place of the landmark's own edges.
+                let first: Vec<(u32, f64)> = std::iter::once((l as u32, 0.0))
+                    .chain(
+                        seen.iter()
+                            .filter(|&&v| v as usize != l && nodes[v as usize].tangent(at))
+                            .map(|&v| (v, dist(at, nodes[v as usize].pos))),
+                    )
                     .collect();
-                let view = QueryView { source: &FromLandmark { graph, landmark: l as u32, first: &first } };
-                let bend = costs_from(view, l, |e: ViewEdge| e.weight);
+                let bend = costs_from_seeds(nodes.len(), &first, |v, out| {
+                    if v as usize != l {
+                        out.extend(graph.neighbours(v as usize));
+                    }
+                });
                 let mut exact = bend.clone();
                 for &v in &seen {
                     if arrives(v as usize, at) {
@@ -729,24 +735,41 @@ impl GraphLandmarks {
             .collect();
         let (bend, mut exact): (Vec<Vec<f64>>, Vec<Vec<f64>>) = costs.into_iter().unzip();
         // Last legs off a tangent at the node reached: one pass over the tangent lists for all
-        // landmarks at once (each leg's length found once), landmarks split between threads.
+        // landmarks at once (each leg's length found once), landmarks split between threads,
+        // each thread's costs node by node (a leg reads and writes one run of memory).
+        let pos: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
+        let n = nodes.len();
         let half = exact.len().div_ceil(2).max(1);
         exact.par_chunks_mut(half).enumerate().for_each(|(c, chunk)| {
-            let ls = c * half..c * half + chunk.len();
+            let w = chunk.len();
+            let ls = c * half..c * half + w;
+            let mut x = vec![0.0; n * w];
+            let mut b = vec![0.0; n * w];
+            for v in 0..n {
+                for (j, l) in ls.clone().enumerate() {
+                    x[v * w + j] = chunk[j][v];
+                    b[v * w + j] = bend[l][v];
+                }
+            }
             for (u, list) in tangents.iter().enumerate() {
-                let pu = nodes[u].pos;
+                let (pu, bu) = (pos[u], &b[u * w..u * w + w]);
                 for &v in list {
                     let v = v as usize;
                     if !arrives(v, pu) {
                         continue;
                     }
-                    let d = dist(pu, nodes[v].pos);
-                    for (x, l) in chunk.iter_mut().zip(ls.clone()) {
-                        let c = bend[l][u] + d;
-                        if c < x[v] {
-                            x[v] = c;
+                    let d = dist(pu, pos[v]);
+                    for (xv, &bu) in x[v * w..v * w + w].iter_mut().zip(bu) {
+                        let c = bu + d;
+                        if c < *xv {
+                            *xv = c;
                         }
                     }
+                }
+            }
+            for (j, costs) in chunk.iter_mut().enumerate() {
+                for (v, cost) in costs.iter_mut().enumerate() {
+                    *cost = x[v * w + j];
                 }
             }
         });
@@ -808,29 +831,6 @@ impl ObstaclePlanner {
     /// The index's memory in bytes, if one was built.
     pub fn index_bytes(&self) -> Option<usize> {
         self.index.as_ref().map(HubLabels::memory_bytes)
-    }
-}
-
-/// The precomputed visibility graph with a landmark's first legs in place of its own edges, as a
-/// graph for the landmark Dijkstras.
-struct FromLandmark<'a> {
-    graph: &'a VisibilityGraph,
-    landmark: u32,
-    first: &'a [ViewEdge],
-}
-
-impl EdgeSource for FromLandmark<'_> {
-    type Edge = ViewEdge;
-
-    fn node_bound(&self) -> usize {
-        self.graph.node_count()
-    }
-    fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
-        if v == self.landmark {
-            out.extend_from_slice(self.first);
-        } else {
-            out.extend(self.graph.neighbours(v as usize).map(|(t, w)| ViewEdge { source: v, target: t, weight: w }));
-        }
     }
 }
 

@@ -19,3 +19,108 @@ impl Ord for Item {
         o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
     }
 }
+
+/// A monotone priority queue of non-negative costs (a radix heap, Ahuja, Mehlhorn, Orlin and
+/// Tarjan 1990): every cost pushed must be at least the last one popped, as in Dijkstra's
+/// algorithm. A cost's bits order like the cost itself, so an entry waits in the bucket of the
+/// highest bit in which it differs from the last cost popped, and is moved down at most once a
+/// bit: cheaper than a binary heap's sifting on the many pushes of a dense graph. Equal costs
+/// pop in a fixed order (the order of the operations), so runs repeat exactly.
+pub(crate) struct RadixHeap {
+    last: u64,
+    buckets: [Vec<(u64, u32)>; 65],
+    len: usize,
+}
+
+impl RadixHeap {
+    pub(crate) fn new() -> Self {
+        RadixHeap { last: 0, buckets: std::array::from_fn(|_| Vec::new()), len: 0 }
+    }
+
+    /// The bits of a non-negative cost, ordered as the cost (`-0.0` as `0.0`).
+    fn key(cost: f64) -> u64 {
+        debug_assert!(cost >= 0.0, "radix heap costs are non-negative, got {cost}");
+        if cost == 0.0 { 0 } else { cost.to_bits() }
+    }
+
+    fn bucket(&self, key: u64) -> usize {
+        (64 - (key ^ self.last).leading_zeros()) as usize
+    }
+
+    /// Queues `node` at `cost`, which is at least the last cost popped.
+    pub(crate) fn push(&mut self, cost: f64, node: u32) {
+        let key = Self::key(cost).max(self.last);
+        let b = self.bucket(key);
+        self.buckets[b].push((key, node));
+        self.len += 1;
+    }
+
+    /// The cheapest entry, with its cost.
+    pub(crate) fn pop(&mut self) -> Option<(f64, u32)> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = (1..65).find(|&i| !self.buckets[i].is_empty()).unwrap_or(0);
+            let moved = std::mem::take(&mut self.buckets[i]);
+            self.last = moved.iter().map(|e| e.0).min().unwrap_or(self.last);
+            for &(key, node) in &moved {
+                let b = self.bucket(key);
+                self.buckets[b].push((key, node));
+            }
+            // Keep the emptied bucket's memory for its next fill.
+            let mut moved = moved;
+            moved.clear();
+            if self.buckets[i].is_empty() {
+                self.buckets[i] = moved;
+            }
+        }
+        let (key, node) = self.buckets[0].pop()?;
+        self.len -= 1;
+        Some((f64::from_bits(key), node))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Item, RadixHeap};
+    use proptest::prelude::*;
+    use std::collections::BinaryHeap;
+
+    proptest! {
+        /// Under Dijkstra's rule (each cost pushed at least the last popped), the radix heap
+        /// pops the same costs as a binary heap, in the same order, and every entry once.
+        #[test]
+        fn pops_as_a_binary_heap(ops in proptest::collection::vec((any::<bool>(), 0.0f64..100.0, 0u32..50), 1..300)) {
+            let (mut radix, mut binary) = (RadixHeap::new(), BinaryHeap::new());
+            let (mut last, mut popped_r, mut popped_b) = (0.0f64, Vec::new(), Vec::new());
+            for (i, &(pop, delta, node)) in ops.iter().enumerate() {
+                // Whole steps now and then, so that equal costs occur.
+                let cost = last + if i % 3 == 0 { delta.floor() } else { delta };
+                if pop {
+                    let (r, b) = (radix.pop(), binary.pop().map(|Item(c, n)| (c, n)));
+                    prop_assert_eq!(r.map(|e| e.0), b.map(|e| e.0));
+                    if let (Some(r), Some(b)) = (r, b) {
+                        last = r.0;
+                        popped_r.push(r);
+                        popped_b.push(b);
+                    }
+                } else {
+                    radix.push(cost, node);
+                    binary.push(Item(cost, node));
+                }
+            }
+            while let Some(r) = radix.pop() {
+                let b = binary.pop().map(|Item(c, n)| (c, n));
+                prop_assert_eq!(Some(r.0), b.map(|e| e.0));
+                popped_r.push(r);
+                popped_b.extend(b);
+            }
+            prop_assert!(binary.pop().is_none());
+            let key = |e: &(f64, u32)| (e.0.to_bits(), e.1);
+            popped_r.sort_by_key(key);
+            popped_b.sort_by_key(key);
+            prop_assert_eq!(popped_r, popped_b);
+        }
+    }
+}

@@ -1,6 +1,5 @@
-use crate::heap::Item;
+use crate::heap::RadixHeap;
 use petgraph::visit::{EdgeRef, IntoEdges, NodeIndexable};
-use std::collections::BinaryHeap;
 
 /// Landmark distances for the ALT heuristic (A*, landmarks, triangle inequality): for a few
 /// landmarks `L`, the cost from `L` to every node. For any target `t`, `d(L, t) - d(L, v)` is a
@@ -70,21 +69,55 @@ where
     G: IntoEdges + NodeIndexable,
     F: FnMut(G::EdgeRef) -> f64,
 {
-    let mut d = vec![f64::INFINITY; graph.node_bound()];
-    let mut heap = BinaryHeap::new();
-    d[source] = 0.0;
-    heap.push(Item(0.0, source as u32));
-    while let Some(Item(du, u)) = heap.pop() {
-        let u = u as usize;
-        if du > d[u] {
+    settle(graph.node_bound(), &[(source as u32, 0.0)], |u, out| {
+        out.extend(graph.edges(graph.from_index(u as usize)).map(|e| (graph.to_index(e.target()) as u32, cost(e))));
+    })
+}
+
+/// Costs from several seeds, each reached at its own cost, to every node (`f64::INFINITY`
+/// where unreachable), over the adjacency `edges(v, out)` (which appends to `out` the nodes
+/// out of `v` with each edge's cost): Dijkstra's algorithm without a graph type, for a
+/// compressed adjacency read in place, or a graph changed at a few nodes (a seed whose own
+/// edges are replaced by the seeds' costs lists none).
+///
+/// ```
+/// // A path 0 - 1 - 2 - 3 with unit edges, entered at 1 (cost 5) and at 3 (cost 0.5).
+/// let adj = [vec![1], vec![0, 2], vec![1, 3], vec![2]];
+/// let d = viaplan_search::costs_from_seeds(4, &[(1, 5.0), (3, 0.5)], |v, out| {
+///     out.extend(adj[v as usize].iter().map(|&w| (w, 1.0)))
+/// });
+/// assert_eq!(d, vec![3.5, 2.5, 1.5, 0.5]);
+/// ```
+pub fn costs_from_seeds(
+    node_bound: usize,
+    seeds: &[(u32, f64)],
+    edges: impl FnMut(u32, &mut Vec<(u32, f64)>),
+) -> Vec<f64> {
+    settle(node_bound, seeds, edges)
+}
+
+/// Dijkstra's algorithm from `seeds` over `edges` (see [`costs_from_seeds`]).
+fn settle(node_bound: usize, seeds: &[(u32, f64)], mut edges: impl FnMut(u32, &mut Vec<(u32, f64)>)) -> Vec<f64> {
+    let mut d = vec![f64::INFINITY; node_bound];
+    let mut heap = RadixHeap::new();
+    for &(s, c) in seeds {
+        if c < d[s as usize] {
+            d[s as usize] = c;
+            heap.push(c, s);
+        }
+    }
+    let mut out = Vec::new();
+    while let Some((du, u)) = heap.pop() {
+        if du > d[u as usize] {
             continue;
         }
-        for e in graph.edges(graph.from_index(u)) {
-            let v = graph.to_index(e.target());
-            let nd = du + cost(e);
-            if nd < d[v] {
-                d[v] = nd;
-                heap.push(Item(nd, v as u32));
+        out.clear();
+        edges(u, &mut out);
+        for &(v, w) in &out {
+            let nd = du + w;
+            if nd < d[v as usize] {
+                d[v as usize] = nd;
+                heap.push(nd, v);
             }
         }
     }
