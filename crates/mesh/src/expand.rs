@@ -14,6 +14,7 @@
 use crate::mesh::{FaceKind, FreeMesh, Located, NONE};
 use geo::Coord;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use viaplan_geom::{FreeSpace, closest_on_segment, orient};
 
 /// A face entered across its edge `(a, b)`, `a` on the right and `b` on the left as seen from
@@ -60,6 +61,25 @@ impl Tangent {
     }
 }
 
+/// Hashes a vertex index by one multiplication (Fibonacci hashing): the walked rays' keys are
+/// small integers of the expansion's own, no input an adversary chooses.
+#[derive(Default)]
+struct VertexHasher(u64);
+
+impl Hasher for VertexHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.0 = (self.0 ^ u64::from(x)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
 struct Expansion<'m, F> {
     mesh: &'m FreeMesh,
     fs: &'m FreeSpace,
@@ -70,7 +90,7 @@ struct Expansion<'m, F> {
     /// the ray from the viewpoint through them is walked on beyond them.
     rays: Vec<(u32, bool)>,
     /// Rays walked, and whether the walk knew its start was clear.
-    walked: HashMap<u32, bool>,
+    walked: HashMap<u32, bool, BuildHasherDefault<VertexHasher>>,
     /// Every face walked, when asked for (with repeats).
     faces: Option<Vec<u32>>,
     /// Vertices a ray is not walked on beyond (see [`FreeMesh::visible_from_vertex_relayed`]).
@@ -439,9 +459,9 @@ impl FreeMesh {
             fs,
             p: self.pos[v as usize],
             tangent: tangent.map(|(last, first)| Tangent { last, first }),
-            stack: Vec::new(),
-            rays: Vec::new(),
-            walked: HashMap::new(),
+            stack: Vec::with_capacity(32),
+            rays: Vec::with_capacity(32),
+            walked: HashMap::default(),
             faces: None,
             relay,
             reach,
@@ -515,9 +535,9 @@ impl FreeMesh {
             fs,
             p,
             tangent: None,
-            stack: Vec::new(),
-            rays: Vec::new(),
-            walked: HashMap::new(),
+            stack: Vec::with_capacity(32),
+            rays: Vec::with_capacity(32),
+            walked: HashMap::default(),
             faces: faces.then(Vec::new),
             relay: None,
             reach: f64::INFINITY,

@@ -223,15 +223,21 @@ impl ObstaclePlanner {
         max_leg: Option<f64>,
         t0: Instant,
     ) -> Result<Self, PlanError> {
-        let nodes = path_nodes(&cspace.free);
+        // The triangulation (spade's, one thread) while the path nodes are found.
+        let (mesh, (nodes, node_tree, node_of)) = rayon::join(
+            || FreeMesh::new(&cspace.free).ok(),
+            || {
+                let nodes = path_nodes(&cspace.free);
+                let node_tree = NodeTree::new(&nodes);
+                let node_of = node_of_vertex(&cspace.free, &nodes);
+                (nodes, node_tree, node_of)
+            },
+        );
         let precompute = match options.visibility {
             Visibility::Precomputed => true,
             Visibility::OnDemand => false,
             Visibility::Auto => nodes.len() <= options.precompute_limit,
         };
-        let node_tree = NodeTree::new(&nodes);
-        let mesh = FreeMesh::new(&cspace.free).ok();
-        let node_of = node_of_vertex(&cspace.free, &nodes);
         let node_pos: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
         let progress = |done: usize, total: usize| options.progress.report("visibility", done as u64, total as u64);
         // Auto keeps the graph to at most AUTO_GRAPH_BYTES (beyond, visibility on demand is
@@ -965,7 +971,7 @@ impl ObstacleQuery<'_> {
     fn start_view(&self) -> &(Vec<ViewEdge>, Vec<u32>) {
         let n = self.p.nodes.len() as u32;
         self.start_edges.get_or_init(|| {
-            let (mut out, mut certain) = (Vec::new(), Vec::new());
+            let (mut out, mut certain) = (Vec::with_capacity(64), Vec::with_capacity(64));
             self.edges_seen_from(n, &mut out, &mut certain);
             (out, certain)
         })

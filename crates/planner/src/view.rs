@@ -81,7 +81,9 @@ impl<S: EdgeSource> NodeIndexable for QueryView<'_, S> {
 impl<S: EdgeSource> IntoEdges for QueryView<'_, S> {
     type Edges = std::vec::IntoIter<S::Edge>;
     fn edges(self, a: u32) -> Self::Edges {
-        let mut v = Vec::new();
+        // Room for a node's usual edges and a query's own after them, so that appending the
+        // goal's edge to a node's graph edges does not grow the list again.
+        let mut v = Vec::with_capacity(32);
         self.source.edges_from(a, &mut v);
         v.into_iter()
     }

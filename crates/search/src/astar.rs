@@ -175,9 +175,11 @@ where
     // allocating and clearing arrays of the graph's size. (A nested search takes a fresh set.)
     let mut st = Scratch::<K>::take(n);
     let s = graph.to_index(start);
-    let mut heap = BinaryHeap::new();
+    // Room for a short search's queue from the start (most queries of a small map expand a few
+    // nodes, and growing by doubling was a tenth of their time).
+    let mut heap = BinaryHeap::with_capacity(64);
     // The edges of lazy entries (more than `u32::MAX` of them are queued as checked at once).
-    let mut lazy_edges: Vec<G::EdgeRef> = Vec::new();
+    let mut lazy_edges: Vec<G::EdgeRef> = Vec::with_capacity(64);
     st.touch(s);
     st.best_g[s] = Some(K::default());
     heap.push(Entry { f: heuristic(start), g: K::default(), node: s, parent: usize::MAX, lazy: NOT_LAZY });
