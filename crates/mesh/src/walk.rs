@@ -12,9 +12,9 @@ use viaplan_geom::orient;
 impl FreeMesh {
     /// Whether the segment from `a` to `b` lies in the closed free space, when the walk through
     /// the faces decides it: `Some(false)` when it properly crosses an obstacle or boundary edge
-    /// (or an end lies inside a blocked face), `Some(true)` when both ends lie strictly inside
-    /// free faces and every face between is free and entered across the inside of an edge,
-    /// `None` otherwise (ask `FreeSpace::segment_free`). Its cost follows the faces crossed:
+    /// (or an end lies inside a blocked face), `Some(true)` when `a` lies strictly inside a free
+    /// face, `b` strictly inside one or at a corner of one (a path node, say), and every face
+    /// between is free and entered across the inside of an edge, `None` otherwise (ask `FreeSpace::segment_free`). Its cost follows the faces crossed:
     /// a segment that runs into a nearby wall is refused after a few.
     ///
     /// ```
@@ -43,9 +43,13 @@ impl FreeMesh {
             // or through a vertex.
             let beyond: [bool; 3] = std::array::from_fn(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) < 0);
             if !beyond.iter().any(|&x| x) {
-                // `b` is in this closed face: clear only strictly inside a free face.
+                // `b` is in this closed face: clear strictly inside a free face, or at one of
+                // its corners (the segment reaches it through the open face: it entered across
+                // the inside of an edge whose ends lie off its line, so not at them).
                 let inside = (0..3).all(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) > 0);
-                return (inside && all_free && self.faces[f as usize].kind == FaceKind::Free).then_some(true);
+                let corner = p.contains(&b);
+                return ((inside || corner) && all_free && self.faces[f as usize].kind == FaceKind::Free)
+                    .then_some(true);
             }
             // The side of the line a-b each vertex lies on.
             let side: [i8; 3] = std::array::from_fn(|k| orient(a, b, p[k]));
