@@ -319,6 +319,26 @@ impl FreeSpace {
     /// Rings may have any orientation. Cost: O(n log n) for n vertices, plus one ray cast per
     /// vertex that lies inside the bounding box of another obstacle.
     pub fn new(obstacles: &[Polygon<f64>], boundary: Option<&[Polygon<f64>]>) -> Self {
+        Self::new_alongside(obstacles, boundary, |_, _, _| ()).0
+    }
+
+    /// [`FreeSpace::new`], running `alongside` on its vertices, edges and box (as
+    /// [`FreeSpace::vertices`], [`FreeSpace::edges`] and [`FreeSpace::bbox`] give them) on
+    /// another thread while the vertices' cones are prepared: work that needs only those, such
+    /// as a triangulation, is done in the meantime.
+    ///
+    /// ```
+    /// use geo::polygon;
+    /// use viaplan_geom::FreeSpace;
+    /// let sq = polygon![(x: 0., y: 0.), (x: 2., y: 0.), (x: 2., y: 2.), (x: 0., y: 2.)];
+    /// let (fs, n) = FreeSpace::new_alongside(&[sq], None, |vertices, _, _| vertices.len());
+    /// assert_eq!(n, fs.vertices().len());
+    /// ```
+    pub fn new_alongside<T: Send>(
+        obstacles: &[Polygon<f64>],
+        boundary: Option<&[Polygon<f64>]>,
+        alongside: impl FnOnce(&[Coord<f64>], &[BlockedEdge], Option<Rect<f64>>) -> T + Send,
+    ) -> (Self, T) {
         let mut vertices: Vec<Coord<f64>> = Vec::new();
         let mut ids: HashMap<(u64, u64), u32> = HashMap::new();
         let mut edges: Vec<BlockedEdge> = Vec::new();
@@ -416,12 +436,17 @@ impl FreeSpace {
             region_edges,
         };
         // In parallel: each cone may cast a ray (deterministic, `collect` keeps the order).
-        let cones: Vec<Cone> = (0..fs.vertices.len())
-            .into_par_iter()
-            .map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges.of(i).to_vec()))
-            .collect();
+        let (cones, other) = rayon::join(
+            || {
+                (0..fs.vertices.len())
+                    .into_par_iter()
+                    .map(|i| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges.of(i).to_vec()))
+                    .collect::<Vec<Cone>>()
+            },
+            || alongside(&fs.vertices, &fs.edges, fs.bbox),
+        );
         fs.cones = cones;
-        fs
+        (fs, other)
     }
 
     /// The cone at `x` with query-local convex polygons `extra` (counter-clockwise rings without

@@ -1,8 +1,8 @@
 //! Configuration space: obstacles grown and the boundary dilated inward by the scaling width.
 
-use crate::{FreeSpace, GeomError};
+use crate::{BlockedEdge, FreeSpace, GeomError};
 use geo::algorithm::buffer::{BufferStyle, LineJoin};
-use geo::{Buffer, MultiPolygon, Polygon};
+use geo::{Buffer, Coord, MultiPolygon, Polygon, Rect};
 use std::f64::consts::PI;
 
 /// Corners with an inner angle of at least this many radians keep one sharp (mitred) vertex
@@ -89,6 +89,20 @@ impl ConfigSpace {
     /// [`GeomError::BoundaryCollapsed`] when nothing of the work space is left after dilation;
     /// [`GeomError::BadScalingWidth`] for a negative or non-finite `rs`.
     pub fn new(obstacles: &[Polygon<f64>], boundary: Option<&Polygon<f64>>, rs: f64) -> Result<Self, GeomError> {
+        Self::new_alongside(obstacles, boundary, rs, |_, _, _| ()).map(|(c, ())| c)
+    }
+
+    /// [`ConfigSpace::new`], running `alongside` on the free space's vertices, edges and box
+    /// while its cones are prepared ([`FreeSpace::new_alongside`]).
+    ///
+    /// # Errors
+    /// As [`ConfigSpace::new`].
+    pub fn new_alongside<T: Send>(
+        obstacles: &[Polygon<f64>],
+        boundary: Option<&Polygon<f64>>,
+        rs: f64,
+        alongside: impl FnOnce(&[Coord<f64>], &[BlockedEdge], Option<Rect<f64>>) -> T + Send,
+    ) -> Result<(Self, T), GeomError> {
         if !rs.is_finite() || rs < 0.0 {
             return Err(GeomError::BadScalingWidth { scaling_width: rs });
         }
@@ -110,7 +124,7 @@ impl ConfigSpace {
                 Some(parts)
             }
         };
-        let free = FreeSpace::new(&grown, boundary.as_deref());
-        Ok(ConfigSpace { scaling_width: rs, grown, grown_from, boundary, free })
+        let (free, other) = FreeSpace::new_alongside(&grown, boundary.as_deref(), alongside);
+        Ok((ConfigSpace { scaling_width: rs, grown, grown_from, boundary, free }, other))
     }
 }

@@ -4,9 +4,10 @@
 
 use crate::MeshError;
 use geo::Coord;
+use geo::Rect;
 use spade::handles::FixedVertexHandle;
-use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation};
-use viaplan_geom::{FreeSpace, orient};
+use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation as _};
+use viaplan_geom::{BlockedEdge, FreeSpace, orient};
 
 /// No face (the outside of the convex hull), no vertex.
 pub(crate) const NONE: u32 = u32::MAX;
@@ -223,24 +224,38 @@ impl Hints {
     }
 }
 
-impl FreeMesh {
-    /// Triangulates `fs`.
+/// The constrained Delaunay triangulation of a free space's vertices and edges (spade's bulk
+/// load, on one thread), before its faces are classified: [`FreeMesh::from_triangulation`]
+/// makes the mesh of it. Apart so that it can be built while the free space's cones are.
+pub struct Triangulation {
+    pos: Vec<Coord<f64>>,
+    n_free: u32,
+    cdt: ConstrainedDelaunayTriangulation<MeshVertex>,
+    /// Edges of overlapping obstacles left out (they cross others).
+    conflicts: Vec<[usize; 2]>,
+}
+
+impl std::fmt::Debug for Triangulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Triangulation")
+            .field("vertices", &self.pos.len())
+            .field("left_out", &self.conflicts.len())
+            .finish()
+    }
+}
+
+impl Triangulation {
+    /// Triangulates `verts` (a free space's vertices, in its order) with `edges` as
+    /// constraints, inside a frame around `bbox` (the vertices' box).
     ///
     /// # Errors
-    /// [`MeshError::Coordinates`] when spade cannot take a coordinate as it is (beyond about
-    /// 3e60, or so small that spade would round it to zero); [`MeshError::Triangulation`] when the
-    /// triangulation does not hold every vertex at its exact position.
-    ///
-    /// # Complexity
-    /// O(n log n) for n vertices (spade's bulk load), plus one walk per edge of overlapping
-    /// obstacles that had to be left out.
-    pub fn new(fs: &FreeSpace) -> Result<Self, MeshError> {
-        let verts = fs.vertices();
+    /// As [`FreeMesh::new`].
+    pub fn new(verts: &[Coord<f64>], edges: &[BlockedEdge], bbox: Option<Rect<f64>>) -> Result<Self, MeshError> {
         let n_free = verts.len() as u32;
         let mut pos: Vec<Coord<f64>> = verts.to_vec();
         // The frame: a box seven times the map's size, so that query points well outside the
         // map still lie in a face.
-        if let Some(b) = fs.bbox() {
+        if let Some(b) = bbox {
             let (lo, hi) = (b.min(), b.max());
             let span = 3.0 * (hi.x - lo.x).max(hi.y - lo.y).max(1.0);
             let (x0, x1, y0, y1) = (lo.x - span, hi.x + span, lo.y - span, hi.y + span);
@@ -259,8 +274,7 @@ impl FreeMesh {
             }
         }
         let vertices: Vec<MeshVertex> = pos.iter().map(|p| MeshVertex { pos: Point2::new(p.x, p.y) }).collect();
-        let mut edges: Vec<[usize; 2]> = fs
-            .edges()
+        let mut edges: Vec<[usize; 2]> = edges
             .iter()
             .filter(|e| e.a_id != e.b_id)
             .map(|e| {
@@ -284,6 +298,38 @@ impl FreeMesh {
             if pos[v.fix().index()] != (Coord { x: p.x, y: p.y }) {
                 return Err(MeshError::Triangulation { reason: format!("vertex {} moved", v.fix().index()) });
             }
+        }
+        Ok(Triangulation { pos, n_free, cdt, conflicts })
+    }
+}
+
+impl FreeMesh {
+    /// Triangulates `fs`.
+    ///
+    /// # Errors
+    /// [`MeshError::Coordinates`] when spade cannot take a coordinate as it is (beyond about
+    /// 3e60, or so small that spade would round it to zero); [`MeshError::Triangulation`] when the
+    /// triangulation does not hold every vertex at its exact position.
+    ///
+    /// # Complexity
+    /// O(n log n) for n vertices (spade's bulk load), plus one walk per edge of overlapping
+    /// obstacles that had to be left out.
+    pub fn new(fs: &FreeSpace) -> Result<Self, MeshError> {
+        Self::from_triangulation(Triangulation::new(fs.vertices(), fs.edges(), fs.bbox())?, fs)
+    }
+
+    /// The mesh of `fs` from its triangulation ([`Triangulation::new`] over the same vertices,
+    /// edges and box, which may run while the rest of `fs` is prepared): the faces classified
+    /// against `fs` and laid out.
+    ///
+    /// # Errors
+    /// [`MeshError::Triangulation`] when `tri` holds other vertices than `fs`.
+    pub fn from_triangulation(tri: Triangulation, fs: &FreeSpace) -> Result<Self, MeshError> {
+        let Triangulation { pos, n_free, cdt, conflicts } = tri;
+        if n_free as usize != fs.vertices().len() || pos[..n_free as usize] != *fs.vertices() {
+            return Err(MeshError::Triangulation {
+                reason: "triangulated from other vertices than the free space's".into(),
+            });
         }
         let nf = cdt.num_inner_faces();
         let mut faces = Vec::with_capacity(nf);
@@ -641,6 +687,21 @@ mod tests {
                 (0..3).all(|k| orient(mesh.pos[t[(k + 1) % 3] as usize], mesh.pos[t[(k + 2) % 3] as usize], p) >= 0)
             })
             .collect()
+    }
+
+    /// A triangulation made alongside the free space gives the same mesh as one made from it;
+    /// one of another free space is refused.
+    #[test]
+    fn a_triangulation_made_alongside_gives_the_same_mesh() {
+        let sq = |x: f64| Polygon::new(LineString::from(vec![(x, 0.), (x + 2., 0.), (x + 2., 2.), (x, 2.)]), vec![]);
+        let (fs, tri) = FreeSpace::new_alongside(&[sq(0.), sq(5.)], None, Triangulation::new);
+        let mesh = FreeMesh::from_triangulation(tri.expect("triangulated"), &fs).expect("same vertices");
+        let plain = FreeMesh::new(&fs).expect("mesh");
+        assert_eq!((mesh.pos.clone(), mesh.faces.clone(), mesh.fan.clone()), (plain.pos, plain.faces, plain.fan));
+        let other = FreeSpace::new(&[sq(0.), sq(6.)], None);
+        let tri = Triangulation::new(other.vertices(), other.edges(), other.bbox()).expect("triangulated");
+        let err = FreeMesh::from_triangulation(tri, &fs).expect_err("other vertices");
+        assert!(err.to_string().contains("other vertices"), "{err}");
     }
 
     proptest! {

@@ -15,7 +15,7 @@ use viaplan_graph::{
     BuildLimits, NodeTree, PathNode, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates,
 };
 use viaplan_map::{Map, Query};
-use viaplan_mesh::FreeMesh;
+use viaplan_mesh::{FreeMesh, MeshError, Triangulation};
 use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_within, costs_from_seeds};
 
 /// How the obstacle planner finds which nodes see each other.
@@ -204,8 +204,9 @@ impl ObstaclePlanner {
         let t0 = Instant::now();
         let rs = options.scaling_width.unwrap_or_else(|| map.vehicle.map_or(0.0, |v| v.scaling_width));
         let obstacles: Vec<Polygon<f64>> = map.obstacles.iter().map(|o| o.polygon.clone()).collect();
-        let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
-        Self::prepare(cspace, options, max_leg, t0)
+        // The triangulation (spade's, on one thread) while the free space's cones are found.
+        let (cspace, tri) = ConfigSpace::new_alongside(&obstacles, map.boundary.as_ref(), rs, Triangulation::new)?;
+        Self::prepare(cspace, Some(tri), options, max_leg, t0)
     }
 
     /// Prepares a planner over an existing configuration space.
@@ -214,18 +215,24 @@ impl ObstaclePlanner {
     /// [`PlanError::Graph`] when a precomputed visibility graph was asked for
     /// ([`Visibility::Precomputed`]) and would not fit in the memory limit.
     pub fn from_config_space(cspace: ConfigSpace, options: &ObstacleOptions, t0: Instant) -> Result<Self, PlanError> {
-        Self::prepare(cspace, options, None, t0)
+        Self::prepare(cspace, None, options, None, t0)
     }
 
+    /// Prepares over `cspace`, with its triangulation if it was made alongside.
     fn prepare(
         cspace: ConfigSpace,
+        tri: Option<Result<Triangulation, MeshError>>,
         options: &ObstacleOptions,
         max_leg: Option<f64>,
         t0: Instant,
     ) -> Result<Self, PlanError> {
-        // The triangulation (spade's, one thread) while the path nodes are found.
+        // The mesh (or the triangulation too, spade's, on one thread) while the path nodes are
+        // found.
         let (mesh, (nodes, node_tree, node_of)) = rayon::join(
-            || FreeMesh::new(&cspace.free).ok(),
+            || match tri {
+                Some(tri) => tri.and_then(|tri| FreeMesh::from_triangulation(tri, &cspace.free)).ok(),
+                None => FreeMesh::new(&cspace.free).ok(),
+            },
             || {
                 let nodes = path_nodes(&cspace.free);
                 let node_tree = NodeTree::new(&nodes);
