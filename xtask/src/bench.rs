@@ -575,25 +575,30 @@ fn obstacle_table(
         // this machine's drift moved their medians by half.
         let small = ["v1000", "arena"].contains(&name.as_str());
         let rounds = if small { "30" } else { "3" };
-        let mut cmd = Command::new(bin.join("viaplan-bench"));
-        cmd.arg(path).args(["--spread", "40", "--repeat", if big { "1" } else { "3" }, "--query-repeat", rounds]);
-        let Some(v) = viaplan_bench(cmd)? else { continue };
-        let p = match peer {
-            Some(peer) => {
-                let env = tmp.join(format!("{}.peers.json", name.replace(' ', "-")));
-                run(Command::new(bin.join("viaplan-bench"))
-                    .arg(path)
-                    .args(["--spread", "40", "--peer-env"])
-                    .arg(&env))?;
-                peer(
-                    "polyanya",
-                    &env,
-                    &tmp.join(format!("{}.polyanya.json", name.replace(' ', "-"))),
-                    if big { "1" } else { rounds },
-                )?
-            }
-            None => None,
+        let env = tmp.join(format!("{}.peers.json", name.replace(' ', "-")));
+        if peer.is_some() {
+            run(Command::new(bin.join("viaplan-bench")).arg(path).args(["--spread", "40", "--peer-env"]).arg(&env))?;
+        }
+        // The microsecond maps alternate three runs of each side and keep each side's fastest
+        // (its median and p95 from that run): this machine's speed drifts by up to 2x within
+        // minutes, which moved polyanya's arena median between 4.2 and 8.5 us.
+        let (mut v, mut p): (Option<Value>, Option<Value>) = (None, None);
+        let faster = |best: Option<Value>, new: Option<Value>, median: fn(&Value) -> Option<f64>| match (&best, &new) {
+            (Some(b), Some(n)) if median(n) < median(b) => new,
+            (None, _) => new,
+            _ => best,
         };
+        for _ in 0..if small { 3 } else { 1 } {
+            let mut cmd = Command::new(bin.join("viaplan-bench"));
+            cmd.arg(path).args(["--spread", "40", "--repeat", if big { "1" } else { "3" }, "--query-repeat", rounds]);
+            v = faster(v, viaplan_bench(cmd)?, |x| num(x, "query_median_s"));
+            if let Some(peer) = peer {
+                let out = tmp.join(format!("{}.polyanya.json", name.replace(' ', "-")));
+                let got = peer("polyanya", &env, &out, if big { "1" } else { rounds })?;
+                p = faster(p, got, |x| x.get("query_s").and_then(|q| num(q, "median")));
+            }
+        }
+        let Some(v) = v else { continue };
         let pp = p.as_ref().and_then(|p| num(p, "preprocess_s"));
         let pm = p.as_ref().and_then(|p| p.get("query_s")).and_then(|q| num(q, "median"));
         let p95 = p.as_ref().and_then(|p| p.get("query_s")).and_then(|q| num(q, "p95"));
@@ -623,12 +628,13 @@ fn obstacle_table(
             name,
             &v,
             format!(
-                "{} nodes, {} edges, {} of {} ok, {} expanded (median)",
+                "{} nodes, {} edges, {} of {} ok, {} expanded (median){}",
                 num(&v, "nodes").unwrap_or(0.0),
                 num(&v, "edges").map_or("on demand".into(), |e| format!("{e:.0}")),
                 num(&v, "ok").unwrap_or(0.0),
                 num(&v, "queries").unwrap_or(0.0),
                 num(&v, "expanded_median").unwrap_or(0.0),
+                if small { "; each side the fastest of 3 alternating runs of 30 rounds" } else { "" },
             ),
         );
         // The index (hub labels), where it builds in seconds: on the random-polygon maps
