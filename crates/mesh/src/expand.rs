@@ -11,7 +11,7 @@
 //! (`Cone::passes_straight`), which is checked as the walk goes: a vertex that does not ends the
 //! ray, and the others come out with a proof of visibility and need no segment test.
 
-use crate::mesh::{FaceKind, FreeMesh, Located, NONE};
+use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
 use geo::Coord;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -475,7 +475,12 @@ impl FreeMesh {
     /// [`FreeMesh::visible_from_vertex`]. Returns `false` (and reports nothing) when `p` lies
     /// outside the mesh's frame, where the caller needs another way.
     pub fn visible_from_point(&self, fs: &FreeSpace, p: Coord<f64>, emit: impl FnMut(u32, bool)) -> bool {
-        self.expand_from_point(fs, p, false, emit).is_some()
+        self.visible_from_spot(fs, &self.spot(p), emit)
+    }
+
+    /// [`FreeMesh::visible_from_point`] from a point already located.
+    pub fn visible_from_spot(&self, fs: &FreeSpace, spot: &Spot, emit: impl FnMut(u32, bool)) -> bool {
+        self.expand_from_spot(fs, spot, false, emit).is_some()
     }
 
     /// As [`FreeMesh::visible_from_point`], and every face the expansion walks, sorted, each
@@ -503,7 +508,7 @@ impl FreeMesh {
         p: Coord<f64>,
         emit: impl FnMut(u32, bool),
     ) -> Option<Vec<u32>> {
-        let mut faces = self.expand_from_point(fs, p, true, emit)?.unwrap_or_default();
+        let mut faces = self.expand_from_spot(fs, &self.spot(p), true, emit)?.unwrap_or_default();
         faces.sort_unstable();
         faces.dedup();
         Some(faces)
@@ -522,14 +527,14 @@ impl FreeMesh {
 
     /// The expansion from the point `p` (with the faces walked when `faces`); `None` outside
     /// the frame.
-    fn expand_from_point(
+    fn expand_from_spot(
         &self,
         fs: &FreeSpace,
-        p: Coord<f64>,
+        spot: &Spot,
         faces: bool,
         emit: impl FnMut(u32, bool),
     ) -> Option<Option<Vec<u32>>> {
-        let at = self.locate(p)?;
+        let (p, at) = (spot.p, spot.at.as_ref()?);
         let mut e = Expansion {
             mesh: self,
             fs,
@@ -544,9 +549,9 @@ impl FreeMesh {
             emit,
         };
         match at {
-            Located::Face(f) => e.start_in_face(f),
+            Located::Face(f) => e.start_in_face(*f),
             Located::Edge(faces) => faces.iter().for_each(|&f| e.start_in_face(f)),
-            Located::Vertex(v) => e.start_at_vertex(v),
+            Located::Vertex(v) => e.start_at_vertex(*v),
         }
         e.run();
         Some(e.faces)

@@ -6,4 +6,4 @@ mod mesh;
 mod walk;
 
 pub use error::MeshError;
-pub use mesh::{FreeMesh, Triangulation};
+pub use mesh::{FreeMesh, Spot, Triangulation};

@@ -553,10 +553,36 @@ impl FreeMesh {
     /// cone at a free-space vertex, else `FreeSpace::cone_at` itself. Cheaper than the exact
     /// cone for points in open ground, on obstacle sides and at corners.
     pub fn cone_at(&self, fs: &FreeSpace, x: Coord<f64>) -> viaplan_geom::Cone {
+        self.cone_at_spot(fs, &self.spot(x))
+    }
+
+    /// Where `x` lies in the mesh, found once for several questions about it
+    /// ([`FreeMesh::cone_at_spot`], [`FreeMesh::walk_segment_from`],
+    /// [`FreeMesh::visible_from_spot`]): a query asks them all of its start and its goal.
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_mesh::FreeMesh;
+    /// let sq = polygon![(x: 0., y: 0.), (x: 2., y: 0.), (x: 2., y: 2.), (x: 0., y: 2.)];
+    /// let fs = FreeSpace::new(&[sq], None);
+    /// let mesh = FreeMesh::new(&fs).unwrap();
+    /// let (a, b) = (coord! { x: -1., y: -1.5 }, coord! { x: 3., y: -0.5 });
+    /// let at = mesh.spot(a);
+    /// assert_eq!(mesh.walk_segment_from(&at, b), mesh.walk_segment(a, b));
+    /// assert_eq!(mesh.cone_at_spot(&fs, &at), mesh.cone_at(&fs, a));
+    /// ```
+    pub fn spot(&self, x: Coord<f64>) -> Spot {
+        Spot { p: x, at: self.locate(x) }
+    }
+
+    /// [`FreeMesh::cone_at`] of a point already located.
+    pub fn cone_at_spot(&self, fs: &FreeSpace, spot: &Spot) -> viaplan_geom::Cone {
         use viaplan_geom::Cone;
+        let x = spot.p;
         let kind = |f: u32| self.faces[f as usize].kind;
-        match self.locate(x) {
-            Some(Located::Face(f)) if kind(f) == FaceKind::Free => Cone::open(x),
+        match &spot.at {
+            Some(Located::Face(f)) if kind(*f) == FaceKind::Free => Cone::open(x),
             Some(Located::Edge(faces)) => match faces.as_slice() {
                 &[f, g] => {
                     let Some((k, wall)) = self.shared_edge(f, g) else { return fs.cone_at(x) };
@@ -579,7 +605,7 @@ impl FreeMesh {
                 _ => fs.cone_at(x),
             },
             // A free-space vertex (mesh vertices come in the free space's order).
-            Some(Located::Vertex(v)) if v < self.n_free => fs.vertex_cone(v as usize).clone(),
+            Some(Located::Vertex(v)) if *v < self.n_free => fs.vertex_cone(*v as usize).clone(),
             _ => fs.cone_at(x),
         }
     }
@@ -666,7 +692,23 @@ impl FreeMesh {
     }
 }
 
+/// A point and where it lies in a [`FreeMesh`] ([`FreeMesh::spot`]), for the questions that
+/// would each locate it again. Only for the mesh that made it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spot {
+    pub(crate) p: Coord<f64>,
+    pub(crate) at: Option<Located>,
+}
+
+impl Spot {
+    /// The point.
+    pub fn point(&self) -> Coord<f64> {
+        self.p
+    }
+}
+
 /// Where a point lies in the mesh.
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Located {
     Face(u32),
     Edge(Vec<u32>),

@@ -5,7 +5,7 @@
 //! (an end on an edge or a vertex, a vertex on the segment, a face of overlapping obstacles) is
 //! left to the exact segment test. Every decision is an exact orientation test.
 
-use crate::mesh::{FaceKind, FreeMesh, Located, NONE};
+use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
 use geo::Coord;
 use viaplan_geom::orient;
 
@@ -28,7 +28,13 @@ impl FreeMesh {
     /// assert_eq!(mesh.walk_segment(coord! { x: -1., y: -1.5 }, coord! { x: 3., y: -0.5 }), Some(true));
     /// ```
     pub fn walk_segment(&self, a: Coord<f64>, b: Coord<f64>) -> Option<bool> {
-        let Located::Face(mut f) = self.locate(a)? else { return None };
+        self.walk_segment_from(&self.spot(a), b)
+    }
+
+    /// [`FreeMesh::walk_segment`] from a point already located.
+    pub fn walk_segment_from(&self, from: &Spot, b: Coord<f64>) -> Option<bool> {
+        let a = from.p;
+        let Some(Located::Face(mut f)) = from.at else { return None };
         let mut all_free = true;
         for _ in 0..self.faces.len() + 1 {
             match self.faces[f as usize].kind {

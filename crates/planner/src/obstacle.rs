@@ -15,7 +15,7 @@ use viaplan_graph::{
     BuildLimits, NodeTree, PathNode, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates,
 };
 use viaplan_map::{Map, Query};
-use viaplan_mesh::{FreeMesh, MeshError, Triangulation};
+use viaplan_mesh::{FreeMesh, MeshError, Spot, Triangulation};
 use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_within, costs_from_seeds};
 
 /// How the obstacle planner finds which nodes see each other.
@@ -496,10 +496,16 @@ impl ObstaclePlanner {
     /// (which should not be a mesh vertex: a walk starts strictly inside a face) decides most
     /// segments, one that runs into a wall after a few faces, and the exact test the rest.
     fn clear(&self, a: Coord<f64>, b: Coord<f64>) -> bool {
-        if let Some(free) = self.mesh.as_ref().and_then(|mesh| mesh.walk_segment(a, b)) {
-            return free;
-        }
-        self.free().segment_clear(a, b)
+        self.clear_from(a, None, b)
+    }
+
+    /// [`ObstaclePlanner::clear`], with `a` located in the mesh already when `at` is given.
+    fn clear_from(&self, a: Coord<f64>, at: Option<&Spot>, b: Coord<f64>) -> bool {
+        let walked = self.mesh.as_ref().and_then(|mesh| match at {
+            Some(at) => mesh.walk_segment_from(at, b),
+            None => mesh.walk_segment(a, b),
+        });
+        walked.unwrap_or_else(|| self.free().segment_clear(a, b))
     }
 
     /// Plans `query` with the query-local convex obstacles of `overlay` added: their corners
@@ -510,27 +516,36 @@ impl ObstaclePlanner {
         let (mut s, g) = (query.start, query.goal);
         let fs = self.free();
         // A point strictly inside a free face of the triangulation is open in every direction
-        // (no edge passes through it); else the exact cone decides.
-        let cone = |x: Coord<f64>| {
+        // (no edge passes through it); else the exact cone decides. The start and the goal are
+        // located in the mesh once, for their cones, walks and views.
+        let spot = |x: Coord<f64>| self.mesh.as_ref().map(|m| m.spot(x));
+        let cone_at = |x: Coord<f64>, at: Option<&Spot>| {
             if !overlay.is_empty() {
                 fs.cone_with(x, overlay.rings())
             } else {
-                self.mesh.as_ref().map_or_else(|| fs.cone_at(x), |m| m.cone_at(fs, x))
+                match (self.mesh.as_ref(), at) {
+                    (Some(m), Some(at)) => m.cone_at_spot(fs, at),
+                    _ => fs.cone_at(x),
+                }
             }
         };
-        let mut cs = cone(s);
+        let cone = |x: Coord<f64>| cone_at(x, spot(x).as_ref());
+        let mut s_at = spot(s);
+        let mut cs = cone_at(s, s_at.as_ref());
         let mut lead_in = None;
         if !cs.is_free() {
             match self.leave_obstacles.then(|| self.exit_point(s)).flatten() {
                 Some(exit) => {
                     lead_in = Some(s);
                     s = exit;
-                    cs = cone(s);
+                    s_at = spot(s);
+                    cs = cone_at(s, s_at.as_ref());
                 }
                 None => return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64()),
             }
         }
-        let cg = if g == s { cs.clone() } else { cone(g) };
+        let g_at = spot(g);
+        let cg = if g == s { cs.clone() } else { cone_at(g, g_at.as_ref()) };
         if !cg.is_free() {
             return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
         }
@@ -548,7 +563,7 @@ impl ObstaclePlanner {
             && lead_in.is_none()
             && cs.free_sector(g).is_some()
             && cg.free_sector(s).is_some()
-            && self.clear(s, g)
+            && self.clear_from(s, s_at.as_ref(), g)
         {
             let mut r = PlanResult::found(vec![s, g], dist(s, g), vec![], 1, t0.elapsed().as_secs_f64());
             r.note = self.critical_cos.map(|_| "critical-angle pruning was on: the length is not guaranteed optimal");
@@ -582,7 +597,8 @@ impl ObstaclePlanner {
                 }
             }
         }
-        let q = ObstacleQuery { p: self, s, g, cs, cg, overlay, extra, pinch, start_edges: Default::default() };
+        let q =
+            ObstacleQuery { p: self, s, g, s_at, g_at, cs, cg, overlay, extra, pinch, start_edges: Default::default() };
         let n = self.nodes.len() as u32;
         let view = QueryView { source: &q };
         let mut filter = ObstacleFilter { q: &q };
@@ -914,6 +930,9 @@ struct ObstacleQuery<'a> {
     p: &'a ObstaclePlanner,
     s: Coord<f64>,
     g: Coord<f64>,
+    /// Where the start and the goal lie in the mesh (if there is one).
+    s_at: Option<Spot>,
+    g_at: Option<Spot>,
     cs: Cone,
     cg: Cone,
     overlay: &'a Overlay,
@@ -938,8 +957,9 @@ impl ObstacleQuery<'_> {
         let from = self.pos(v);
         out.push(edge(v, n + 1, from, self.g));
         let start = out.len();
+        let at = if v == n { self.s_at.as_ref() } else { None };
         let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
-            mesh.visible_from_point(fs, from, |w, sure| {
+            let emit = |w: u32, sure: bool| {
                 let j = self.p.node_of[w as usize];
                 if j != u32::MAX && nodes[j as usize].tangent(from) {
                     out.push(edge(v, j, from, nodes[j as usize].pos));
@@ -947,7 +967,11 @@ impl ObstacleQuery<'_> {
                         certain.push(j);
                     }
                 }
-            })
+            };
+            match at {
+                Some(at) => mesh.visible_from_spot(fs, at, emit),
+                None => mesh.visible_from_point(fs, from, emit),
+            }
         });
         if on_mesh {
             dedup_targets(out, start);
@@ -1149,8 +1173,14 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
         if e.source == n && q.start_view().1.binary_search(&e.target).is_ok() {
             return true; // seen along a segment inside free faces
         }
-        // Walked from the end that is no path node (the start, the goal, an overlay corner).
-        if e.source < n { q.p.clear(b, a) } else { q.p.clear(a, b) }
+        // Walked from the end that is no path node (the start, the goal, an overlay corner),
+        // located once if it is the start or the goal.
+        let at = |v: u32| match v {
+            _ if v == n => q.s_at.as_ref(),
+            _ if v == n + 1 => q.g_at.as_ref(),
+            _ => None,
+        };
+        if e.source < n { q.p.clear_from(b, at(e.target), a) } else { q.p.clear_from(a, at(e.source), b) }
     }
 }
 
