@@ -16,6 +16,12 @@ pub enum GraphError {
         /// Path nodes.
         nodes: usize,
     },
+    /// A stored graph does not fit the path nodes it was loaded with.
+    #[error("the stored visibility graph is damaged: {reason}")]
+    Damaged {
+        /// What does not fit.
+        reason: String,
+    },
 }
 
 /// A size for people: `1.5 GiB`, `12 MiB`, `800 KiB`, `512 bytes`.

@@ -28,6 +28,15 @@ pub struct VisibilityGraph {
     lengths: Vec<f64>,
 }
 
+/// A [`VisibilityGraph`] without its edge lengths ([`VisibilityGraph::to_stored`]).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct StoredGraph {
+    #[serde(with = "viaplan_store::flat")]
+    offsets: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
+    targets: Vec<u32>,
+}
+
 impl VisibilityGraph {
     /// Builds the graph in parallel (rayon): each node sweeps the nodes around it nearest first
     /// ([`visible_candidates`]: angular shadows of nearer edges cull hidden nodes), and tests the
@@ -206,6 +215,62 @@ impl VisibilityGraph {
             .map(|(i, k)| dist(nodes[i].pos, nodes[targets[k as usize] as usize].pos))
             .collect();
         VisibilityGraph { offsets, targets, lengths }
+    }
+
+    /// The graph as prepared files keep it: its adjacency without the edge lengths, which
+    /// [`VisibilityGraph::from_stored`] computes again from the nodes' positions (the same
+    /// arithmetic, so the same bits; a fifth to a third of a prepared obstacle map is lengths).
+    pub fn to_stored(&self) -> StoredGraph {
+        StoredGraph { offsets: self.offsets.clone(), targets: self.targets.clone() }
+    }
+
+    /// The graph of [`VisibilityGraph::to_stored`] over nodes at `pos`, its lengths computed
+    /// again (in parallel).
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_graph::{NodeTree, VisibilityGraph, path_nodes};
+    /// let sq = polygon![(x: 0., y: 0.), (x: 1., y: 0.), (x: 1., y: 1.), (x: 0., y: 1.)];
+    /// let fs = FreeSpace::new(&[sq], None);
+    /// let nodes = path_nodes(&fs);
+    /// let g = VisibilityGraph::build(&fs, &nodes, &NodeTree::new(&nodes));
+    /// let pos: Vec<_> = nodes.iter().map(|n| n.pos).collect();
+    /// let again = VisibilityGraph::from_stored(g.to_stored(), &pos).unwrap();
+    /// assert!((0..pos.len()).all(|i| g.neighbours(i).eq(again.neighbours(i))));
+    /// assert!(VisibilityGraph::from_stored(g.to_stored(), &pos[..2]).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`GraphError::Damaged`] when the adjacency does not fit `pos.len()` nodes.
+    pub fn from_stored(stored: StoredGraph, pos: &[Coord<f64>]) -> Result<Self, GraphError> {
+        let StoredGraph { offsets, targets } = stored;
+        let n = pos.len();
+        let damaged = |reason: String| Err(GraphError::Damaged { reason });
+        if offsets.len() != n + 1 || offsets[0] != 0 || offsets[n] as usize != targets.len() {
+            return damaged(format!("{} offsets and {} edge ends for {n} nodes", offsets.len(), targets.len()));
+        }
+        if let Some(i) = offsets.windows(2).position(|w| w[0] > w[1]) {
+            return damaged(format!("node {i}'s edges end before they start"));
+        }
+        if let Some(t) = targets.iter().find(|&&t| t as usize >= n) {
+            return damaged(format!("an edge to node {t} of {n}"));
+        }
+        // Each chunk of nodes computes its own lengths, in node order.
+        let chunks: Vec<Vec<f64>> = (0..n)
+            .collect::<Vec<usize>>()
+            .par_chunks(4096)
+            .map(|vs| {
+                let (lo, hi) = (offsets[vs[0]] as usize, offsets[vs[vs.len() - 1] + 1] as usize);
+                let mut out = Vec::with_capacity(hi - lo);
+                for &i in vs {
+                    let r = offsets[i] as usize..offsets[i + 1] as usize;
+                    out.extend(targets[r].iter().map(|&t| dist(pos[i], pos[t as usize])));
+                }
+                out
+            })
+            .collect();
+        Ok(VisibilityGraph { offsets, targets, lengths: chunks.concat() })
     }
 
     /// Number of nodes.

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace, FreeSpace};
 use viaplan_graph::{
-    BuildLimits, NodeTree, PathNode, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates,
+    BuildLimits, NodeTree, PathNode, StoredGraph, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates,
 };
 use viaplan_map::{Map, Query};
 use viaplan_mesh::{FreeMesh, MeshError, Spot, Triangulation};
@@ -141,7 +141,8 @@ impl serde::Serialize for ObstaclePlanner {
         );
         let mut t = s.serialize_tuple(4)?;
         t.serialize_element(&Part::of::<_, S::Error>(&self.cspace)?)?;
-        t.serialize_element(&Part::of::<_, S::Error>(&self.graph)?)?;
+        // The graph without its lengths: loading computes them again from the nodes.
+        t.serialize_element(&Part::of::<_, S::Error>(&self.graph.as_ref().map(VisibilityGraph::to_stored))?)?;
         t.serialize_element(&Part::of::<_, S::Error>(&self.mesh)?)?;
         t.serialize_element(&Part::of::<_, S::Error>(&rest)?)?;
         t.end()
@@ -155,7 +156,7 @@ impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
         let (a, b) = join(
             &[&cspace, &graph, &mesh, &rest],
             || decode2::<ConfigSpace, Rest>(&cspace, &rest),
-            || decode2::<Option<VisibilityGraph>, Option<FreeMesh>>(&graph, &mesh),
+            || decode2::<Option<StoredGraph>, Option<FreeMesh>>(&graph, &mesh),
         );
         let ((cspace, rest), (graph, mesh)) = (a.map_err(D::Error::custom)?, b.map_err(D::Error::custom)?);
         let (nodes, node_pos, node_tree, node_of, landmarks, index, prepare_seconds, critical_cos, leave_obstacles) =
@@ -163,6 +164,7 @@ impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
         if node_pos.len() != nodes.len() || node_of.len() != cspace.free.vertices().len() {
             return Err(D::Error::custom("the path nodes do not match the free space"));
         }
+        let graph = graph.map(|g| VisibilityGraph::from_stored(g, &node_pos)).transpose().map_err(D::Error::custom)?;
         Ok(ObstaclePlanner {
             cspace,
             nodes,
