@@ -531,7 +531,8 @@ impl ObstaclePlanner {
                 }
             }
         };
-        let cone = |x: Coord<f64>| cone_at(x, spot(x).as_ref());
+        // (An overlay's cone needs no location.)
+        let cone = |x: Coord<f64>| cone_at(x, if overlay.is_empty() { spot(x) } else { None }.as_ref());
         let mut s_at = spot(s);
         let mut cs = cone_at(s, s_at.as_ref());
         let mut lead_in = None;
