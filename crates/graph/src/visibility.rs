@@ -256,21 +256,16 @@ impl VisibilityGraph {
         if let Some(t) = targets.iter().find(|&&t| t as usize >= n) {
             return damaged(format!("an edge to node {t} of {n}"));
         }
-        // Each chunk of nodes computes its own lengths, in node order.
-        let chunks: Vec<Vec<f64>> = (0..n)
-            .collect::<Vec<usize>>()
-            .par_chunks(4096)
-            .map(|vs| {
-                let (lo, hi) = (offsets[vs[0]] as usize, offsets[vs[vs.len() - 1] + 1] as usize);
-                let mut out = Vec::with_capacity(hi - lo);
-                for &i in vs {
-                    let r = offsets[i] as usize..offsets[i + 1] as usize;
-                    out.extend(targets[r].iter().map(|&t| dist(pos[i], pos[t as usize])));
-                }
-                out
+        // In node order (rayon's collect keeps it), as `from_pairs` measures them.
+        let lengths = (0..n)
+            .into_par_iter()
+            .with_min_len(4096)
+            .flat_map_iter(|i| {
+                let r = offsets[i] as usize..offsets[i + 1] as usize;
+                targets[r].iter().map(move |&t| dist(pos[i], pos[t as usize]))
             })
             .collect();
-        Ok(VisibilityGraph { offsets, targets, lengths: chunks.concat() })
+        Ok(VisibilityGraph { offsets, targets, lengths })
     }
 
     /// Number of nodes.

@@ -700,13 +700,6 @@ pub struct Spot {
     pub(crate) at: Option<Located>,
 }
 
-impl Spot {
-    /// The point.
-    pub fn point(&self) -> Coord<f64> {
-        self.p
-    }
-}
-
 /// Where a point lies in the mesh.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Located {

@@ -270,7 +270,7 @@ impl ObstaclePlanner {
                         // On small maps a search expands a handful of nodes: landmarks would
                         // cost more to prepare than they save.
                         let lm = (max_leg.is_none() && nodes.len() >= options.landmark_min_nodes)
-                            .then(|| GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, see));
+                            .then(|| GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, &node_pos, see));
                         (Some(graph), lm)
                     }
                     // Too big to keep: on demand, unless the graph was asked for.
@@ -704,13 +704,14 @@ struct GraphLandmarks {
 impl GraphLandmarks {
     /// Landmarks at the nodes nearest to the corners and side midpoints of the nodes' bounding
     /// box (the classic planar choice: far apart and on the rim), their costs found in
-    /// parallel. `tangents[u]` lists the nodes `u` sees along a line tangent at `u`; `see`
-    /// lists every node a point sees (checked exactly).
+    /// parallel. `tangents[u]` lists the nodes `u` sees along a line tangent at `u`; `pos` holds
+    /// the nodes' positions; `see` lists every node a point sees (checked exactly).
     fn new(
         fs: &FreeSpace,
         graph: &VisibilityGraph,
         tangents: &[Vec<u32>],
         nodes: &[PathNode],
+        pos: &[Coord<f64>],
         see: impl Fn(Coord<f64>, &mut Vec<u32>) + Sync,
     ) -> Self {
         let empty = GraphLandmarks { bend_costs: Landmarks::default(), true_costs: Landmarks::default() };
@@ -769,7 +770,6 @@ impl GraphLandmarks {
         // Last legs off a tangent at the node reached: one pass over the tangent lists for all
         // landmarks at once (each leg's length found once), landmarks split between threads,
         // each thread's costs node by node (a leg reads and writes one run of memory).
-        let pos: Vec<Coord<f64>> = nodes.iter().map(|n| n.pos).collect();
         let n = nodes.len();
         let half = exact.len().div_ceil(2).max(1);
         exact.par_chunks_mut(half).enumerate().for_each(|(c, chunk)| {
@@ -960,7 +960,7 @@ impl ObstacleQuery<'_> {
         let from = self.pos(v);
         out.push(edge(v, n + 1, from, self.g));
         let start = out.len();
-        let at = if v == n { self.s_at.as_ref() } else { None };
+        let at = self.located(v);
         let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
             let emit = |w: u32, sure: bool| {
                 let j = self.p.node_of[w as usize];
@@ -1009,6 +1009,18 @@ impl ObstacleQuery<'_> {
             self.edges_seen_from(n, &mut out, &mut certain);
             (out, certain)
         })
+    }
+
+    /// Where node `v` lies in the mesh, if it is the start or the goal (located once a query).
+    fn located(&self, v: u32) -> Option<&Spot> {
+        let n = self.p.nodes.len() as u32;
+        if v == n {
+            self.s_at.as_ref()
+        } else if v == n + 1 {
+            self.g_at.as_ref()
+        } else {
+            None
+        }
     }
 
     #[inline]
@@ -1178,12 +1190,7 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
         }
         // Walked from the end that is no path node (the start, the goal, an overlay corner),
         // located once if it is the start or the goal.
-        let at = |v: u32| match v {
-            _ if v == n => q.s_at.as_ref(),
-            _ if v == n + 1 => q.g_at.as_ref(),
-            _ => None,
-        };
-        if e.source < n { q.p.clear_from(b, at(e.target), a) } else { q.p.clear_from(a, at(e.source), b) }
+        if e.source < n { q.p.clear_from(b, q.located(e.target), a) } else { q.p.clear_from(a, q.located(e.source), b) }
     }
 }
 

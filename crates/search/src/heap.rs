@@ -62,18 +62,16 @@ impl RadixHeap {
         }
         if self.buckets[0].is_empty() {
             let i = (1..65).find(|&i| !self.buckets[i].is_empty()).unwrap_or(0);
-            let moved = std::mem::take(&mut self.buckets[i]);
+            let mut moved = std::mem::take(&mut self.buckets[i]);
             self.last = moved.iter().map(|e| e.0).min().unwrap_or(self.last);
+            // Every entry moves to a lower bucket (it agrees with the new last cost above bit
+            // `i`), so bucket `i` gets its memory back, empty, for its next fill.
             for &(key, node) in &moved {
                 let b = self.bucket(key);
                 self.buckets[b].push((key, node));
             }
-            // Keep the emptied bucket's memory for its next fill.
-            let mut moved = moved;
             moved.clear();
-            if self.buckets[i].is_empty() {
-                self.buckets[i] = moved;
-            }
+            self.buckets[i] = moved;
         }
         let (key, node) = self.buckets[0].pop()?;
         self.len -= 1;

@@ -69,7 +69,7 @@ where
     G: IntoEdges + NodeIndexable,
     F: FnMut(G::EdgeRef) -> f64,
 {
-    settle(graph.node_bound(), &[(source as u32, 0.0)], |u, out| {
+    costs_from_seeds(graph.node_bound(), &[(source as u32, 0.0)], |u, out| {
         out.extend(graph.edges(graph.from_index(u as usize)).map(|e| (graph.to_index(e.target()) as u32, cost(e))));
     })
 }
@@ -91,13 +91,8 @@ where
 pub fn costs_from_seeds(
     node_bound: usize,
     seeds: &[(u32, f64)],
-    edges: impl FnMut(u32, &mut Vec<(u32, f64)>),
+    mut edges: impl FnMut(u32, &mut Vec<(u32, f64)>),
 ) -> Vec<f64> {
-    settle(node_bound, seeds, edges)
-}
-
-/// Dijkstra's algorithm from `seeds` over `edges` (see [`costs_from_seeds`]).
-fn settle(node_bound: usize, seeds: &[(u32, f64)], mut edges: impl FnMut(u32, &mut Vec<(u32, f64)>)) -> Vec<f64> {
     let mut d = vec![f64::INFINITY; node_bound];
     let mut heap = RadixHeap::new();
     for &(s, c) in seeds {
