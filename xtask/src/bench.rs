@@ -158,7 +158,7 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
                     fp_median = Some(fp_median.map_or(m, |b: f64| b.min(m)));
                 }
                 let mut again = Command::new(bin.join("viaplan-bench"));
-                again.arg(&vq).arg("--load").arg(&joined_file).args(["--query-repeat", "3"]);
+                again.arg(&vq).arg("--load").arg(&joined_file).args(["--repeat", "1", "--query-repeat", "3"]);
                 if let Some(w) = viaplan_bench(again)? {
                     rounds.push(num(&w, "query_median_s"));
                     if num(&w, "query_median_s") < num(v, "query_median_s") {
@@ -652,11 +652,13 @@ fn obstacle_table(
     Ok(table)
 }
 
-/// Prepared files: preparation against loading the saved file alone in a fresh process (the
-/// median of three loads), and the file's size, for every planner.
+/// Prepared files: preparation (the median of three in one process) against loading the saved
+/// file (the median of five in one process, timed the same way), the first load alone (a fresh
+/// process, its code and the file's pages cold), and the file's size, for every planner.
 fn prepared_table(root: &Path, bin: &Path, tmp: &Path, aurora: &Path, car: &Path, quick: bool) -> Result<String> {
     let mut table = String::from(
-        "| map | planner | prepare | save | file | load (fresh process) | prepare / load |\n|---|---|---|---|---|---|---|\n",
+        "| map | planner | prepare | save | file | load | prepare / load | first load (fresh process) |\n\
+         |---|---|---|---|---|---|---|---|\n",
     );
     let fixture = |f: &str| root.join("fixtures/bench").join(f);
     let mut cases: Vec<(&str, PathBuf, &str, Vec<&str>)> = vec![
@@ -684,20 +686,15 @@ fn prepared_table(root: &Path, bin: &Path, tmp: &Path, aurora: &Path, car: &Path
         cmd.arg(&map).args(["--planner", planner, "--repeat", "3", "--max-queries", "1", "--save"]).arg(&file);
         cmd.args(&extra);
         let Some(v) = viaplan_bench(cmd)? else { continue };
-        let mut loads = Vec::new();
-        for _ in 0..3 {
-            let mut cmd = Command::new(bin.join("viaplan-bench"));
-            cmd.args(["-", "--load"]).arg(&file);
-            if let Some(l) = viaplan_bench(cmd)?.and_then(|l| num(&l, "load_s")) {
-                loads.push(l);
-            }
-        }
-        loads.sort_by(f64::total_cmp);
-        let load = loads.get(loads.len() / 2).copied();
+        let mut cmd = Command::new(bin.join("viaplan-bench"));
+        cmd.args(["-", "--repeat", "5", "--load"]).arg(&file);
+        let loaded = viaplan_bench(cmd)?;
+        let load = loaded.as_ref().and_then(|l| num(l, "load_s"));
+        let first = loaded.as_ref().and_then(|l| num(l, "load_first_s"));
         let prep = num(&v, "preprocess_s");
         let saved = v.get("saved").cloned().unwrap_or(Value::Null);
         table += &format!(
-            "| {name} | {planner} | {} | {} | {:.1} MiB | {} | {} |\n",
+            "| {name} | {planner} | {} | {} | {:.1} MiB | {} | {} | {} |\n",
             secs(prep),
             secs(num(&saved, "save_s")),
             num(&saved, "file_bytes").unwrap_or(0.0) / (1024.0 * 1024.0),
@@ -705,7 +702,8 @@ fn prepared_table(root: &Path, bin: &Path, tmp: &Path, aurora: &Path, car: &Path
             match (prep, load) {
                 (Some(p), Some(l)) if l > 0.0 => format!("{:.1}x", p / l),
                 _ => "-".into(),
-            }
+            },
+            secs(first),
         );
         std::fs::remove_file(&file).ok();
     }

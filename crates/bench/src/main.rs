@@ -18,7 +18,9 @@
 //! `--index [--index-memory BYTES]`: the obstacle planner with its index (`"index_bytes"`).
 //!
 //! `--save OUT.vpp` also writes each preparation as a prepared file (`"saved"`: seconds, bytes);
-//! `viaplan-bench - --load OUT.vpp` times loading it alone in a fresh process and exits.
+//! `viaplan-bench - --load OUT.vpp` times loading it `--repeat` times in one process (the
+//! median as `"load_s"`, timed as preparation is; the first load, in a fresh process, as
+//! `"load_first_s"`) and exits.
 //!
 //! `--road-vertex-queries N`: N seeded pairs exactly on road vertices instead.
 //!
@@ -71,11 +73,24 @@ fn main() -> Result<()> {
         Some(other) => bail!("unknown visibility {other}"),
     };
     if let Some(file) = opt("--load") {
-        // Loading a prepared file, alone in this process (as a user's program loads it).
-        let t0 = Instant::now();
-        let prepared = Prepared::read(file)?;
-        let load_s = t0.elapsed().as_secs_f64();
-        let mut out = json!({"load_s": load_s, "planner": prepared.planner.name(), "peak_rss_mb": peak_rss_mb()});
+        // Loading a prepared file `--repeat` times in this process, timed as preparation is
+        // (the median), and the first load alone (a fresh process: cold code and file pages).
+        let mut loads = Vec::new();
+        let mut prepared = None;
+        for _ in 0..repeat.max(1) {
+            let t0 = Instant::now();
+            let p = Prepared::read(file)?;
+            loads.push(t0.elapsed().as_secs_f64());
+            prepared = Some(p);
+        }
+        let prepared = prepared.context("no load")?;
+        let first_s = loads[0];
+        let mut out = json!({
+            "load_s": median(&mut loads),
+            "load_first_s": first_s,
+            "planner": prepared.planner.name(),
+            "peak_rss_mb": peak_rss_mb(),
+        });
         // With a map instead of `-`: its queries on the loaded planner, timed as below.
         if path != "-" {
             let queries = Map::from_path(path)?.queries;

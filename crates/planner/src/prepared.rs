@@ -162,12 +162,56 @@ struct Payload {
     planner: PreparedPlanner,
 }
 
-/// CRC-32 of the header's first 52 bytes and the payload: any changed byte is noticed.
-fn checksum(head: &[u8], payload: &[u8]) -> u32 {
+/// CRC-32 of the header's first 52 bytes and the payload (given by its own CRC): any changed
+/// byte is noticed.
+fn checksum(head: &[u8], payload: &crc32fast::Hasher) -> u32 {
     let mut h = crc32fast::Hasher::new();
     h.update(&head[..52]);
-    h.update(payload);
+    h.combine(payload);
     h.finalize()
+}
+
+/// The CRC of `bytes`, as a hasher to combine.
+fn crc_of(bytes: &[u8]) -> crc32fast::Hasher {
+    let mut h = crc32fast::Hasher::new();
+    h.update(bytes);
+    h
+}
+
+/// Files at least this big are read in two halves at once, each checksummed as it arrives:
+/// reading is mostly filling fresh memory, which two threads do in about half the time.
+const PARALLEL_READ_BYTES: u64 = 4 << 20;
+
+/// The whole file and the CRC of its payload (the bytes after the header), read in two halves
+/// at once when it is big. `None` for the CRC when the file is shorter than a header.
+fn read_file(path: &Path) -> std::io::Result<(Vec<u8>, Option<crc32fast::Hasher>)> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileExt;
+        let file = std::fs::File::open(path)?;
+        let len = file.metadata()?.len();
+        if len >= PARALLEL_READ_BYTES {
+            let len = usize::try_from(len).map_err(|_| std::io::Error::other("the file is too big for memory"))?;
+            let mut bytes = vec![0u8; len];
+            let half = HEADER + (len - HEADER) / 2;
+            let (a, b) = bytes.split_at_mut(half);
+            let (ra, rb) = rayon::join(
+                || file.read_exact_at(a, 0).map(|()| crc_of(&a[HEADER..])),
+                || file.read_exact_at(b, half as u64).map(|()| crc_of(b)),
+            );
+            let (mut crc, rest) = (ra?, rb?);
+            crc.combine(&rest);
+            // A file that grew while it was read is refused by its length in the header.
+            let mut more = [0u8; 1];
+            if file.read_at(&mut more, len as u64)? != 0 {
+                bytes.push(more[0]);
+            }
+            return Ok((bytes, Some(crc)));
+        }
+    }
+    let bytes = std::fs::read(path)?;
+    let crc = bytes.get(HEADER..).map(crc_of);
+    Ok((bytes, crc))
 }
 
 fn padded(s: &str) -> [u8; 16] {
@@ -239,6 +283,11 @@ impl Prepared {
     /// [`PlanError::PreparedFile`] naming the problem: not a prepared file, another version,
     /// truncated, damaged (checksum), or contents that do not decode.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, PlanError> {
+        Self::from_bytes_with_crc(bytes, None)
+    }
+
+    /// [`Prepared::from_bytes`], given the CRC of the bytes after the header if it is known.
+    fn from_bytes_with_crc(bytes: &[u8], payload_crc: Option<crc32fast::Hasher>) -> Result<Self, PlanError> {
         if bytes.len() < PREPARED_MAGIC.len() || bytes[..8] != PREPARED_MAGIC {
             let head: String = bytes.iter().take(8).map(|b| format!("{b:02x}")).collect::<Vec<_>>().join(" ");
             return Err(bad(format!(
@@ -283,7 +332,8 @@ impl Prepared {
         }
         let payload = &bytes[HEADER..];
         // Nothing is decoded unless the checksum matches.
-        let (stored, computed) = (u32_at(52), checksum(&bytes[..52], payload));
+        let payload_crc = payload_crc.unwrap_or_else(|| crc_of(payload));
+        let (stored, computed) = (u32_at(52), checksum(&bytes[..52], &payload_crc));
         if stored != computed {
             return Err(bad(format!(
                 "damaged: the contents' checksum is {computed:08x}, the header says {stored:08x}"
@@ -335,8 +385,8 @@ impl Prepared {
     pub fn read(path: impl AsRef<Path>) -> Result<Self, PlanError> {
         let path = path.as_ref();
         let named = |problem: String| PlanError::PreparedFile { path: Some(path.display().to_string()), problem };
-        let bytes = std::fs::read(path).map_err(|e| named(format!("cannot read: {e}")))?;
-        Self::from_bytes(&bytes).map_err(|e| match e {
+        let (bytes, crc) = read_file(path).map_err(|e| named(format!("cannot read: {e}")))?;
+        Self::from_bytes_with_crc(&bytes, crc).map_err(|e| match e {
             PlanError::PreparedFile { problem, .. } => named(problem),
             other => other,
         })
@@ -346,5 +396,33 @@ impl Prepared {
     /// prepared file).
     pub fn is_prepared(bytes: &[u8]) -> bool {
         bytes.starts_with(&PREPARED_MAGIC)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A big file read in two halves at once is the file, and its payload's CRC is the one a
+    /// single pass gives, as for a small file read at once.
+    #[test]
+    fn big_files_read_in_halves_whole() -> std::io::Result<()> {
+        let len = PARALLEL_READ_BYTES as usize + 12_345;
+        let bytes: Vec<u8> = (0..len).map(|i| (i.wrapping_mul(2_654_435_761) >> 7) as u8).collect();
+        let dir = std::env::temp_dir().join(format!("viaplan-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        let path = dir.join("big.bin");
+        std::fs::write(&path, &bytes)?;
+        let (read, crc) = read_file(&path)?;
+        assert!(read == bytes);
+        assert_eq!(crc.map(crc32fast::Hasher::finalize), Some(crc_of(&bytes[HEADER..]).finalize()));
+        // The small-file path agrees.
+        std::fs::write(&path, &bytes[..1000])?;
+        let (read, crc) = read_file(&path)?;
+        assert_eq!(
+            (read.as_slice(), crc.map(crc32fast::Hasher::finalize)),
+            (&bytes[..1000], Some(crc_of(&bytes[HEADER..1000]).finalize()))
+        );
+        std::fs::remove_dir_all(&dir)
     }
 }
