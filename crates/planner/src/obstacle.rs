@@ -573,7 +573,8 @@ impl ObstaclePlanner {
             return r;
         }
         if let Some(hl) = self.index.as_ref().filter(|_| overlay.is_empty() && lead_in.is_none()) {
-            return self.plan_on_index(hl, s, g, t0);
+            let single = (cs.free_sector_count() == 1, cg.free_sector_count() == 1);
+            return self.plan_on_index(hl, (s, g), single, t0);
         }
         // Where the overlay touches the prepared obstacles, a point may close (two obstacles
         // meeting there): the overlay's corners and the prepared vertices on its sides get
@@ -631,7 +632,7 @@ impl ObstaclePlanner {
                 Err(k) => tried = k,
             }
         }
-        let goal_costs = alt.and_then(|lm| self.goal_costs(lm, g));
+        let goal_costs = alt.and_then(|lm| self.goal_costs(lm, g, &self.seen_from(g)));
         let heuristic = |v: u32| {
             let e = dist(q.pos(v), g);
             match (&goal_costs, &self.landmarks) {
@@ -829,22 +830,39 @@ impl ObstaclePlanner {
     /// collision-free (its edges are clear and meet only in a node's one wide free sector), so
     /// the cheapest is the shortest path, as the A* finds it; only which of equally short
     /// paths may differ.
-    fn plan_on_index(&self, hl: &HubLabels, s: Coord<f64>, g: Coord<f64>, t0: Instant) -> PlanResult {
-        let fs = self.free();
-        let seeds = |p: Coord<f64>| {
-            let mut seen = Vec::new();
-            visible_nodes(fs, self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, p, &mut seen);
-            seen.into_iter()
-                .filter(|&j| self.nodes[j as usize].tangent(p))
-                .map(|j| (j, dist(p, self.node_pos[j as usize])))
+    fn plan_on_index(
+        &self,
+        hl: &HubLabels,
+        (s, g): (Coord<f64>, Coord<f64>),
+        single: (bool, bool),
+        t0: Instant,
+    ) -> PlanResult {
+        let (seen_s, seen_g) = (self.seen_from(s), self.seen_from(g));
+        let seeds = |p: Coord<f64>, seen: &[u32]| {
+            seen.iter()
+                .filter(|&&j| self.nodes[j as usize].tangent(p))
+                .map(|&j| (j, dist(p, self.node_pos[j as usize])))
                 .collect::<Vec<_>>()
         };
-        let (from, to) = (seeds(s), seeds(g));
-        // Every path through a node costs at least the way to it plus the straight line on.
-        let floor = |list: &[(u32, f64)], end: Coord<f64>| -> Vec<f64> {
-            list.iter().map(|&(j, c)| c + dist(self.node_pos[j as usize], end)).collect()
+        let (from, to) = (seeds(s, &seen_s), seeds(g, &seen_g));
+        // Every path through a node costs at least the way to it plus the A*'s heuristic on
+        // from there (the straight line, or the landmarks' bound where the far end has one free
+        // sector, as the A* takes them): admissible, so a lower bound.
+        let floor = |list: &[(u32, f64)], end: Coord<f64>, one_sector: bool, seen: &[u32]| -> Vec<f64> {
+            let lm = self.landmarks.as_ref().filter(|_| one_sector);
+            let costs = lm.and_then(|lm| self.goal_costs(lm, end, seen));
+            list.iter()
+                .map(|&(j, c)| {
+                    let e = dist(self.node_pos[j as usize], end);
+                    c + match (lm, &costs) {
+                        (Some(lm), Some(t)) => e.max(lm.true_costs.lower_bound_undirected(j as usize, t)),
+                        _ => e,
+                    }
+                })
+                .collect()
         };
-        let found = hl.query_bounded(&from, &to, &floor(&from, g), &floor(&to, s));
+        let found =
+            hl.query_bounded(&from, &to, &floor(&from, g, single.1, &seen_g), &floor(&to, s, single.0, &seen_s));
         let settled = from.len() + to.len();
         let seconds = t0.elapsed().as_secs_f64();
         let mut r = match found {
@@ -903,15 +921,21 @@ fn visible_nodes(
 }
 
 impl ObstaclePlanner {
+    /// Every path node `p` sees, checked exactly (sorted, each once).
+    fn seen_from(&self, p: Coord<f64>) -> Vec<u32> {
+        let mut seen = Vec::new();
+        visible_nodes(self.free(), self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, p, &mut seen);
+        seen
+    }
+
     /// The goal's true distance from each landmark: the least, over the nodes that see the goal
     /// along a line tangent at the node, of the node's bending cost plus that leg, or the
     /// straight leg when the landmark sees the goal (every shortest path arrives one of these
     /// ways). `None` when no landmark reaches the goal.
-    fn goal_costs(&self, lm: &GraphLandmarks, g: Coord<f64>) -> Option<Vec<f64>> {
-        let mut seen = Vec::new();
-        visible_nodes(self.free(), self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, g, &mut seen);
+    /// `seen` lists every path node that sees the goal ([`ObstaclePlanner::seen_from`]).
+    fn goal_costs(&self, lm: &GraphLandmarks, g: Coord<f64>, seen: &[u32]) -> Option<Vec<f64>> {
         let mut costs = vec![f64::INFINITY; lm.bend_costs.count()];
-        for j in seen {
+        for &j in seen {
             let (j, u) = (j as usize, self.node_pos[j as usize]);
             let leg = dist(u, g);
             let tangent = self.nodes[j].tangent(g);

@@ -218,6 +218,74 @@ proptest! {
     }
 }
 
+/// Many small obstacles (touching and overlapping ones among them) on a 40 x 40 square: points
+/// see dozens of corners, so the index's bounded join, with the landmarks' floors, does work.
+fn crowded_scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
+    let obstacles = prop::collection::vec((0i32..38, 0i32..38, 1i32..4, 1i32..4, 0u8..3), 30..60);
+    let pts = prop::collection::vec((0i32..=80, 0i32..=80, 0i32..=80, 0i32..=80), 1..6);
+    (obstacles, pts).prop_map(|(obs, pts)| {
+        let obstacles = obs
+            .into_iter()
+            .map(|(x, y, w, h, kind)| {
+                let (x, y, w, h) = (x as f64, y as f64, w as f64, h as f64);
+                let ring = match kind {
+                    0 => rect(x, y, w, h),
+                    1 => vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x, y: y + h }],
+                    _ => vec![Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }],
+                };
+                Obstacle::polygon(Polygon::new(LineString::from(ring), vec![]))
+            })
+            .collect();
+        let map = Map {
+            boundary: Some(Polygon::new(LineString::from(rect(0.0, 0.0, 40.0, 40.0)), vec![])),
+            obstacles,
+            ..Map::default()
+        };
+        let queries = pts
+            .into_iter()
+            .map(|(a, b, c, d)| Query::new([a as f64 * 0.5, b as f64 * 0.5], [c as f64 * 0.5, d as f64 * 0.5]))
+            .collect();
+        (map, queries)
+    })
+}
+
+/// Every indexed answer as short as the search's, with a collision-free path from start to goal.
+fn check_indexed(map: &Map, queries: &[Query], landmark_min_nodes: usize) -> Result<(), TestCaseError> {
+    let plain = planner(map, Visibility::Precomputed);
+    let indexed = ObstaclePlanner::new(
+        map,
+        &ObstacleOptions { visibility: Visibility::Precomputed, index: true, landmark_min_nodes, ..Default::default() },
+    )
+    .expect("prepare");
+    for q in queries {
+        let (a, b) = (plain.plan(q), indexed.plan(q));
+        prop_assert_eq!(a.status, b.status, "{:?}", q);
+        match (a.length, b.length) {
+            (Some(x), Some(y)) => {
+                prop_assert!((x - y).abs() <= 1e-9 * x.max(1.0), "{:?}: search {x}, index {y}", q);
+                prop_assert_eq!(b.via_points[0], q.start);
+                prop_assert_eq!(*b.via_points.last().expect("non-empty"), q.goal);
+                if let Err(e) = path_is_free(map, &b.via_points) {
+                    prop_assert!(false, "{}", e);
+                }
+            }
+            (x, y) => prop_assert_eq!(x, y),
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The index on crowded maps, its join bounded by the landmarks' floors (landmarks on every
+    /// map here): the same lengths as the search.
+    #[test]
+    fn indexed_answers_with_landmark_floors_equal_the_search((map, queries) in crowded_scene()) {
+        check_indexed(&map, &queries, 0)?;
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
@@ -226,26 +294,6 @@ proptest! {
     /// index may pick another).
     #[test]
     fn indexed_answers_equal_the_search((map, queries) in scene()) {
-        let plain = planner(&map, Visibility::Precomputed);
-        let indexed = ObstaclePlanner::new(
-            &map,
-            &ObstacleOptions { visibility: Visibility::Precomputed, index: true, ..Default::default() },
-        )
-        .expect("prepare");
-        for q in &queries {
-            let (a, b) = (plain.plan(q), indexed.plan(q));
-            prop_assert_eq!(a.status, b.status, "{:?}", q);
-            match (a.length, b.length) {
-                (Some(x), Some(y)) => {
-                    prop_assert!((x - y).abs() <= 1e-9 * x.max(1.0), "{:?}: search {x}, index {y}", q);
-                    prop_assert_eq!(b.via_points[0], q.start);
-                    prop_assert_eq!(*b.via_points.last().expect("non-empty"), q.goal);
-                    if let Err(e) = path_is_free(&map, &b.via_points) {
-                        prop_assert!(false, "{}", e);
-                    }
-                }
-                (x, y) => prop_assert_eq!(x, y),
-            }
-        }
+        check_indexed(&map, &queries, ObstacleOptions::default().landmark_min_nodes)?;
     }
 }
