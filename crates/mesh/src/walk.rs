@@ -2,7 +2,8 @@
 //! edges the segment crosses, to the face of the other. Crossing an obstacle or boundary edge
 //! properly (through its inside, from one side to the other) proves the segment blocked; running
 //! through free faces only, crossing every edge strictly, proves it clear. Anything in between
-//! (an end on an edge or a vertex, a vertex on the segment, a face of overlapping obstacles) is
+//! (an end at a vertex or on an edge with no free face on the segment's side, a vertex on the
+//! segment, a face of overlapping obstacles) is
 //! left to the exact segment test. Every decision is an exact orientation test.
 
 use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
@@ -13,9 +14,12 @@ impl FreeMesh {
     /// Whether the segment from `a` to `b` lies in the closed free space, when the walk through
     /// the faces decides it: `Some(false)` when it properly crosses an obstacle or boundary edge
     /// (or an end lies inside a blocked face), `Some(true)` when `a` lies strictly inside a free
-    /// face, `b` strictly inside one or at a corner of one (a path node, say), and every face
-    /// between is free and entered across the inside of an edge, `None` otherwise (ask `FreeSpace::segment_free`). Its cost follows the faces crossed:
-    /// a segment that runs into a nearby wall is refused after a few.
+    /// face (or inside an edge, the segment entering a free face across it: an edge between
+    /// two free faces, or a wall, as where a Moving AI query starts on an obstacle's side),
+    /// `b` strictly inside one or at a corner of one (a path node, say), and every face between
+    /// is free and entered across the inside of an edge, `None` otherwise (ask
+    /// `FreeSpace::segment_free`). Its cost follows the faces crossed: a segment that runs into
+    /// a nearby wall is refused after a few.
     ///
     /// ```
     /// use geo::{coord, polygon};
@@ -34,7 +38,11 @@ impl FreeMesh {
     /// [`FreeMesh::walk_segment`] from a point already located.
     pub fn walk_segment_from(&self, from: &Spot, b: Coord<f64>) -> Option<bool> {
         let a = from.p;
-        let Some(Located::Face(mut f)) = from.at else { return None };
+        let mut f = match &from.at {
+            Some(Located::Face(f)) => *f,
+            Some(Located::Edge(faces)) => self.face_towards(faces, a, b)?,
+            _ => return None,
+        };
         let mut all_free = true;
         for _ in 0..self.faces.len() + 1 {
             match self.faces[f as usize].kind {
@@ -82,6 +90,30 @@ impl FreeMesh {
 }
 
 impl FreeMesh {
+    /// For `a` inside the edge shared by the two faces `faces`: the face that holds `b`
+    /// strictly on its side of that edge, where the segment enters, if it is free and the
+    /// other face is free too or the edge is a wall (`a` then lies on an obstacle's side or
+    /// the boundary, with free space on the segment's side). `None` for a segment along the
+    /// edge, or into a face that is not free.
+    fn face_towards(&self, faces: &[u32], a: Coord<f64>, b: Coord<f64>) -> Option<u32> {
+        let &[f, g] = faces else { return None };
+        let face = &self.faces[f as usize];
+        let t = face.tri;
+        let k = (0..3).find(|&k| face.nbr[k] == g)?;
+        let (p, q) = (self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize]);
+        if orient(p, q, a) != 0 {
+            return None;
+        }
+        // The inside of `f` is on the left of its edge from `p` to `q`.
+        let (into, other) = match orient(p, q, b) {
+            1.. => (f, g),
+            ..0 => (g, f),
+            0 => return None,
+        };
+        let free = |h: u32| self.faces[h as usize].kind == FaceKind::Free;
+        (free(into) && (face.wall(k) || free(other))).then_some(into)
+    }
+
     /// Every face whose closed triangle meets the closed segment from `a` to `b`, sorted, each
     /// once: a search over neighbouring faces from those holding `a`, keeping the faces the
     /// segment meets (exact separating-line tests), which are connected across edges. So a
