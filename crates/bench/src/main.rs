@@ -60,6 +60,19 @@ fn peak_rss_mb() -> f64 {
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--help" || a == "-h") {
+        // The options are this file's module documentation.
+        println!(
+            "{}",
+            include_str!("main.rs")
+                .lines()
+                .take_while(|l| l.starts_with("//!"))
+                .map(|l| l.trim_start_matches("//!").strip_prefix(' ').unwrap_or(""))
+                .collect::<Vec<_>>()
+                .join("\n")
+        );
+        return Ok(());
+    }
     let Some(path) = args.first() else {
         bail!("usage: viaplan-bench MAP.json [--repeat R] [--visibility V] [--max-queries N]")
     };
