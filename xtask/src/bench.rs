@@ -579,16 +579,27 @@ fn obstacle_table(
         if peer.is_some() {
             run(Command::new(bin.join("viaplan-bench")).arg(path).args(["--spread", "40", "--peer-env"]).arg(&env))?;
         }
-        // The microsecond maps alternate three runs of each side and keep each side's fastest
-        // (its median and p95 from that run): this machine's speed drifts by up to 2x within
-        // minutes, which moved polyanya's arena median between 4.2 and 8.5 us.
+        // Every map but the million-vertex one alternates three runs of each side and keeps
+        // each side's fastest preparation and its fastest run of queries (median and p95 from
+        // that run): this machine's speed drifts by up to 2x within minutes, which moved
+        // polyanya's arena median between 4.2 and 8.5 us, and one run each had put Monaco's
+        // buildings at 3.85x to prepare where two alternating builds gave 2.4x.
         let (mut v, mut p): (Option<Value>, Option<Value>) = (None, None);
-        let faster = |best: Option<Value>, new: Option<Value>, median: fn(&Value) -> Option<f64>| match (&best, &new) {
-            (Some(b), Some(n)) if median(n) < median(b) => new,
-            (None, _) => new,
-            _ => best,
+        let faster = |best: Option<Value>, new: Option<Value>, median: fn(&Value) -> Option<f64>| {
+            let fastest_prep =
+                [&best, &new].iter().filter_map(|x| x.as_ref().and_then(|x| num(x, "preprocess_s"))).reduce(f64::min);
+            let mut kept = match (&best, &new) {
+                (Some(b), Some(n)) if median(n) < median(b) => new,
+                (None, _) => new,
+                _ => best,
+            };
+            if let (Some(k), Some(t)) = (kept.as_mut(), fastest_prep) {
+                k["preprocess_s"] = Value::from(t);
+            }
+            kept
         };
-        for _ in 0..if small { 3 } else { 1 } {
+        let runs = if name == "random1448-20" { 1 } else { 3 };
+        for _ in 0..runs {
             let mut cmd = Command::new(bin.join("viaplan-bench"));
             cmd.arg(path).args(["--spread", "40", "--repeat", if big { "1" } else { "3" }, "--query-repeat", rounds]);
             v = faster(v, viaplan_bench(cmd)?, |x| num(x, "query_median_s"));
@@ -634,7 +645,11 @@ fn obstacle_table(
                 num(&v, "ok").unwrap_or(0.0),
                 num(&v, "queries").unwrap_or(0.0),
                 num(&v, "expanded_median").unwrap_or(0.0),
-                if small { "; each side the fastest of 3 alternating runs of 30 rounds" } else { "" },
+                match (small, runs) {
+                    (true, _) => "; each side the fastest of 3 alternating runs of 30 rounds",
+                    (false, 3) => "; each side the fastest of 3 alternating runs",
+                    _ => "; one run each",
+                },
             ),
         );
         // The index (hub labels), where it builds in seconds: on the random-polygon maps
