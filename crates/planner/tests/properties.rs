@@ -14,9 +14,27 @@ fn rect(x: f64, y: f64, w: f64, h: f64) -> Vec<Coord<f64>> {
 /// Rectangles and right triangles on a coarse lattice (so obstacles touch, overlap, share edges
 /// and line up), inside the box [0, 20]^2, with query points on the same lattice.
 fn scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
-    let obstacles = prop::collection::vec((0i32..18, 0i32..18, 1i32..5, 1i32..5, 0u8..3), 0..14);
-    let pts = prop::collection::vec((0i32..=40, 0i32..=40, 0i32..=40, 0i32..=40), 1..5);
-    (obstacles, pts).prop_map(|(obs, pts)| {
+    lattice_scene(20, 0..14, 1..5, 1..5)
+}
+
+/// Many small obstacles (touching and overlapping ones among them) in the box [0, 40]^2: points
+/// see dozens of corners, so the index's bounded join, with the landmarks' floors, does work.
+fn crowded_scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
+    lattice_scene(40, 30..60, 1..4, 1..6)
+}
+
+/// `count` rectangles and right triangles of sides in `sizes` on the integer lattice inside the
+/// box [0, side]^2 (its boundary), and `queries` queries on the half-integer lattice.
+fn lattice_scene(
+    side: i32,
+    count: std::ops::Range<usize>,
+    sizes: std::ops::Range<i32>,
+    queries: std::ops::Range<usize>,
+) -> impl Strategy<Value = (Map, Vec<Query>)> {
+    let corner = 0..side - 2;
+    let obstacles = prop::collection::vec((corner.clone(), corner, sizes.clone(), sizes, 0u8..3), count);
+    let pts = prop::collection::vec((0..=2 * side, 0..=2 * side, 0..=2 * side, 0..=2 * side), queries);
+    (obstacles, pts).prop_map(move |(obs, pts)| {
         let obstacles = obs
             .into_iter()
             .map(|(x, y, w, h, kind)| {
@@ -29,8 +47,9 @@ fn scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
                 Obstacle::polygon(Polygon::new(LineString::from(ring), vec![]))
             })
             .collect();
+        let box_side = f64::from(side);
         let map = Map {
-            boundary: Some(Polygon::new(LineString::from(rect(0.0, 0.0, 20.0, 20.0)), vec![])),
+            boundary: Some(Polygon::new(LineString::from(rect(0.0, 0.0, box_side, box_side)), vec![])),
             obstacles,
             ..Map::default()
         };
@@ -216,37 +235,6 @@ proptest! {
             }
         }
     }
-}
-
-/// Many small obstacles (touching and overlapping ones among them) on a 40 x 40 square: points
-/// see dozens of corners, so the index's bounded join, with the landmarks' floors, does work.
-fn crowded_scene() -> impl Strategy<Value = (Map, Vec<Query>)> {
-    let obstacles = prop::collection::vec((0i32..38, 0i32..38, 1i32..4, 1i32..4, 0u8..3), 30..60);
-    let pts = prop::collection::vec((0i32..=80, 0i32..=80, 0i32..=80, 0i32..=80), 1..6);
-    (obstacles, pts).prop_map(|(obs, pts)| {
-        let obstacles = obs
-            .into_iter()
-            .map(|(x, y, w, h, kind)| {
-                let (x, y, w, h) = (x as f64, y as f64, w as f64, h as f64);
-                let ring = match kind {
-                    0 => rect(x, y, w, h),
-                    1 => vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x, y: y + h }],
-                    _ => vec![Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }],
-                };
-                Obstacle::polygon(Polygon::new(LineString::from(ring), vec![]))
-            })
-            .collect();
-        let map = Map {
-            boundary: Some(Polygon::new(LineString::from(rect(0.0, 0.0, 40.0, 40.0)), vec![])),
-            obstacles,
-            ..Map::default()
-        };
-        let queries = pts
-            .into_iter()
-            .map(|(a, b, c, d)| Query::new([a as f64 * 0.5, b as f64 * 0.5], [c as f64 * 0.5, d as f64 * 0.5]))
-            .collect();
-        (map, queries)
-    })
 }
 
 /// Every indexed answer as short as the search's, with a collision-free path from start to goal.
