@@ -611,7 +611,7 @@ impl FreeMesh {
     }
 
     /// The index in face `f` of its edge shared with face `g`, and whether that edge is a wall.
-    fn shared_edge(&self, f: u32, g: u32) -> Option<(usize, bool)> {
+    pub(crate) fn shared_edge(&self, f: u32, g: u32) -> Option<(usize, bool)> {
         let face = &self.faces[f as usize];
         let k = (0..3).find(|&k| face.nbr[k] == g)?;
         Some((k, face.wall(k)))

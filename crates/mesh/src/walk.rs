@@ -97,9 +97,8 @@ impl FreeMesh {
     /// edge, or into a face that is not free.
     fn face_towards(&self, faces: &[u32], a: Coord<f64>, b: Coord<f64>) -> Option<u32> {
         let &[f, g] = faces else { return None };
-        let face = &self.faces[f as usize];
-        let t = face.tri;
-        let k = (0..3).find(|&k| face.nbr[k] == g)?;
+        let (k, wall) = self.shared_edge(f, g)?;
+        let t = self.faces[f as usize].tri;
         let (p, q) = (self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize]);
         if orient(p, q, a) != 0 {
             return None;
@@ -111,7 +110,7 @@ impl FreeMesh {
             0 => return None,
         };
         let free = |h: u32| self.faces[h as usize].kind == FaceKind::Free;
-        (free(into) && (face.wall(k) || free(other))).then_some(into)
+        (free(into) && (wall || free(other))).then_some(into)
     }
 
     /// Every face whose closed triangle meets the closed segment from `a` to `b`, sorted, each

@@ -265,7 +265,8 @@ impl ObstaclePlanner {
                     Ok((graph, tangents)) => {
                         options.progress.report("landmarks", 0, LANDMARKS as u64);
                         let see = |p: Coord<f64>, out: &mut Vec<u32>| {
-                            visible_nodes(&cspace.free, Some(mesh), &node_of, &node_pos, &node_tree, p, out)
+                            let at = mesh.spot(p);
+                            visible_nodes(&cspace.free, Some((mesh, &at)), &node_of, &node_pos, &node_tree, p, out)
                         };
                         // On small maps a search expands a handful of nodes: landmarks would
                         // cost more to prepare than they save.
@@ -383,21 +384,7 @@ impl Planner for ObstaclePlanner {
         if self.graph.is_some() {
             let lists: Vec<Vec<u32>> = targets
                 .par_iter()
-                .map(|&t| {
-                    let mut out = Vec::new();
-                    if self.free().point_free(t) {
-                        visible_nodes(
-                            self.free(),
-                            self.mesh.as_ref(),
-                            &self.node_of,
-                            &self.node_pos,
-                            &self.node_tree,
-                            t,
-                            &mut out,
-                        );
-                    }
-                    out
-                })
+                .map(|&t| if self.free().point_free(t) { self.seen_from(t, self.spot(t).as_ref()) } else { Vec::new() })
                 .collect();
             for (k, list) in lists.iter().enumerate() {
                 for &u in list {
@@ -426,8 +413,7 @@ impl Planner for ObstaclePlanner {
             return vec![None; m];
         }
         let mut best = vec![f64::INFINITY; m];
-        let mut seeds = Vec::new();
-        visible_nodes(fs, self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, source, &mut seeds);
+        let seeds = self.seen_from(source, self.spot(source).as_ref());
         let n = self.nodes.len();
         let mut d = vec![f64::INFINITY; n];
         let mut heap = std::collections::BinaryHeap::new();
@@ -520,7 +506,6 @@ impl ObstaclePlanner {
         // A point strictly inside a free face of the triangulation is open in every direction
         // (no edge passes through it); else the exact cone decides. The start and the goal are
         // located in the mesh once, for their cones, walks and views.
-        let spot = |x: Coord<f64>| self.mesh.as_ref().map(|m| m.spot(x));
         let cone_at = |x: Coord<f64>, at: Option<&Spot>| {
             if !overlay.is_empty() {
                 fs.cone_with(x, overlay.rings())
@@ -532,8 +517,8 @@ impl ObstaclePlanner {
             }
         };
         // (An overlay's cone needs no location.)
-        let cone = |x: Coord<f64>| cone_at(x, if overlay.is_empty() { spot(x) } else { None }.as_ref());
-        let mut s_at = spot(s);
+        let cone = |x: Coord<f64>| cone_at(x, if overlay.is_empty() { self.spot(x) } else { None }.as_ref());
+        let mut s_at = self.spot(s);
         let mut cs = cone_at(s, s_at.as_ref());
         let mut lead_in = None;
         if !cs.is_free() {
@@ -541,13 +526,13 @@ impl ObstaclePlanner {
                 Some(exit) => {
                     lead_in = Some(s);
                     s = exit;
-                    s_at = spot(s);
+                    s_at = self.spot(s);
                     cs = cone_at(s, s_at.as_ref());
                 }
                 None => return PlanResult::failed(Status::StartNotFree, 0, t0.elapsed().as_secs_f64()),
             }
         }
-        let g_at = spot(g);
+        let g_at = self.spot(g);
         let cg = if g == s { cs.clone() } else { cone_at(g, g_at.as_ref()) };
         if !cg.is_free() {
             return PlanResult::failed(Status::GoalNotFree, 0, t0.elapsed().as_secs_f64());
@@ -574,7 +559,8 @@ impl ObstaclePlanner {
         }
         if let Some(hl) = self.index.as_ref().filter(|_| overlay.is_empty() && lead_in.is_none()) {
             let single = (cs.free_sector_count() == 1, cg.free_sector_count() == 1);
-            return self.plan_on_index(hl, (s, g), single, t0);
+            let seen = (self.seen_from(s, s_at.as_ref()), self.seen_from(g, g_at.as_ref()));
+            return self.plan_on_index(hl, (s, g), seen, single, t0);
         }
         // Where the overlay touches the prepared obstacles, a point may close (two obstacles
         // meeting there): the overlay's corners and the prepared vertices on its sides get
@@ -632,7 +618,7 @@ impl ObstaclePlanner {
                 Err(k) => tried = k,
             }
         }
-        let goal_costs = alt.and_then(|lm| self.goal_costs(lm, g, &self.seen_from(g)));
+        let goal_costs = alt.and_then(|lm| self.goal_costs(lm, g, &self.seen_from(g, q.g_at.as_ref())));
         let heuristic = |v: u32| {
             let e = dist(q.pos(v), g);
             match (&goal_costs, &self.landmarks) {
@@ -829,15 +815,16 @@ impl ObstaclePlanner {
     /// the start (seeded with that leg) to every node that sees the goal. Any path of the graph is
     /// collision-free (its edges are clear and meet only in a node's one wide free sector), so
     /// the cheapest is the shortest path, as the A* finds it; only which of equally short
-    /// paths may differ.
+    /// paths may differ. `seen` lists every node the start and the goal see
+    /// ([`ObstaclePlanner::seen_from`]).
     fn plan_on_index(
         &self,
         hl: &HubLabels,
         (s, g): (Coord<f64>, Coord<f64>),
+        (seen_s, seen_g): (Vec<u32>, Vec<u32>),
         single: (bool, bool),
         t0: Instant,
     ) -> PlanResult {
-        let (seen_s, seen_g) = (self.seen_from(s), self.seen_from(g));
         let seeds = |p: Coord<f64>, seen: &[u32]| {
             seen.iter()
                 .filter(|&&j| self.nodes[j as usize].tangent(p))
@@ -885,10 +872,10 @@ impl ObstaclePlanner {
 }
 
 /// Every path node `p` sees, checked exactly (sorted, each once): by triangular expansion over
-/// `mesh`, or the angular culling where `p` is outside it.
+/// `mesh` from where `p` lies in it, or the angular culling where `p` is outside it.
 fn visible_nodes(
     fs: &FreeSpace,
-    mesh: Option<&FreeMesh>,
+    mesh: Option<(&FreeMesh, &Spot)>,
     node_of: &[u32],
     node_pos: &[Coord<f64>],
     node_tree: &NodeTree,
@@ -896,8 +883,8 @@ fn visible_nodes(
     out: &mut Vec<u32>,
 ) {
     let mut found: Vec<u32> = Vec::new();
-    let on_mesh = mesh.is_some_and(|mesh| {
-        mesh.visible_from_point(fs, p, |w, certain| {
+    let on_mesh = mesh.is_some_and(|(mesh, at)| {
+        mesh.visible_from_spot(fs, at, |w, certain| {
             let j = node_of[w as usize];
             if j != u32::MAX {
                 found.push(j << 1 | u32::from(!certain));
@@ -910,7 +897,7 @@ fn visible_nodes(
     found.sort_unstable();
     // One entry per node, the certain one first (its low bit is 0).
     found.dedup_by_key(|x| *x >> 1);
-    let cp = mesh.map_or_else(|| fs.cone_at(p), |m| m.cone_at(fs, p));
+    let cp = mesh.map_or_else(|| fs.cone_at(p), |(m, at)| m.cone_at_spot(fs, at));
     for x in found {
         let (j, test) = (x >> 1, x & 1 == 1);
         let u = node_pos[j as usize];
@@ -921,10 +908,17 @@ fn visible_nodes(
 }
 
 impl ObstaclePlanner {
-    /// Every path node `p` sees, checked exactly (sorted, each once).
-    fn seen_from(&self, p: Coord<f64>) -> Vec<u32> {
+    /// Where `p` lies in the mesh, if there is one.
+    fn spot(&self, p: Coord<f64>) -> Option<Spot> {
+        self.mesh.as_ref().map(|m| m.spot(p))
+    }
+
+    /// Every path node `p` sees, checked exactly (sorted, each once), `at` being where `p` lies
+    /// in the mesh ([`ObstaclePlanner::spot`]; `None` without a mesh).
+    fn seen_from(&self, p: Coord<f64>, at: Option<&Spot>) -> Vec<u32> {
         let mut seen = Vec::new();
-        visible_nodes(self.free(), self.mesh.as_ref(), &self.node_of, &self.node_pos, &self.node_tree, p, &mut seen);
+        let mesh = self.mesh.as_ref().zip(at);
+        visible_nodes(self.free(), mesh, &self.node_of, &self.node_pos, &self.node_tree, p, &mut seen);
         seen
     }
 
