@@ -18,7 +18,10 @@ pub struct PathNode {
     pub last: Coord<f64>,
 }
 
-/// All path nodes of a free space, in vertex order (deterministic).
+/// All path nodes of a free space, numbered along a Hilbert curve through their positions
+/// (ties by vertex; deterministic): corners that see each other are mostly near each other,
+/// so a search's per-node state, the graph's lists and the landmarks' costs of the nodes it
+/// touches sit close together in memory.
 ///
 /// ```
 /// use viaplan_geom::FreeSpace;
@@ -29,10 +32,12 @@ pub struct PathNode {
 /// assert_eq!(path_nodes(&FreeSpace::new(&[l], None)).len(), 5);
 /// ```
 pub fn path_nodes(fs: &FreeSpace) -> Vec<PathNode> {
-    (0..fs.vertices().len())
+    let nodes: Vec<PathNode> = (0..fs.vertices().len())
         .filter_map(|i| {
             let cone = fs.vertex_cone(i);
             cone.reflex_sector().map(|(_, first, last)| PathNode { pos: cone.apex(), vertex: i as u32, first, last })
         })
-        .collect()
+        .collect();
+    let pts: Vec<[f64; 2]> = nodes.iter().map(|n| [n.pos.x, n.pos.y]).collect();
+    viaplan_geom::hilbert_order(&pts).into_iter().map(|i| nodes[i as usize]).collect()
 }

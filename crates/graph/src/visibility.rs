@@ -98,15 +98,12 @@ impl VisibilityGraph {
         let (done, entries, over) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
         let n = nodes.len();
         let reach = limits.max_length.unwrap_or(f64::INFINITY);
-        // Nodes taken along a Hilbert curve: views walked one after the other overlap and share
-        // faces in the cache (maps list their obstacles in any order; v50000's visibility 20%
-        // faster). The lists go back to node order after.
-        let pts: Vec<[f64; 2]> = nodes.iter().map(|a| [a.pos.x, a.pos.y]).collect();
-        let order = viaplan_geom::hilbert_order(&pts);
-        let mut tangents: Vec<Vec<u32>> = order
-            .par_iter()
-            .map_init(Vec::new, |found, &i| {
-                let i = i as usize;
+        // Nodes taken in order, which `path_nodes` makes an order along a Hilbert curve: views
+        // walked one after the other overlap and share faces in the cache (maps list their
+        // obstacles in any order; v50000's visibility 20% faster than in vertex order).
+        let tangents: Vec<Vec<u32>> = (0..n)
+            .into_par_iter()
+            .map_init(Vec::new, |found, i| {
                 if over.load(Ordering::Relaxed) {
                     return Vec::new();
                 }
@@ -147,11 +144,6 @@ impl VisibilityGraph {
                 list
             })
             .collect();
-        let mut placed = vec![Vec::new(); n];
-        for (k, &i) in order.iter().enumerate() {
-            placed[i as usize] = std::mem::take(&mut tangents[k]);
-        }
-        let tangents = placed;
         if over.load(Ordering::Relaxed) {
             let k = done.load(Ordering::Relaxed).max(1);
             return Err(GraphError::TooBig {

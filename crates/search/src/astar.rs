@@ -21,10 +21,13 @@ pub struct SearchOutcome<N, K> {
 struct Entry<K> {
     f: K,
     g: K,
-    node: usize,
-    parent: usize,
+    node: u32,
+    parent: u32,
     lazy: u32,
 }
+
+/// `Entry::parent` of the start.
+const NO_PARENT: u32 = u32::MAX;
 
 /// `Entry::lazy` of an entry whose edge needs no check.
 const NOT_LAZY: u32 = u32::MAX;
@@ -68,6 +71,9 @@ impl<K: PartialOrd> Ord for Entry<K> {
 ///
 /// # Complexity
 /// O((V + E) log V) time and O(V) memory on top of the graph, for V nodes and E edges reached.
+///
+/// # Panics
+/// On a graph of 2^32 - 1 nodes or more (node indices are queued in 32 bits).
 ///
 /// # Example
 /// ```
@@ -170,6 +176,9 @@ where
     F: EdgeFilter<G>,
 {
     let n = graph.node_bound();
+    // Node indices are queued in 32 bits (a smaller heap entry: a fifth of a large search's time is
+    // the heap's); a graph of 2^32 nodes would need over 100 GB of scratch arrays anyway.
+    assert!(n < NO_PARENT as usize, "a search over 2^32 - 1 nodes or more");
     // The per-node state lives in a thread's scratch arrays, reused and reset over the nodes
     // touched only: a query that expands a few nodes of a large graph does not pay for
     // allocating and clearing arrays of the graph's size. (A nested search takes a fresh set.)
@@ -182,10 +191,11 @@ where
     let mut lazy_edges: Vec<G::EdgeRef> = Vec::with_capacity(64);
     st.touch(s);
     st.best_g[s] = Some(K::default());
-    heap.push(Entry { f: heuristic(start), g: K::default(), node: s, parent: usize::MAX, lazy: NOT_LAZY });
+    heap.push(Entry { f: heuristic(start), g: K::default(), node: s as u32, parent: NO_PARENT, lazy: NOT_LAZY });
     let (mut expanded, mut verified) = (0usize, 0usize);
     let mut found = None;
     while let Some(Entry { g, node, parent: par, lazy, .. }) = heap.pop() {
+        let node = node as usize;
         if st.closed.contains(node) {
             continue;
         }
@@ -207,15 +217,15 @@ where
         if is_goal(id) {
             let mut path = vec![id];
             let mut cur = node;
-            while st.parent[cur] != usize::MAX {
-                cur = st.parent[cur];
+            while st.parent[cur] != NO_PARENT {
+                cur = st.parent[cur] as usize;
                 path.push(graph.from_index(cur));
             }
             path.reverse();
             found = Some((g, path));
             break;
         }
-        let pred = (par != usize::MAX).then(|| graph.from_index(par));
+        let pred = (par != NO_PARENT).then(|| graph.from_index(par as usize));
         for e in graph.edges(id) {
             let t = graph.to_index(e.target());
             if st.closed.contains(t) {
@@ -232,7 +242,18 @@ where
                 st.touch(t);
                 st.best_g[t] = Some(ng);
             }
-            let f = ng + heuristic(e.target());
+            // Each node's heuristic is computed once per search (a node is queued again each
+            // time a cheaper way to it turns up).
+            let h = match st.h[t] {
+                Some(h) => h,
+                None => {
+                    let h = heuristic(e.target());
+                    st.touch(t);
+                    st.h[t] = Some(h);
+                    h
+                }
+            };
+            let f = ng + h;
             let lazy = match lazy.then(|| u32::try_from(lazy_edges.len())) {
                 Some(Ok(k)) if k != NOT_LAZY => {
                     lazy_edges.push(e);
@@ -248,18 +269,19 @@ where
                 }
                 None => NOT_LAZY,
             };
-            heap.push(Entry { f, g: ng, node: t, parent: node, lazy });
+            heap.push(Entry { f, g: ng, node: t as u32, parent: node as u32, lazy });
         }
     }
     st.give_back();
     Ok(SearchOutcome { path: found, expanded, verified })
 }
 
-/// A search's per-node state: the best queued cost (non-lazy entries), the parent of each
-/// closed node, the closed set, and the nodes touched (to reset).
+/// A search's per-node state: the best queued cost (non-lazy entries), the heuristic, the
+/// parent of each closed node, the closed set, and the nodes touched (to reset).
 struct Scratch<K> {
     best_g: Vec<Option<K>>,
-    parent: Vec<usize>,
+    h: Vec<Option<K>>,
+    parent: Vec<u32>,
     closed: FixedBitSet,
     touched: Vec<usize>,
 }
@@ -275,11 +297,18 @@ impl<K: Copy + 'static> Scratch<K> {
         let kept = SCRATCH.with(|cell| cell.try_borrow_mut().ok().and_then(|mut c| c.take()));
         let mut st = match kept.and_then(|b| b.downcast::<Scratch<K>>().ok()) {
             Some(b) => *b,
-            None => Scratch { best_g: Vec::new(), parent: Vec::new(), closed: FixedBitSet::new(), touched: Vec::new() },
+            None => Scratch {
+                best_g: Vec::new(),
+                h: Vec::new(),
+                parent: Vec::new(),
+                closed: FixedBitSet::new(),
+                touched: Vec::new(),
+            },
         };
         if st.best_g.len() < n {
             st.best_g.resize(n, None);
-            st.parent.resize(n, usize::MAX);
+            st.h.resize(n, None);
+            st.parent.resize(n, NO_PARENT);
             st.closed.grow(n);
         }
         st
@@ -287,7 +316,7 @@ impl<K: Copy + 'static> Scratch<K> {
 
     #[inline]
     fn touch(&mut self, v: usize) {
-        if self.best_g[v].is_none() && !self.closed.contains(v) {
+        if self.best_g[v].is_none() && self.h[v].is_none() && !self.closed.contains(v) {
             self.touched.push(v);
         }
     }
@@ -296,7 +325,8 @@ impl<K: Copy + 'static> Scratch<K> {
     fn give_back(mut self) {
         for &v in &self.touched {
             self.best_g[v] = None;
-            self.parent[v] = usize::MAX;
+            self.h[v] = None;
+            self.parent[v] = NO_PARENT;
             self.closed.set(v, false);
         }
         self.touched.clear();
