@@ -591,7 +591,7 @@ impl ObstaclePlanner {
             ObstacleQuery { p: self, s, g, s_at, g_at, cs, cg, overlay, extra, pinch, start_edges: Default::default() };
         let n = self.nodes.len() as u32;
         let view = QueryView { source: &q };
-        let mut filter = ObstacleFilter { q: &q };
+        let mut filter = ObstacleFilter { q: &q, turn: (u32::MAX, u32::MAX, 0) };
         // The ALT heuristic needs the goal's costs from the landmarks; laid-over obstacles
         // would break its consistency, so it is used on the prepared map only. At a goal where
         // obstacles touch, paths from its sides cannot pass through it, so the triangle
@@ -1146,6 +1146,9 @@ fn dedup_targets(out: &mut Vec<ViewEdge>, start: usize) {
 
 struct ObstacleFilter<'a, 'b> {
     q: &'a ObstacleQuery<'b>,
+    /// The taut filter's turn at the node being expanded: (node, predecessor, turn), found
+    /// once for all its edges.
+    turn: (u32, u32, i8),
 }
 
 impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a, 'b> {
@@ -1183,7 +1186,13 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
             }
         }
         match pred {
-            Some(p) if e.source < n => self.q.p.nodes[e.source as usize].taut(self.q.pos(p), self.q.pos(e.target)),
+            Some(p) if e.source < n => {
+                let (node, pp) = (&self.q.p.nodes[e.source as usize], self.q.pos(p));
+                if (self.turn.0, self.turn.1) != (e.source, p) {
+                    self.turn = (e.source, p, node.turn_from(pp));
+                }
+                node.taut_turning(self.turn.2, pp, self.q.pos(e.target))
+            }
             _ => true,
         }
     }
