@@ -1,5 +1,6 @@
 use crate::heap::Item;
 use petgraph::visit::{EdgeRef, IntoEdges, NodeIndexable};
+use rayon::prelude::*;
 use std::collections::BinaryHeap;
 
 /// No node.
@@ -8,8 +9,14 @@ const NONE: u32 = u32::MAX;
 /// Bytes per label entry: hub, cost, parent.
 const ENTRY_BYTES: usize = 16;
 
+/// Hubs labelled at once grow by one for every this many hubs labelled before them.
+const BATCH_PER_RANK: usize = 32;
+
+/// The most hubs labelled at once.
+const MAX_BATCH: usize = 256;
+
 /// Seeds of each side that give [`HubLabels::query_bounded`] its first answer.
-const FIRST_SEEDS: usize = 8;
+const FIRST_SEEDS: usize = 4;
 
 /// Hub labels of an undirected graph (pruned landmark labeling, Akiba, Iwata and Yoshida 2013):
 /// every node keeps a few hubs with its exact cost to each, such that every pair of nodes has a
@@ -82,59 +89,47 @@ impl HubLabels {
             }
         }
         let order = hub_order(&adj);
-        let mut labels: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
-        let (mut tent, mut root_cost) = (vec![f64::INFINITY; n], vec![f64::INFINITY; n]);
-        let mut parent = vec![NONE; n];
+        // Each node's label as it grows: hubs with their costs (what the pruning test reads,
+        // kept apart from the predecessors it never needs).
+        let mut labels: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        let mut parents: Vec<Vec<u32>> = vec![Vec::new(); n];
         let mut total = 0usize;
         let max_entries = max_bytes.saturating_sub(4 * (2 * n + 1)) / ENTRY_BYTES;
-        let mut touched = Vec::new();
-        let mut heap = BinaryHeap::new();
-        for (rank, &root) in order.iter().enumerate() {
-            if rank % 256 == 0 {
-                progress(rank, n);
+        let pool = std::sync::Mutex::new(Vec::new());
+        let (mut r0, mut reported) = (0usize, 0usize);
+        while r0 < n {
+            if r0 >= reported {
+                progress(r0, n);
+                reported = r0 + 256;
             }
-            let rank = rank as u32;
-            for &(h, c, _) in &labels[root as usize] {
-                root_cost[h as usize] = c;
-            }
-            tent[root as usize] = 0.0;
-            touched.push(root);
-            heap.push(Item(0.0, root));
-            while let Some(Item(d, v)) = heap.pop() {
-                if d > tent[v as usize] {
-                    continue;
-                }
-                // Pruned: the labels so far already give a path this cheap.
-                let known =
-                    labels[v as usize].iter().map(|&(h, c, _)| root_cost[h as usize] + c).fold(f64::INFINITY, f64::min);
-                if known <= d {
-                    continue;
-                }
-                labels[v as usize].push((rank, d, parent[v as usize]));
-                total += 1;
+            // Hubs of one batch grow their trees at once, each pruned by the labels of the
+            // batches before (not by each other's: a few entries more than one hub after
+            // another would make, and as exact). The first hubs, whose trees span most of the
+            // graph, go one at a time; batches grow with the rank. The batches depend on the
+            // rank alone, so the labels are the same on any number of threads.
+            let r1 = (r0 + (r0 / BATCH_PER_RANK).clamp(1, MAX_BATCH)).min(n);
+            let trees: Vec<Vec<(u32, f64, u32)>> = (r0..r1)
+                .into_par_iter()
+                .map(|rank| {
+                    let mut sc = pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_else(|| Scratch::new(n));
+                    let tree = sc.pruned_tree(&adj, &labels, order[rank]);
+                    if let Ok(mut p) = pool.lock() {
+                        p.push(sc);
+                    }
+                    tree
+                })
+                .collect();
+            for (rank, tree) in (r0..r1).zip(trees) {
+                total += tree.len();
                 if total > max_entries {
                     return None;
                 }
-                for &(w, c) in &adj[v as usize] {
-                    let nd = d + c;
-                    if nd < tent[w as usize] {
-                        if tent[w as usize].is_infinite() {
-                            touched.push(w);
-                        }
-                        tent[w as usize] = nd;
-                        parent[w as usize] = v;
-                        heap.push(Item(nd, w));
-                    }
+                for (v, d, p) in tree {
+                    labels[v as usize].push((rank as u32, d));
+                    parents[v as usize].push(p);
                 }
             }
-            for &t in &touched {
-                tent[t as usize] = f64::INFINITY;
-                parent[t as usize] = NONE;
-            }
-            touched.clear();
-            for &(h, _, _) in &labels[root as usize] {
-                root_cost[h as usize] = f64::INFINITY;
-            }
+            r0 = r1;
         }
         progress(n, n);
         let mut out = HubLabels {
@@ -145,8 +140,8 @@ impl HubLabels {
             node_of_rank: order,
         };
         out.off.push(0);
-        for list in labels {
-            for (h, c, p) in list {
+        for (list, parents) in labels.into_iter().zip(parents) {
+            for ((h, c), p) in list.into_iter().zip(parents) {
                 out.hub.push(h);
                 out.cost.push(c);
                 out.parent.push(p);
@@ -323,17 +318,88 @@ impl HubLabels {
     }
 }
 
-/// Trees sampled for the hub order.
-const SAMPLES: usize = 160;
+/// One thread's arrays for growing a hub's pruned tree, reset after each.
+struct Scratch {
+    tent: Vec<f64>,
+    parent: Vec<u32>,
+    root_cost: Vec<f64>,
+    touched: Vec<u32>,
+    heap: BinaryHeap<Item>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        Scratch {
+            tent: vec![f64::INFINITY; n],
+            parent: vec![NONE; n],
+            root_cost: vec![f64::INFINITY; n],
+            touched: Vec::new(),
+            heap: BinaryHeap::new(),
+        }
+    }
+
+    /// The entries `root` adds as a hub: (node, cost, predecessor) for every node it reaches
+    /// by Dijkstra that `labels` do not already reach as cheaply through an earlier hub (the
+    /// search goes on only from the nodes it labels).
+    fn pruned_tree(&mut self, adj: &[Vec<(u32, f64)>], labels: &[Vec<(u32, f64)>], root: u32) -> Vec<(u32, f64, u32)> {
+        let mut tree = Vec::new();
+        for &(h, c) in &labels[root as usize] {
+            self.root_cost[h as usize] = c;
+        }
+        self.tent[root as usize] = 0.0;
+        self.touched.push(root);
+        self.heap.push(Item(0.0, root));
+        while let Some(Item(d, v)) = self.heap.pop() {
+            if d > self.tent[v as usize] {
+                continue;
+            }
+            // Pruned: the labels so far already give a path this cheap (the most central hubs
+            // come first in a label and are the likeliest witnesses).
+            if labels[v as usize].iter().any(|&(h, c)| self.root_cost[h as usize] + c <= d) {
+                continue;
+            }
+            tree.push((v, d, self.parent[v as usize]));
+            for &(w, c) in &adj[v as usize] {
+                let nd = d + c;
+                if nd < self.tent[w as usize] {
+                    if self.tent[w as usize].is_infinite() {
+                        self.touched.push(w);
+                    }
+                    self.tent[w as usize] = nd;
+                    self.parent[w as usize] = v;
+                    self.heap.push(Item(nd, w));
+                }
+            }
+        }
+        for &t in &self.touched {
+            self.tent[t as usize] = f64::INFINITY;
+            self.parent[t as usize] = NONE;
+        }
+        self.touched.clear();
+        for &(h, _) in &labels[root as usize] {
+            self.root_cost[h as usize] = f64::INFINITY;
+        }
+        tree
+    }
+}
+
+/// Trees sampled for the hub order: as many as about `SAMPLE_EDGES` edge relaxations allow,
+/// between `MIN_SAMPLES` and `MAX_SAMPLES`. On v10000 and v50000, 640 trees make labels 16%
+/// and 13% smaller than 160 did (and the build no slower); on aurora, with 42 edges per node,
+/// 1.6% smaller for a third more build time, so dense graphs sample fewer.
+const MAX_SAMPLES: usize = 640;
+const MIN_SAMPLES: usize = 160;
+const SAMPLE_EDGES: usize = 320_000_000;
 
 /// Nodes by how many shortest paths pass through them, estimated on the shortest-path trees of
 /// a few evenly spread roots (each node scores the size of its subtree in each tree; ties go to
 /// the higher degree, then the smaller index): central nodes first make small labels, a known
 /// gain over ordering by degree alone. Deterministic.
 fn hub_order(adj: &[Vec<(u32, f64)>]) -> Vec<u32> {
-    use rayon::prelude::*;
     let n = adj.len();
-    let roots: Vec<u32> = (0..SAMPLES.min(n)).map(|i| (i * n / SAMPLES.min(n).max(1)) as u32).collect();
+    let edges: usize = adj.iter().map(Vec::len).sum();
+    let samples = (SAMPLE_EDGES / edges.max(1)).clamp(MIN_SAMPLES, MAX_SAMPLES).min(n);
+    let roots: Vec<u32> = (0..samples).map(|i| (i * n / samples.max(1)) as u32).collect();
     let scores: Vec<Vec<u32>> = roots
         .par_iter()
         .map(|&root| {

@@ -62,3 +62,47 @@ proptest! {
         prop_assert_eq!(bounded, plain);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    /// Graphs big enough for hubs to be labelled in batches (one at a time for the first 64,
+    /// then more at once): every pair's cost from a few sources equals Dijkstra's, and the path
+    /// comes back edge by edge at that cost.
+    #[test]
+    fn batched_labels_equal_dijkstra(n in 300usize..700, extra in prop::collection::vec((any::<u16>(), any::<u16>(), 1u8..50), 0..600), sources in prop::collection::vec(any::<u16>(), 3)) {
+        // A ring (so most of the graph is connected) with random chords.
+        let mut g = UnGraph::<(), f64>::new_undirected();
+        for _ in 0..n {
+            g.add_node(());
+        }
+        for v in 0..n {
+            g.add_edge(NodeIndex::new(v), NodeIndex::new((v + 1) % n), f64::from((v % 7) as u8 + 1));
+        }
+        for &(a, b, w) in &extra {
+            let (a, b) = (a as usize % n, b as usize % n);
+            if a != b {
+                g.add_edge(NodeIndex::new(a), NodeIndex::new(b), f64::from(w) * 0.75);
+            }
+        }
+        let hl = HubLabels::build(&g, |e| *e.weight(), usize::MAX).expect("labels");
+        for &src in &sources {
+            let src = src as usize % n;
+            let from = petgraph::algo::dijkstra(&g, NodeIndex::new(src), None, |e| *e.weight());
+            for t in 0..n {
+                let (c, path) = hl.query(&[(src as u32, 0.0)], &[(t as u32, 0.0)]).expect("connected");
+                prop_assert_eq!(Some(c), from.get(&NodeIndex::new(t)).copied());
+                prop_assert_eq!(path.first().copied(), Some(src as u32));
+                prop_assert_eq!(path.last().copied(), Some(t as u32));
+                let walked: f64 = path
+                    .windows(2)
+                    .map(|w| {
+                        g.edges_connecting(NodeIndex::new(w[0] as usize), NodeIndex::new(w[1] as usize))
+                            .map(|e| *e.weight())
+                            .fold(f64::INFINITY, f64::min)
+                    })
+                    .sum();
+                prop_assert!((walked - c).abs() <= 1e-9 * c.max(1.0), "path of cost {walked} for {c}");
+            }
+        }
+    }
+}
