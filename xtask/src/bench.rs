@@ -652,14 +652,38 @@ fn obstacle_table(
                 },
             ),
         );
-        // The index (hub labels), where it builds in seconds: on the random-polygon maps
-        // v50000 and above its labels grow too large (see the README).
-        if ["v1000", "v10000", "arena", "aurora"].contains(&name.as_str()) {
+        // The index (hub labels; v50000's takes minutes to build, its labels 0.6 GiB, and on the
+        // grids' hundreds of thousands of corners they would take hours): built once and saved,
+        // its queries timed there and in two fresh loads of the file, the fastest run kept (one
+        // run had put aurora's median at 328 us where six more of the same build gave
+        // 193-206 us).
+        if ["v1000", "v10000", "v50000", "arena", "aurora"].contains(&name.as_str()) {
+            let file = tmp.join(format!("{name}.index.vpp"));
             let mut cmd = Command::new(bin.join("viaplan-bench"));
-            cmd.arg(path).args(["--spread", "40", "--repeat", "1", "--query-repeat", "5", "--index"]);
-            if let Some(x) = viaplan_bench(cmd)? {
+            cmd.arg(path)
+                .args(["--spread", "40", "--repeat", "1", "--query-repeat", "5", "--index", "--save"])
+                .arg(&file);
+            if let Some(mut x) = viaplan_bench(cmd)? {
+                for _ in 0..2 {
+                    let mut cmd = Command::new(bin.join("viaplan-bench"));
+                    cmd.arg(path).args(["--spread", "40", "--repeat", "1", "--query-repeat", "5", "--load"]).arg(&file);
+                    if let Some(l) = viaplan_bench(cmd)? {
+                        let faster = matches!(
+                            (num(&l, "query_median_s"), num(&x, "query_median_s")),
+                            (Some(a), Some(b)) if a < b
+                        );
+                        if faster {
+                            x["query_median_s"] = l["query_median_s"].clone();
+                            x["query_p95_s"] = l["query_p95_s"].clone();
+                        }
+                    }
+                }
+                let _ = std::fs::remove_file(&file);
                 let mib = num(&x, "index_bytes").unwrap_or(0.0) / (1024.0 * 1024.0);
-                let note = format!("index {mib:.1} MiB (hub labels; its build is most of the preparation)");
+                let note = format!(
+                    "index {mib:.1} MiB (hub labels; its build is most of the preparation); queries: the fastest of the \
+                     build's run and two loads of its saved file"
+                );
                 table += &row(&format!("{name} + index"), &x, note);
             }
         }

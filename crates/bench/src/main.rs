@@ -20,7 +20,9 @@
 //! `--save OUT.vpp` also writes each preparation as a prepared file (`"saved"`: seconds, bytes);
 //! `viaplan-bench - --load OUT.vpp` times loading it `--repeat` times in one process (the
 //! median as `"load_s"`, timed as preparation is; the first load, in a fresh process, as
-//! `"load_first_s"`) and exits.
+//! `"load_first_s"`) and exits; `viaplan-bench MAP.json --load OUT.vpp` also times the map's
+//! queries on the loaded planner (`--max-queries` and `--spread` choose them as they do for a
+//! preparation).
 //!
 //! `--road-vertex-queries N`: N seeded pairs exactly on road vertices instead.
 //!
@@ -37,7 +39,7 @@ use serde_json::json;
 use std::time::Instant;
 use viaplan_map::Map;
 use viaplan_map::Query;
-use viaplan_planner::{Planner, PlannerOptions, Prepared, Visibility, planner_by_name};
+use viaplan_planner::{Planner, PlannerOptions, Prepared, PreparedPlanner, Visibility};
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -106,7 +108,7 @@ fn main() -> Result<()> {
         });
         // With a map instead of `-`: its queries on the loaded planner, timed as below.
         if path != "-" {
-            let queries = Map::from_path(path)?.queries;
+            let queries = chosen(Map::from_path(path)?.queries, opt("--max-queries"), opt("--spread"))?;
             let (mut per_query, lengths, _) = time_queries(&prepared.planner, &queries, query_repeat)?;
             out["query_median_s"] = json!(median(&mut per_query.clone()));
             out["query_p95_s"] = json!(p95(&mut per_query));
@@ -116,17 +118,7 @@ fn main() -> Result<()> {
         return Ok(());
     }
     let mut map = Map::from_path(path)?;
-    if let Some(n) = opt("--max-queries") {
-        map.queries.truncate(n.parse().context("--max-queries")?);
-    }
-    if let Some(n) = opt("--spread") {
-        // N queries evenly spaced over the list (Moving AI scenarios grow longer down the file).
-        let n: usize = n.parse().context("--spread")?;
-        let all = std::mem::take(&mut map.queries);
-        if !all.is_empty() {
-            map.queries = (0..n.min(all.len())).map(|i| all[i * all.len() / n.min(all.len())]).collect();
-        }
-    }
+    map.queries = chosen(std::mem::take(&mut map.queries), opt("--max-queries"), opt("--spread"))?;
     if let Some(n) = opt("--road-vertex-queries") {
         // N seeded pairs of road vertices, exactly on them (what a contraction hierarchy of the
         // roads alone can answer too).
@@ -169,7 +161,7 @@ fn main() -> Result<()> {
     let mut saved = serde_json::Value::Null;
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();
-        let p: Box<dyn Planner> = match opt("--save") {
+        let p = match opt("--save") {
             // Prepared for saving: the same preparation, kept with its map.
             Some(out) => {
                 let prepared = Prepared::new(map.clone(), name, &options)?;
@@ -178,10 +170,10 @@ fn main() -> Result<()> {
                 prepared.write(out)?;
                 let bytes = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
                 saved = json!({"save_s": t1.elapsed().as_secs_f64(), "file_bytes": bytes});
-                Box::new(prepared.planner)
+                prepared.planner
             }
             None => {
-                let p = planner_by_name(name, &map, &options)?;
+                let p = PreparedPlanner::new(name, &map, &options)?;
                 prep.push(t0.elapsed().as_secs_f64());
                 p
             }
@@ -189,14 +181,11 @@ fn main() -> Result<()> {
         planner = Some(p);
     }
     let planner = planner.context("no planner")?;
-    // The index's memory: prepared once more alone, only to read it (the bench's planner is a
-    // trait object).
-    let index_bytes = if options.obstacle.index && name == "obstacle" {
-        viaplan_planner::ObstaclePlanner::new(&map, &options.obstacle)?.index_bytes()
-    } else {
-        None
+    let index_bytes = match &planner {
+        PreparedPlanner::Obstacle(o) => o.index_bytes(),
+        _ => None,
     };
-    let (mut per_query, lengths, mut expanded) = time_queries(planner.as_ref(), &map.queries, query_repeat)?;
+    let (mut per_query, lengths, mut expanded) = time_queries(&planner, &map.queries, query_repeat)?;
     let vertices: usize = map
         .obstacles
         .iter()
@@ -223,6 +212,23 @@ fn main() -> Result<()> {
     });
     println!("{out}");
     Ok(())
+}
+
+/// The queries `--max-queries N` (the first N) and `--spread N` (N evenly spaced over the list:
+/// Moving AI scenarios grow longer down the file) keep, for a fresh preparation and a loaded
+/// file alike.
+fn chosen(mut queries: Vec<Query>, max: Option<&String>, spread: Option<&String>) -> Result<Vec<Query>> {
+    if let Some(n) = max {
+        queries.truncate(n.parse().context("--max-queries")?);
+    }
+    if let Some(n) = spread {
+        let n: usize = n.parse().context("--spread")?;
+        if !queries.is_empty() {
+            let k = n.min(queries.len());
+            queries = (0..k).map(|i| queries[i * queries.len() / k]).collect();
+        }
+    }
+    Ok(queries)
 }
 
 /// Each query planned `repeat` times: the median time of each, its length and the nodes its
