@@ -693,11 +693,41 @@ impl RoadsPlanner {
     /// Whether the off-road leg from `s` (of cone `cs`) to the join point `j` is clear: the
     /// straight walk through the triangulation where it decides, else the exact test.
     pub(crate) fn leg_from_clear(&self, s: Coord<f64>, cs: &Cone, j: Coord<f64>) -> bool {
-        if let Some(clear) = self.mesh.as_ref().and_then(|m| m.walk_segment(s, j)) {
+        self.leg_from_clear_at(self.mesh.as_ref().map(|m| m.spot(s)).as_ref(), s, cs, j)
+    }
+
+    /// [`RoadsPlanner::leg_from_clear`] with `s` located in the mesh already (`at`: the
+    /// walk starts there instead of locating `s` again; a matrix row checks many legs from
+    /// one source).
+    pub(crate) fn leg_from_clear_at(
+        &self,
+        at: Option<&viaplan_mesh::Spot>,
+        s: Coord<f64>,
+        cs: &Cone,
+        j: Coord<f64>,
+    ) -> bool {
+        if let Some(clear) = self.mesh.as_ref().zip(at).and_then(|(m, at)| m.walk_segment_from(at, j)) {
             return clear;
         }
         let cj = self.join_cone(j);
         cj.is_free() && self.cspace.free.segment_free(s, cs, j, &cj)
+    }
+
+    /// [`RoadsPlanner::leg_to_clear`] with `g` located in the mesh already (`at`): the walk
+    /// runs from `g` back to the join, located once for all of a target's legs (the walk
+    /// decides a segment whichever end it starts from, else the exact test does).
+    pub(crate) fn leg_to_clear_at(
+        &self,
+        j: Coord<f64>,
+        at: Option<&viaplan_mesh::Spot>,
+        g: Coord<f64>,
+        cg: &Cone,
+    ) -> bool {
+        if let Some(clear) = self.mesh.as_ref().zip(at).and_then(|(m, at)| m.walk_segment_from(at, j)) {
+            return clear;
+        }
+        let cj = self.join_cone(j);
+        cj.is_free() && self.cspace.free.segment_free(j, &cj, g, cg)
     }
 
     /// Whether the off-road leg from the join point `j` to `g` (of cone `cg`) is clear.

@@ -7,7 +7,6 @@ use crate::search::OrdF64;
 use geo::Coord;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::sync::atomic::{AtomicU8, Ordering};
 use viaplan_geom::Cone;
 use viaplan_graph::dist;
 
@@ -16,9 +15,9 @@ const UNKNOWN: u8 = 0;
 const CLEAR: u8 = 1;
 const BLOCKED: u8 = 2;
 
-/// One target of a roads matrix: its joins to every road, nearest first, with the ways off
-/// the network onto each, and what is known of each off-road leg (shared by all rows, checked
-/// at most once).
+/// One target of a roads matrix: its joins to every road, nearest first, which of them have a
+/// clear off-road leg (all checked once, for all rows), and the ways off the network that may
+/// end a route there.
 #[derive(Debug)]
 pub(crate) struct RoadTarget {
     point: Coord<f64>,
@@ -26,15 +25,14 @@ pub(crate) struct RoadTarget {
     cone: Option<Cone>,
     /// (road, join, leg length), by leg length.
     joins: Vec<(usize, Join, f64)>,
+    /// The joins whose off-road leg is clear, nearest first (in a built-up map a few of the
+    /// thousands of joins: a row reads these alone).
+    clear: Vec<u32>,
     /// The ways off the network a route may end by: (road node, cost from it to the target,
-    /// length from it, join); an exit from which another join's way on to the target is cheaper
-    /// (for any source) is left out.
+    /// length from it, join), through clear legs only; an exit from which another clear join's
+    /// way on to the target is cheaper (for any source) is left out.
     kept: Vec<(u32, f64, f64, u32)>,
-    legs: Vec<AtomicU8>,
 }
-
-/// How many of a target's nearest clear joins rule out the exits they beat.
-const DOMINATORS: usize = 8;
 
 impl RoadsPlanner {
     /// Every target's joins and the exits that may end a route (see [`RoadTarget`]).
@@ -46,9 +44,9 @@ impl RoadsPlanner {
     fn road_target(&self, t: Coord<f64>) -> RoadTarget {
         let (net, f) = (&self.net, self.factor);
         let cone = Some(self.cspace.free.cone_at(t)).filter(Cone::is_free);
-        if cone.is_none() {
-            return RoadTarget { point: t, cone, joins: Vec::new(), kept: Vec::new(), legs: Vec::new() };
-        }
+        let Some(cg) = cone.clone() else {
+            return RoadTarget { point: t, cone, joins: Vec::new(), clear: Vec::new(), kept: Vec::new() };
+        };
         let all: Vec<usize> = (0..net.road_count()).collect();
         let joins = Joins::some(net, t, t, net.node_count() as u32 + 2, Some((&[], &all)));
         let mut exits: Vec<Vec<(u32, f64)>> = vec![Vec::new(); net.road_count()];
@@ -59,26 +57,21 @@ impl RoadsPlanner {
             joins.goals.iter().enumerate().filter_map(|(r, j)| j.map(|j| (r, j, dist(t, j.p)))).collect();
         list.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
         let exits: Vec<Vec<(u32, f64)>> = list.iter().map(|&(r, _, _)| std::mem::take(&mut exits[r])).collect();
-        let mut target = RoadTarget {
-            point: t,
-            cone,
-            joins: list,
-            kept: Vec::new(),
-            legs: (0..exits.len()).map(|_| AtomicU8::new(UNKNOWN)).collect(),
-        };
-        // The nearest joins with a clear leg: from every node, the cheapest way to the target
-        // through one of them (a Dijkstra backward over the network) rules out any exit that
-        // costs more from that node.
+        // Every join's leg, walked from the target (located once) to the join: a walk stops at
+        // the first wall, so in a built-up map the far joins, nearly all blocked, cost a few
+        // faces each. Checked once here, they serve every row.
+        let at = self.mesh.as_ref().map(|m| m.spot(t));
+        let clear: Vec<u32> = (0..list.len() as u32)
+            .filter(|&i| self.leg_to_clear_at(list[i as usize].1.p, at.as_ref(), t, &cg))
+            .collect();
+        // The clear joins give, from every node, the cheapest way on to the target (a Dijkstra
+        // backward over the network): an exit that costs more from its node than that is never
+        // the best of any row (Monaco: 19 exits kept of 3,241 on average, where the 8 nearest clear
+        // joins ruled out a fifth).
         let mut heap: BinaryHeap<Reverse<(OrdF64, u32)>> = BinaryHeap::new();
-        let mut found = 0;
-        for (i, &(_, _, l)) in target.joins.iter().enumerate().take(8 * DOMINATORS) {
-            if found == DOMINATORS {
-                break;
-            }
-            if self.target_leg_clear(&target, i) {
-                found += 1;
-                heap.extend(exits[i].iter().map(|&(x, w)| Reverse((OrdF64(w + f * l), x))));
-            }
+        for &i in &clear {
+            let l = list[i as usize].2;
+            heap.extend(exits[i as usize].iter().map(|&(x, w)| Reverse((OrdF64(w + f * l), x))));
         }
         let mut to_target = vec![f64::INFINITY; net.node_count()];
         while let Some(Reverse((OrdF64(c), v))) = heap.pop() {
@@ -92,19 +85,22 @@ impl RoadsPlanner {
                 }
             }
         }
-        for (i, (&(_, _, l), ways)) in target.joins.iter().zip(&exits).enumerate() {
-            for &(x, w) in ways {
+        let mut kept = Vec::new();
+        for &i in &clear {
+            let l = list[i as usize].2;
+            for &(x, w) in &exits[i as usize] {
                 if w + f * l <= to_target[x as usize] {
-                    target.kept.push((x, w + f * l, w + l, i as u32));
+                    kept.push((x, w + f * l, w + l, i));
                 }
             }
         }
-        target
+        RoadTarget { point: t, cone, joins: list, clear, kept }
     }
 
     /// From `s` to every target: one Dijkstra over the road network from the start's joins
     /// (each off-road leg checked only when the search reaches its road node first through
-    /// it), then per target its joins nearest first until no further one can be cheaper.
+    /// it), then per target the cheapest of its kept exits, and its clear joins nearest first
+    /// until none can be cheaper along one stretch from a start's join.
     pub(crate) fn road_matrix_row(&self, s: Coord<f64>, targets: &[RoadTarget]) -> Vec<Option<(f64, f64)>> {
         let (net, f, fs) = (&self.net, self.factor, &self.cspace.free);
         let cs = fs.cone_at(s);
@@ -116,9 +112,10 @@ impl RoadsPlanner {
         let first = n as u32 + 2;
         let joins = Joins::some(net, s, s, first, Some((&all, &[])));
         let mut start_leg = vec![UNKNOWN; net.road_count()];
+        let at = self.mesh.as_ref().map(|m| m.spot(s));
         let mut leg_clear = |r: usize, j: Join| -> bool {
             if start_leg[r] == UNKNOWN {
-                start_leg[r] = if self.leg_from_clear(s, &cs, j.p) { CLEAR } else { BLOCKED };
+                start_leg[r] = if self.leg_from_clear_at(at.as_ref(), s, &cs, j.p) { CLEAR } else { BLOCKED };
             }
             start_leg[r] == CLEAR
         };
@@ -165,30 +162,23 @@ impl RoadsPlanner {
             .iter()
             .map(|t| {
                 t.cone.as_ref()?;
-                // The cheapest exit that may end a route, its leg checked; the next if blocked.
-                let mut best = None;
+                // The cheapest exit that may end a route (ties to the shorter, then to the lower
+                // join).
                 let key = |c: &(f64, f64, u32)| (OrdF64(c.0), OrdF64(c.1), c.2);
-                loop {
-                    let pick = t
-                        .kept
-                        .iter()
-                        .filter(|e| {
-                            cost[e.0 as usize].is_finite() && t.legs[e.3 as usize].load(Ordering::Relaxed) != BLOCKED
-                        })
-                        .map(|&(x, c, l, i)| (cost[x as usize] + c, len[x as usize] + l, i))
-                        .min_by_key(key);
-                    let Some(c) = pick else { break };
-                    if self.target_leg_clear(t, c.2 as usize) {
-                        best = Some((c.0, c.1));
-                        break;
-                    }
-                }
+                let mut best = t
+                    .kept
+                    .iter()
+                    .filter(|e| cost[e.0 as usize].is_finite())
+                    .map(|&(x, c, l, i)| (cost[x as usize] + c, len[x as usize] + l, i))
+                    .min_by_key(key)
+                    .map(|c| (c.0, c.1));
                 // Along one stretch from the start's join to the target's: that costs at least
-                // m (l_s + a + l_t) + (f - m)(l_s + l_t) >= m |s t| + (f - m) l_t, so the joins
-                // are tried nearest first up to there.
+                // m (l_s + a + l_t) + (f - m)(l_s + l_t) >= m |s t| + (f - m) l_t, so the clear
+                // joins are tried nearest first up to there.
                 let base = m * dist(s, t.point);
                 let bound = |b: &Option<(f64, f64)>| b.map_or(f64::INFINITY, |b| b.0);
-                for (i, &(r, gj, lt)) in t.joins.iter().enumerate() {
+                for &i in &t.clear {
+                    let (r, gj, lt) = t.joins[i as usize];
                     if base + (f - m) * lt >= bound(&best) {
                         break;
                     }
@@ -200,24 +190,12 @@ impl RoadsPlanner {
                     let Some(a) = along(net, r, j, gj) else { continue };
                     let ls = dist(s, j.p);
                     let c = f * ls + a + f * lt;
-                    if c < bound(&best) && leg_clear(r, j) && self.target_leg_clear(t, i) {
+                    if c < bound(&best) && leg_clear(r, j) {
                         best = Some((c, ls + a + lt));
                     }
                 }
                 best.map(|(c, l)| (l, c))
             })
             .collect()
-    }
-
-    /// Whether target `t`'s leg from its join `k` is clear; checked once for all rows.
-    fn target_leg_clear(&self, t: &RoadTarget, k: usize) -> bool {
-        let state = t.legs[k].load(Ordering::Relaxed);
-        if state != UNKNOWN {
-            return state == CLEAR;
-        }
-        let (Some(cg), (_, j, _)) = (t.cone.as_ref(), t.joins[k]) else { return false };
-        let clear = self.leg_to_clear(j.p, t.point, cg);
-        t.legs[k].store(if clear { CLEAR } else { BLOCKED }, Ordering::Relaxed);
-        clear
     }
 }
