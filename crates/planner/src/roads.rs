@@ -119,7 +119,14 @@ impl EdgeSource for RoadsOnly<'_> {
 }
 
 /// The rest of a roads planner, saved as one part.
-type Rest = (RoadNetwork, Stretches, Landmarks, Option<ContractionHierarchy>, Option<NodeJoins>, f64, f64);
+/// The sweep order is kept (finding it is most of building the sweep, which was a fifth of
+/// Andorra's load); the rest of the sweep is laid out from it.
+type Rest =
+    (RoadNetwork, Stretches, Landmarks, Option<ContractionHierarchy>, Option<SweepOrder>, Option<NodeJoins>, f64, f64);
+
+/// A kept [`Sweep::order`], stored as one byte string.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SweepOrder(#[serde(with = "viaplan_store::flat")] Vec<u32>);
 
 /// Every road stretch with its road.
 type Stretches = RTree<GeomWithData<Line<[f64; 2]>, u32>>;
@@ -154,6 +161,7 @@ impl serde::Serialize for RoadsPlanner {
             &self.stretches,
             &self.landmarks,
             &self.ch,
+            self.sweep.as_ref().map(|w| SweepOrder(w.order().to_vec())),
             &self.node_joins,
             self.factor,
             self.prepare_seconds,
@@ -176,8 +184,16 @@ impl<'de> serde::Deserialize<'de> for RoadsPlanner {
             || decode2::<Option<viaplan_mesh::FreeMesh>, Rest>(&mesh, &rest),
         );
         let (cspace, (mesh, rest)) = (cspace.map_err(D::Error::custom)?, others.map_err(D::Error::custom)?);
-        let (net, stretches, landmarks, ch, node_joins, factor, prepare_seconds) = rest;
-        let (reversed, sweep) = (ReverseNetwork::new(&net), ch.as_ref().map(Sweep::new));
+        let (net, stretches, landmarks, ch, order, node_joins, factor, prepare_seconds) = rest;
+        let sweep = match (&ch, order) {
+            (None, None) => None,
+            (Some(ch), Some(SweepOrder(order))) => Some(
+                Sweep::with_order(ch, order)
+                    .ok_or_else(|| D::Error::custom("the kept sweep order does not fit the contraction hierarchy"))?,
+            ),
+            _ => return Err(D::Error::custom("a contraction hierarchy and its sweep order come together")),
+        };
+        let reversed = ReverseNetwork::new(&net);
         let mut p = RoadsPlanner {
             cspace,
             road_boxes: road_boxes(&net),

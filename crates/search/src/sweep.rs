@@ -13,7 +13,7 @@ const FEW_SEEDS: usize = 64;
 
 /// The order of a [`ContractionHierarchy`]'s nodes for one-to-all sweeps: every node after all
 /// nodes above it (those joined to it by an arc and contracted later). Built from the arcs
-/// alone, so it needs nothing saved with the hierarchy.
+/// alone ([`Sweep::new`]), or from an order kept from that ([`Sweep::with_order`]).
 ///
 /// ```
 /// use petgraph::graph::DiGraph;
@@ -80,6 +80,53 @@ impl Sweep {
             }
             i += 1;
         }
+        // A hierarchy's arcs all run to nodes contracted later: no cycle, so Kahn's order holds
+        // every node, each after those above it.
+        Self::laid_out(ch, order).expect("Kahn's order of a hierarchy is a sweep order")
+    }
+
+    /// The order [`Sweep::new`] found, to be kept (a prepared map saves it) and given back to
+    /// [`Sweep::with_order`].
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// The sweep of `ch` in a kept `order`: `None` unless it is one (every node exactly once,
+    /// after every node above it), so a damaged order cannot give wrong costs. Costs less than
+    /// [`Sweep::new`] (which finds the order first, about half its time).
+    ///
+    /// ```
+    /// use petgraph::graph::DiGraph;
+    /// use petgraph::visit::EdgeRef;
+    /// use viaplan_search::{ContractionHierarchy, Sweep};
+    /// let g = DiGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (0, 2, 3.0), (2, 3, 1.0)]);
+    /// let ch = ContractionHierarchy::build(&g, |e| *e.weight());
+    /// let sweep = Sweep::new(&ch);
+    /// let again = Sweep::with_order(&ch, sweep.order().to_vec()).unwrap();
+    /// assert_eq!(again.costs_from(&ch, &[(0, 0.0)]), sweep.costs_from(&ch, &[(0, 0.0)]));
+    /// let mut reversed = sweep.order().to_vec();
+    /// reversed.reverse();
+    /// assert!(Sweep::with_order(&ch, reversed).is_none());
+    /// assert!(Sweep::with_order(&ch, vec![0, 0, 1, 2]).is_none());
+    /// ```
+    pub fn with_order(ch: &ContractionHierarchy, order: Vec<u32>) -> Option<Self> {
+        let n = ch.node_count();
+        if order.len() != n {
+            return None;
+        }
+        let mut seen = vec![false; n];
+        for &v in &order {
+            if std::mem::replace(seen.get_mut(v as usize)?, true) {
+                return None;
+            }
+        }
+        Self::laid_out(ch, order)
+    }
+
+    /// The arcs laid out by place in `order` (a permutation of the nodes), or `None` if some
+    /// node comes before a node above it.
+    fn laid_out(ch: &ContractionHierarchy, order: Vec<u32>) -> Option<Self> {
+        let n = order.len();
         let mut place = vec![0u32; n];
         for (i, &v) in order.iter().enumerate() {
             place[v as usize] = i as u32;
@@ -88,19 +135,23 @@ impl Sweep {
             let mut offsets = Vec::with_capacity(n + 1);
             let mut arcs = Vec::with_capacity(list.len());
             offsets.push(0u32);
-            for &v in &order {
+            for (i, &v) in order.iter().enumerate() {
                 let v = v as usize;
                 for &a in &list[off[v] as usize..off[v + 1] as usize] {
                     let arc = &ch.arcs[a as usize];
-                    arcs.push((place[other(arc) as usize], arc.weight));
+                    let p = place[other(arc) as usize];
+                    if p as usize >= i {
+                        return None;
+                    }
+                    arcs.push((p, arc.weight));
                 }
                 offsets.push(arcs.len() as u32);
             }
-            (offsets, arcs)
+            Some((offsets, arcs))
         };
-        let (from_above_off, from_above) = by_place(&ch.down_off, &ch.down, |a| a.from);
-        let (to_above_off, to_above) = by_place(&ch.up_off, &ch.up, |a| a.to);
-        Sweep { order, place, from_above_off, from_above, to_above_off, to_above }
+        let (from_above_off, from_above) = by_place(&ch.down_off, &ch.down, |a| a.from)?;
+        let (to_above_off, to_above) = by_place(&ch.up_off, &ch.up, |a| a.to)?;
+        Some(Sweep { order, place, from_above_off, from_above, to_above_off, to_above })
     }
 
     /// The costs from `seeds` by node, through the two passes. `up` holds each place's arcs
