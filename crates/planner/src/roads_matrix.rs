@@ -15,21 +15,20 @@ const UNKNOWN: u8 = 0;
 const CLEAR: u8 = 1;
 const BLOCKED: u8 = 2;
 
-/// One target of a roads matrix: its joins to every road, nearest first, which of them have a
-/// clear off-road leg (all checked once, for all rows), and the ways off the network that may
-/// end a route there.
+/// One target of a roads matrix: its joins to the roads whose off-road leg is clear (every
+/// road's join checked once, for all rows), and the ways off the network that may end a route
+/// there.
 #[derive(Debug)]
 pub(crate) struct RoadTarget {
     point: Coord<f64>,
     /// `None` when the point is not free (no route ends there).
     cone: Option<Cone>,
-    /// (road, join, leg length), by leg length.
-    joins: Vec<(usize, Join, f64)>,
-    /// The joins whose off-road leg is clear, nearest first (in a built-up map a few of the
-    /// thousands of joins: a row reads these alone).
-    clear: Vec<u32>,
+    /// (road, join, leg length) of the joins with a clear leg, nearest first: in a built-up map
+    /// a few of the thousands of joins (Monaco: 22 of 1,760), so a target keeps a few hundred
+    /// bytes, not a join per road.
+    clear: Vec<(usize, Join, f64)>,
     /// The ways off the network a route may end by: (road node, cost from it to the target,
-    /// length from it, join), through clear legs only; an exit from which another clear join's
+    /// length from it, place of its join in `clear`); an exit from which another clear join's
     /// way on to the target is cheaper (for any source) is left out.
     kept: Vec<(u32, f64, f64, u32)>,
 }
@@ -45,7 +44,7 @@ impl RoadsPlanner {
         let (net, f) = (&self.net, self.factor);
         let cone = Some(self.cspace.free.cone_at(t)).filter(Cone::is_free);
         let Some(cg) = cone.clone() else {
-            return RoadTarget { point: t, cone, joins: Vec::new(), clear: Vec::new(), kept: Vec::new() };
+            return RoadTarget { point: t, cone, clear: Vec::new(), kept: Vec::new() };
         };
         let all: Vec<usize> = (0..net.road_count()).collect();
         let joins = Joins::some(net, t, t, net.node_count() as u32 + 2, Some((&[], &all)));
@@ -61,17 +60,16 @@ impl RoadsPlanner {
         // the first wall, so in a built-up map the far joins, nearly all blocked, cost a few
         // faces each. Checked once here, they serve every row.
         let at = self.mesh.as_ref().map(|m| m.spot(t));
-        let clear: Vec<u32> = (0..list.len() as u32)
-            .filter(|&i| self.leg_to_clear_at(list[i as usize].1.p, at.as_ref(), t, &cg))
-            .collect();
+        let clear: Vec<usize> =
+            (0..list.len()).filter(|&i| self.leg_to_clear_at(list[i].1.p, at.as_ref(), t, &cg)).collect();
         // The clear joins give, from every node, the cheapest way on to the target (a Dijkstra
         // backward over the network): an exit that costs more from its node than that is never
         // the best of any row (Monaco: 19 exits kept of 3,241 on average, where the 8 nearest clear
         // joins ruled out a fifth).
         let mut heap: BinaryHeap<Reverse<(OrdF64, u32)>> = BinaryHeap::new();
         for &i in &clear {
-            let l = list[i as usize].2;
-            heap.extend(exits[i as usize].iter().map(|&(x, w)| Reverse((OrdF64(w + f * l), x))));
+            let l = list[i].2;
+            heap.extend(exits[i].iter().map(|&(x, w)| Reverse((OrdF64(w + f * l), x))));
         }
         let mut to_target = vec![f64::INFINITY; net.node_count()];
         while let Some(Reverse((OrdF64(c), v))) = heap.pop() {
@@ -85,16 +83,17 @@ impl RoadsPlanner {
                 }
             }
         }
+        // Ties between exits go to the nearer join: places in `clear` keep the joins' order.
         let mut kept = Vec::new();
-        for &i in &clear {
-            let l = list[i as usize].2;
-            for &(x, w) in &exits[i as usize] {
+        for (k, &i) in clear.iter().enumerate() {
+            let l = list[i].2;
+            for &(x, w) in &exits[i] {
                 if w + f * l <= to_target[x as usize] {
-                    kept.push((x, w + f * l, w + l, i));
+                    kept.push((x, w + f * l, w + l, k as u32));
                 }
             }
         }
-        RoadTarget { point: t, cone, joins: list, clear, kept }
+        RoadTarget { point: t, cone, clear: clear.iter().map(|&i| list[i]).collect(), kept }
     }
 
     /// From `s` to every target: one Dijkstra over the road network from the start's joins
@@ -177,8 +176,7 @@ impl RoadsPlanner {
                 // joins are tried nearest first up to there.
                 let base = m * dist(s, t.point);
                 let bound = |b: &Option<(f64, f64)>| b.map_or(f64::INFINITY, |b| b.0);
-                for &i in &t.clear {
-                    let (r, gj, lt) = t.joins[i as usize];
+                for &(r, gj, lt) in &t.clear {
                     if base + (f - m) * lt >= bound(&best) {
                         break;
                     }
