@@ -722,11 +722,7 @@ impl RoadsPlanner {
         cs: &Cone,
         j: Coord<f64>,
     ) -> bool {
-        if let Some(clear) = self.mesh.as_ref().zip(at).and_then(|(m, at)| m.walk_segment_from(at, j)) {
-            return clear;
-        }
-        let cj = self.join_cone(j);
-        cj.is_free() && self.cspace.free.segment_free(s, cs, j, &cj)
+        self.leg_walked_from(at, j, |cj| self.cspace.free.segment_free(s, cs, j, cj))
     }
 
     /// [`RoadsPlanner::leg_to_clear`] with `g` located in the mesh already (`at`): the walk
@@ -739,11 +735,23 @@ impl RoadsPlanner {
         g: Coord<f64>,
         cg: &Cone,
     ) -> bool {
+        self.leg_walked_from(at, j, |cj| self.cspace.free.segment_free(j, cj, g, cg))
+    }
+
+    /// Whether the off-road leg between a point located at `at` and the join point `j` is
+    /// clear: the walk from the point through the triangulation where it decides, else `exact`
+    /// given the join's cone (when the join is free).
+    fn leg_walked_from(
+        &self,
+        at: Option<&viaplan_mesh::Spot>,
+        j: Coord<f64>,
+        exact: impl FnOnce(&Cone) -> bool,
+    ) -> bool {
         if let Some(clear) = self.mesh.as_ref().zip(at).and_then(|(m, at)| m.walk_segment_from(at, j)) {
             return clear;
         }
         let cj = self.join_cone(j);
-        cj.is_free() && self.cspace.free.segment_free(j, &cj, g, cg)
+        cj.is_free() && exact(&cj)
     }
 
     /// Whether the off-road leg from the join point `j` to `g` (of cone `cg`) is clear.
