@@ -178,39 +178,66 @@ fn crc_of(bytes: &[u8]) -> crc32fast::Hasher {
     h
 }
 
-/// Files at least this big are read in two halves at once, each checksummed as it arrives:
-/// reading is mostly filling fresh memory, which two threads do in about half the time.
-const PARALLEL_READ_BYTES: u64 = 4 << 20;
+/// Files at least this big are mapped into memory rather than read: the page cache's pages are
+/// used where they are, instead of being copied into fresh memory, which costs more than
+/// decoding them (a quarter of Monaco's roads load).
+const MAPPED_BYTES: u64 = 1 << 20;
 
-/// The whole file and the CRC of its payload (the bytes after the header), read in two halves
-/// at once when it is big. `None` for the CRC when the file is shorter than a header.
-fn read_file(path: &Path) -> std::io::Result<(Vec<u8>, Option<crc32fast::Hasher>)> {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileExt;
-        let file = std::fs::File::open(path)?;
-        let len = file.metadata()?.len();
-        if len >= PARALLEL_READ_BYTES {
-            let len = usize::try_from(len).map_err(|_| std::io::Error::other("the file is too big for memory"))?;
-            let mut bytes = vec![0u8; len];
-            let half = HEADER + (len - HEADER) / 2;
-            let (a, b) = bytes.split_at_mut(half);
-            let (ra, rb) = rayon::join(
-                || file.read_exact_at(a, 0).map(|()| crc_of(&a[HEADER..])),
-                || file.read_exact_at(b, half as u64).map(|()| crc_of(b)),
-            );
-            let (mut crc, rest) = (ra?, rb?);
-            crc.combine(&rest);
-            // A file that grew while it was read is refused by its length in the header.
-            let mut more = [0u8; 1];
-            if file.read_at(&mut more, len as u64)? != 0 {
-                bytes.push(more[0]);
-            }
-            return Ok((bytes, Some(crc)));
+/// Payloads at least this big are checksummed in two halves at once.
+const PARALLEL_CRC_BYTES: usize = 4 << 20;
+
+/// A prepared file's bytes: mapped, or read into memory.
+enum FileBytes {
+    Mapped(memmap2::Mmap),
+    Read(Vec<u8>),
+}
+
+impl std::ops::Deref for FileBytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            FileBytes::Mapped(m) => m,
+            FileBytes::Read(v) => v,
         }
     }
-    let bytes = std::fs::read(path)?;
-    let crc = bytes.get(HEADER..).map(crc_of);
+}
+
+/// Maps `file` (`len` bytes) read-only into memory.
+#[allow(unsafe_code)]
+fn map_file(file: &std::fs::File, len: u64) -> std::io::Result<memmap2::Mmap> {
+    let len = usize::try_from(len).map_err(|_| std::io::Error::other("the file is too big for memory"))?;
+    // SAFETY: the mapping is read-only, lives only while `Prepared::read` checks and decodes
+    // it, and nothing in this process writes the file. Another process changing the file
+    // meanwhile is what the documentation of `Prepared::read` rules out: a change before the
+    // checksum is computed is caught by it, as with a read racing a writer, and a file cut short
+    // while mapped ends the process (SIGBUS) instead of being refused.
+    unsafe { memmap2::MmapOptions::new().len(len).populate().map(file) }
+}
+
+/// The CRC of `bytes`, in two halves at once when they are many.
+fn crc_parallel(bytes: &[u8]) -> crc32fast::Hasher {
+    if bytes.len() < PARALLEL_CRC_BYTES {
+        return crc_of(bytes);
+    }
+    let (a, b) = bytes.split_at(bytes.len() / 2);
+    let (mut crc, rest) = rayon::join(|| crc_of(a), || crc_of(b));
+    crc.combine(&rest);
+    crc
+}
+
+/// The whole file and the CRC of its payload (the bytes after the header); `None` for the CRC
+/// when the file is shorter than a header.
+fn read_file(path: &Path) -> std::io::Result<(FileBytes, Option<crc32fast::Hasher>)> {
+    let file = std::fs::File::open(path)?;
+    let len = file.metadata()?.len();
+    let bytes = if len >= MAPPED_BYTES {
+        FileBytes::Mapped(map_file(&file, len)?)
+    } else {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut &file, &mut bytes)?;
+        FileBytes::Read(bytes)
+    };
+    let crc = bytes.get(HEADER..).map(crc_parallel);
     Ok((bytes, crc))
 }
 
@@ -377,7 +404,11 @@ impl Prepared {
         file.rewind().and_then(|()| file.write_all(&head)).and_then(|()| file.flush()).map_err(cannot)
     }
 
-    /// Reads a file written by [`Prepared::write`].
+    /// Reads a file written by [`Prepared::write`]. A file of a megabyte or more is mapped
+    /// into memory while it is checked and decoded (the page cache's pages are read where
+    /// they are, not copied): it must not be changed or cut short meanwhile. A change is caught
+    /// by the checksum as with any read racing a writer; a file cut short while mapped ends the
+    /// process with SIGBUS.
     ///
     /// # Errors
     /// As [`Prepared::from_bytes`], with the path; [`PlanError::PreparedFile`] when the file
@@ -403,24 +434,26 @@ impl Prepared {
 mod tests {
     use super::*;
 
-    /// A big file read in two halves at once is the file, and its payload's CRC is the one a
-    /// single pass gives, as for a small file read at once.
+    /// A big file, mapped and checksummed in two halves at once, is the file, and its payload's
+    /// CRC is the one a single pass gives, as for a small file read at once.
     #[test]
-    fn big_files_read_in_halves_whole() -> std::io::Result<()> {
-        let len = PARALLEL_READ_BYTES as usize + 12_345;
+    fn big_files_mapped_whole() -> std::io::Result<()> {
+        let len = PARALLEL_CRC_BYTES + 12_345;
         let bytes: Vec<u8> = (0..len).map(|i| (i.wrapping_mul(2_654_435_761) >> 7) as u8).collect();
         let dir = std::env::temp_dir().join(format!("viaplan-read-{}", std::process::id()));
         std::fs::create_dir_all(&dir)?;
         let path = dir.join("big.bin");
         std::fs::write(&path, &bytes)?;
         let (read, crc) = read_file(&path)?;
-        assert!(read == bytes);
+        assert!(matches!(read, FileBytes::Mapped(_)));
+        assert!(*read == *bytes);
         assert_eq!(crc.map(crc32fast::Hasher::finalize), Some(crc_of(&bytes[HEADER..]).finalize()));
         // The small-file path agrees.
         std::fs::write(&path, &bytes[..1000])?;
         let (read, crc) = read_file(&path)?;
+        assert!(matches!(read, FileBytes::Read(_)));
         assert_eq!(
-            (read.as_slice(), crc.map(crc32fast::Hasher::finalize)),
+            (&*read, crc.map(crc32fast::Hasher::finalize)),
             (&bytes[..1000], Some(crc_of(&bytes[HEADER..1000]).finalize()))
         );
         std::fs::remove_dir_all(&dir)
