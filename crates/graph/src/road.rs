@@ -33,17 +33,25 @@ pub struct RoadLine {
 /// ```
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct RoadNetwork {
+    #[serde(with = "viaplan_store::flat")]
     nodes: Vec<Coord<f64>>,
+    #[serde(with = "viaplan_store::flat")]
     offsets: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     targets: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     lengths: Vec<f64>,
+    #[serde(with = "viaplan_store::nested")]
     chains: Vec<Vec<u32>>,
+    #[serde(with = "viaplan_store::flat")]
     oneway: Vec<bool>,
     /// (arrival road, junction) -> copy of the junction, for turn restrictions.
     copy_of: BTreeMap<(usize, u32), u32>,
     /// Per node, the node it copies (itself if none).
+    #[serde(with = "viaplan_store::flat")]
     original: Vec<u32>,
     /// Per copy (node index minus `original_count`), per road: may leave along it.
+    #[serde(with = "viaplan_store::nested")]
     allowed: Vec<Vec<bool>>,
     /// Nodes that are not copies come first.
     original_count: usize,

@@ -13,7 +13,7 @@ const NONE: u32 = u32::MAX;
 const ARC_BYTES: usize = std::mem::size_of::<Arc>() + 4;
 
 /// An edge of the hierarchy: an original edge or a shortcut over `mid` made of two edges.
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct Arc {
     pub(crate) from: u32,
     pub(crate) to: u32,
@@ -21,6 +21,23 @@ pub(crate) struct Arc {
     /// The two edges a shortcut stands for (`NONE` for an original edge).
     first: u32,
     second: u32,
+}
+
+/// Stored in 24 bytes, so the hierarchy's arcs are one byte string.
+impl viaplan_store::Flat for Arc {
+    const SIZE: usize = 24;
+    #[inline]
+    fn put(&self, out: &mut Vec<u8>) {
+        (self.from, self.to).put(out);
+        self.weight.put(out);
+        (self.first, self.second).put(out);
+    }
+    #[inline]
+    fn get(b: &[u8]) -> Self {
+        let (from, to) = <(u32, u32)>::get(&b[..8]);
+        let (first, second) = <(u32, u32)>::get(&b[16..]);
+        Arc { from, to, weight: f64::get(&b[8..16]), first, second }
+    }
 }
 
 /// A contraction hierarchy over a directed graph with non-negative costs.
@@ -38,12 +55,17 @@ pub(crate) struct Arc {
 /// ```
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContractionHierarchy {
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) arcs: Vec<Arc>,
     /// Per node, the arcs leaving it upward (to a node contracted later).
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) up_off: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) up: Vec<u32>,
     /// Per node, the arcs entering it from a node contracted later (for the backward search).
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) down_off: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     pub(crate) down: Vec<u32>,
     shortcuts: usize,
 }

@@ -44,12 +44,17 @@ const FIRST_SEEDS: usize = 4;
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct HubLabels {
     /// Per node, where its entries start (CSR).
+    #[serde(with = "viaplan_store::flat")]
     off: Vec<u32>,
     /// Entries: the hub's rank (ascending within a node), the cost, the predecessor.
+    #[serde(with = "viaplan_store::flat")]
     hub: Vec<u32>,
+    #[serde(with = "viaplan_store::flat")]
     cost: Vec<f64>,
+    #[serde(with = "viaplan_store::flat")]
     parent: Vec<u32>,
     /// The node of each rank.
+    #[serde(with = "viaplan_store::flat")]
     node_of_rank: Vec<u32>,
 }
 

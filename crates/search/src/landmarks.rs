@@ -22,15 +22,19 @@ use petgraph::visit::{EdgeRef, IntoEdges, NodeIndexable};
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 #[serde(try_from = "Stored")]
 pub struct Landmarks {
+    #[serde(with = "viaplan_store::flat")]
     ids: Vec<usize>,
     /// `costs[v * ids.len() + l]`: the cost from landmark `l` to node `v`.
+    #[serde(with = "viaplan_store::flat")]
     costs: Vec<f64>,
 }
 
 /// [`Landmarks`] as read, checked before use.
 #[derive(serde::Deserialize)]
 struct Stored {
+    #[serde(with = "viaplan_store::flat")]
     ids: Vec<usize>,
+    #[serde(with = "viaplan_store::flat")]
     costs: Vec<f64>,
 }
 
