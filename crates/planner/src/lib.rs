@@ -13,6 +13,7 @@ mod progress;
 mod registry;
 mod result;
 mod roads;
+mod roads_index;
 mod roads_matrix;
 mod roads_nodes;
 mod roads_seeds;

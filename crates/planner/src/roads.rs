@@ -1,15 +1,14 @@
 //! Rankin & Crane's roads planner: the shortest route along a network of road centre-lines,
 //! with off-road legs from the start and to the goal.
 
-use crate::parts::{Part, decode2, join};
+use crate::parts::{Part, join};
+use crate::roads_index::{RoadIndex, StoredIndex};
 use crate::roads_nodes::{NodeJoins, node_index};
 use crate::roads_seeds::{ReverseNetwork, Seed, cheapest_road_at, costs_of, undominated};
 use crate::search::{Search, free_ends};
 use crate::view::{EdgeSource, QueryView, ViewEdge};
 use crate::{Leg, LegKind, MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
-use rstar::RTree;
-use rstar::primitives::{GeomWithData, Line, Rectangle};
 use std::collections::{BTreeMap, HashMap};
 use std::time::Instant;
 use viaplan_geom::{Cone, ConfigSpace};
@@ -82,15 +81,14 @@ pub struct RoadsPlanner {
     pub(crate) net: RoadNetwork,
     /// The triangulation of the free space, to tell join points in open ground quickly.
     pub(crate) mesh: Option<viaplan_mesh::FreeMesh>,
-    /// Every road stretch with its road, to find the roads nearest a point first.
-    stretches: RTree<GeomWithData<Line<[f64; 2]>, u32>>,
+    /// Every road stretch and every road's box, to find the roads nearest a point first and
+    /// those within a distance.
+    index: RoadIndex,
     landmarks: Landmarks,
     /// The contraction hierarchy of the network, when queries use it.
     pub(crate) ch: Option<ContractionHierarchy>,
     /// The network's edges reversed, for the goal side's seeds and the matrix.
     pub(crate) reversed: ReverseNetwork,
-    /// Every road's bounding box, to find the roads within a distance (not saved).
-    road_boxes: RoadBoxes,
     /// The hierarchy's one-to-all order, for the bounds on a query's seeds.
     pub(crate) sweep: Option<Sweep>,
     /// The joins of every road node that can matter, found at preparation.
@@ -118,58 +116,63 @@ impl EdgeSource for RoadsOnly<'_> {
     }
 }
 
-/// The rest of a roads planner, saved as one part.
-/// The sweep order is kept (finding it is most of building the sweep, which was a fifth of
-/// Andorra's load); the rest of the sweep is laid out from it.
-type Rest =
-    (RoadNetwork, Stretches, Landmarks, Option<ContractionHierarchy>, Option<SweepOrder>, Option<NodeJoins>, f64, f64);
+/// The road network with what is read off it, saved as one part: the spatial index (as its
+/// trees' orders), the landmarks, the node joins, the factor and the preparation time.
+type NetworkPart = (RoadNetwork, StoredIndex, Landmarks, Option<NodeJoins>, f64, f64);
+
+/// The contraction hierarchy with its sweep order, saved as one part. The order is kept
+/// (finding it is most of building the sweep, which was a fifth of Andorra's load); the rest of
+/// the sweep is laid out from it.
+type HierarchyPart = (Option<ContractionHierarchy>, Option<SweepOrder>);
 
 /// A kept [`Sweep::order`], stored as one byte string.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct SweepOrder(#[serde(with = "viaplan_store::flat")] Vec<u32>);
 
-/// Every road stretch with its road.
-type Stretches = RTree<GeomWithData<Line<[f64; 2]>, u32>>;
-
-/// Every road's bounding box with its road.
-type RoadBoxes = RTree<GeomWithData<Rectangle<[f64; 2]>, u32>>;
-
-/// The bounding box of every road with points.
-fn road_boxes(net: &RoadNetwork) -> RoadBoxes {
-    let nodes = net.nodes();
-    RTree::bulk_load(
-        (0..net.road_count())
-            .filter_map(|r| {
-                let mut pts = net.chain(r).iter().map(|&v| nodes[v as usize]);
-                let first = pts.next()?;
-                let (lo, hi) = pts.fold(([first.x, first.y], [first.x, first.y]), |(lo, hi), p| {
-                    ([lo[0].min(p.x), lo[1].min(p.y)], [hi[0].max(p.x), hi[1].max(p.y)])
-                });
-                Some(GeomWithData::new(Rectangle::from_corners(lo, hi), r as u32))
-            })
-            .collect(),
-    )
+/// The network part decoded, with what is built from it on loading.
+struct LoadedNetwork {
+    net: RoadNetwork,
+    index: RoadIndex,
+    reversed: ReverseNetwork,
+    landmarks: Landmarks,
+    node_joins: Option<NodeJoins>,
+    factor: f64,
+    prepare_seconds: f64,
 }
 
-/// Saved as three parts (the free space, the triangulation, the rest) that loading decodes in
-/// parallel.
+fn network_part(part: &Part<'_>) -> Result<LoadedNetwork, String> {
+    let (net, stored, landmarks, node_joins, factor, prepare_seconds): NetworkPart = part.decode()?;
+    let index = RoadIndex::from_stored(&net, stored)?;
+    let reversed = ReverseNetwork::new(&net);
+    Ok(LoadedNetwork { net, index, reversed, landmarks, node_joins, factor, prepare_seconds })
+}
+
+/// The hierarchy part decoded, with its sweep laid out.
+fn hierarchy_part(part: &Part<'_>) -> Result<(Option<ContractionHierarchy>, Option<Sweep>), String> {
+    let (ch, order): HierarchyPart = part.decode()?;
+    let sweep = match (&ch, order) {
+        (None, None) => None,
+        (Some(ch), Some(SweepOrder(order))) => {
+            Some(Sweep::with_order(ch, order).ok_or("the kept sweep order does not fit the contraction hierarchy")?)
+        }
+        _ => return Err("a contraction hierarchy and its sweep order come together".into()),
+    };
+    Ok((ch, sweep))
+}
+
+/// Saved as four parts (the free space, the triangulation, the network, the hierarchy) that
+/// loading decodes, and builds on, in parallel.
 impl serde::Serialize for RoadsPlanner {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeTuple;
-        let rest = (
-            &self.net,
-            &self.stretches,
-            &self.landmarks,
-            &self.ch,
-            self.sweep.as_ref().map(|w| SweepOrder(w.order().to_vec())),
-            &self.node_joins,
-            self.factor,
-            self.prepare_seconds,
-        );
-        let mut t = s.serialize_tuple(3)?;
+        let network =
+            (&self.net, self.index.stored(), &self.landmarks, &self.node_joins, self.factor, self.prepare_seconds);
+        let hierarchy = (&self.ch, self.sweep.as_ref().map(|w| SweepOrder(w.order().to_vec())));
+        let mut t = s.serialize_tuple(4)?;
         t.serialize_element(&Part::of::<_, S::Error>(&self.cspace)?)?;
         t.serialize_element(&Part::of::<_, S::Error>(&self.mesh)?)?;
-        t.serialize_element(&Part::of::<_, S::Error>(&rest)?)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&network)?)?;
+        t.serialize_element(&Part::of::<_, S::Error>(&hierarchy)?)?;
         t.end()
     }
 }
@@ -177,29 +180,27 @@ impl serde::Serialize for RoadsPlanner {
 impl<'de> serde::Deserialize<'de> for RoadsPlanner {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::Error;
-        let [cspace, mesh, rest] = <[Part<'de>; 3]>::deserialize(d)?;
-        let (cspace, others) = join(
-            &[&cspace, &mesh, &rest],
-            || cspace.decode::<ConfigSpace>(),
-            || decode2::<Option<viaplan_mesh::FreeMesh>, Rest>(&mesh, &rest),
+        let [cspace, mesh, network, hierarchy] = <[Part<'de>; 4]>::deserialize(d)?;
+        let parts = [&cspace, &mesh, &network, &hierarchy];
+        let ((cspace, mesh), (network, hierarchy)) = join(
+            &parts,
+            || join(&parts, || cspace.decode::<ConfigSpace>(), || mesh.decode::<Option<viaplan_mesh::FreeMesh>>()),
+            || join(&parts, || network_part(&network), || hierarchy_part(&hierarchy)),
         );
-        let (cspace, (mesh, rest)) = (cspace.map_err(D::Error::custom)?, others.map_err(D::Error::custom)?);
-        let (net, stretches, landmarks, ch, order, node_joins, factor, prepare_seconds) = rest;
-        let sweep = match (&ch, order) {
-            (None, None) => None,
-            (Some(ch), Some(SweepOrder(order))) => Some(
-                Sweep::with_order(ch, order)
-                    .ok_or_else(|| D::Error::custom("the kept sweep order does not fit the contraction hierarchy"))?,
-            ),
-            _ => return Err(D::Error::custom("a contraction hierarchy and its sweep order come together")),
-        };
-        let reversed = ReverseNetwork::new(&net);
+        let (cspace, mesh) = (cspace.map_err(D::Error::custom)?, mesh.map_err(D::Error::custom)?);
+        let LoadedNetwork { net, index, reversed, landmarks, node_joins, factor, prepare_seconds } =
+            network.map_err(D::Error::custom)?;
+        let (ch, sweep) = hierarchy.map_err(D::Error::custom)?;
+        if let Some(ch) = &ch {
+            if ch.node_count() != net.node_count() {
+                return Err(D::Error::custom("the contraction hierarchy does not fit the road network"));
+            }
+        }
         let mut p = RoadsPlanner {
             cspace,
-            road_boxes: road_boxes(&net),
             net,
             mesh,
-            stretches,
+            index,
             landmarks,
             ch,
             reversed,
@@ -234,17 +235,7 @@ impl RoadsPlanner {
         let cspace = ConfigSpace::new(&obstacles, map.boundary.as_ref(), rs)?;
         let net = crate::search::road_network(map);
         let landmarks = Landmarks::farthest(QueryView { source: &RoadsOnly(&net) }, LANDMARKS, |e: ViewEdge| e.weight);
-        let stretches = RTree::bulk_load(
-            (0..net.road_count())
-                .flat_map(|r| {
-                    let (chain, nodes) = (net.chain(r), net.nodes());
-                    chain.windows(2).map(move |w| {
-                        let (a, b) = (nodes[w[0] as usize], nodes[w[1] as usize]);
-                        GeomWithData::new(Line::new([a.x, a.y], [b.x, b.y]), r as u32)
-                    })
-                })
-                .collect(),
-        );
+        let index = RoadIndex::new(&net);
         let mesh = viaplan_mesh::FreeMesh::new(&cspace.free).ok();
         let ch = options
             .contraction_hierarchy
@@ -252,11 +243,10 @@ impl RoadsPlanner {
         let mut p = RoadsPlanner {
             cspace,
             reversed: ReverseNetwork::new(&net),
-            road_boxes: road_boxes(&net),
             sweep: ch.as_ref().map(Sweep::new),
             net,
             mesh,
-            stretches,
+            index,
             landmarks,
             ch,
             node_joins: None,
@@ -605,18 +595,7 @@ fn union(a: &[(usize, Join)], b: &[(usize, Join)]) -> Vec<(usize, Join)> {
 impl RoadsPlanner {
     /// The `k` roads nearest to `p` (by their closest point) with their joins, by index.
     fn roads_near(&self, p: Coord<f64>, k: usize) -> Vec<(usize, Join)> {
-        let mut seen: Vec<usize> = Vec::new();
-        for item in self.stretches.nearest_neighbor_iter(&[p.x, p.y]) {
-            if seen.len() >= k {
-                break;
-            }
-            let r = item.data as usize;
-            if !seen.contains(&r) {
-                seen.push(r);
-            }
-        }
-        seen.sort_unstable();
-        seen.into_iter().filter_map(|r| Some((r, Join::closest(&self.net, r, p)?))).collect()
+        self.index.nearest_roads(p, k).into_iter().filter_map(|r| Some((r, Join::closest(&self.net, r, p)?))).collect()
     }
 
     /// The roads whose join to `p` could be on a route from `p` to `q` (or back) cheaper than
@@ -639,10 +618,11 @@ impl RoadsPlanner {
         // Generous: the radius only narrows the roads looked at (by their boxes); the test
         // below is exact.
         let radius = radius * (1.0 + 1e-6) + 1e-6;
-        let mut near: Vec<usize> =
-            self.road_boxes.locate_within_distance([p.x, p.y], radius * radius).map(|b| b.data as usize).collect();
-        near.sort_unstable();
-        near.into_iter().filter_map(|r| Some((r, Join::closest(&self.net, r, p).filter(may_help)?))).collect()
+        self.index
+            .roads_within(p, radius)
+            .into_iter()
+            .filter_map(|r| Some((r, Join::closest(&self.net, r, p).filter(may_help)?)))
+            .collect()
     }
 
     /// One search with the start joined to the roads `starts` and the goal to `goals`.
