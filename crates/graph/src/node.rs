@@ -18,6 +18,25 @@ pub struct PathNode {
     pub last: Coord<f64>,
 }
 
+/// Stored in 52 bytes, so a prepared file keeps the nodes as one byte string.
+impl viaplan_store::Flat for PathNode {
+    const SIZE: usize = 52;
+    fn put(&self, out: &mut Vec<u8>) {
+        self.pos.put(out);
+        self.vertex.put(out);
+        self.first.put(out);
+        self.last.put(out);
+    }
+    fn get(b: &[u8]) -> Self {
+        PathNode {
+            pos: Coord::get(&b[..16]),
+            vertex: u32::get(&b[16..20]),
+            first: Coord::get(&b[20..36]),
+            last: Coord::get(&b[36..52]),
+        }
+    }
+}
+
 /// All path nodes of a free space, numbered along a Hilbert curve through their positions
 /// (ties by vertex; deterministic): corners that see each other are mostly near each other,
 /// so a search's per-node state, the graph's lists and the landmarks' costs of the nodes it

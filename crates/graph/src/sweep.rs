@@ -3,9 +3,7 @@
 
 use crate::PathNode;
 use geo::Coord;
-use rstar::primitives::GeomWithData;
-use rstar::{AABB, PointDistance, RTree, RTreeNode};
-use viaplan_geom::{FreeSpace, PackedTree, TreeChild, TreeNode, orient};
+use viaplan_geom::{Box2, FreeSpace, PackedTree, TreeChild, TreeNode, orient};
 
 /// Number of angular bins of the depth buffer.
 const BINS: usize = 512;
@@ -18,10 +16,52 @@ const EPS: f64 = 1e-9;
 /// Relative margin on distances for the same reason.
 const REL: f64 = 1e-9;
 
-/// An R-tree over path-node positions.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+/// A packed R-tree over path-node positions (or any points): item `i` is point `i`. Saved as
+/// the points and the tree's item order, and rebuilt from them in linear time.
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct NodeTree {
-    tree: RTree<GeomWithData<[f64; 2], u32>>,
+    tree: PackedTree,
+}
+
+/// A [`NodeTree`] as saved.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StoredTree {
+    #[serde(with = "viaplan_store::flat")]
+    points: Vec<Coord<f64>>,
+    #[serde(with = "viaplan_store::flat")]
+    order: Vec<u32>,
+}
+
+fn point_boxes(points: &[Coord<f64>]) -> Vec<Box2> {
+    points.iter().map(|p| [p.x, p.y, p.x, p.y]).collect()
+}
+
+impl serde::Serialize for NodeTree {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        // The points in item order, from the tree's own boxes.
+        let mut points = vec![Coord { x: 0.0, y: 0.0 }; self.tree.len()];
+        if let Some(root) = self.tree.root() {
+            let mut stack = vec![root];
+            while let Some(n) = stack.pop() {
+                for (c, b) in self.tree.children(n) {
+                    match c {
+                        TreeChild::Item(i) => points[i as usize] = Coord { x: b[0], y: b[1] },
+                        TreeChild::Node(m) => stack.push(m),
+                    }
+                }
+            }
+        }
+        StoredTree { points, order: self.tree.order().to_vec() }.serialize(s)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for NodeTree {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let st = StoredTree::deserialize(d)?;
+        PackedTree::from_order(&point_boxes(&st.points), st.order)
+            .map(|tree| NodeTree { tree })
+            .map_err(|m| serde::de::Error::custom(format!("the node tree: {m}")))
+    }
 }
 
 impl NodeTree {
@@ -31,7 +71,8 @@ impl NodeTree {
         Self::from_points(&pts)
     }
 
-    /// The indexed point at exactly `p`, if there is one.
+    /// The indexed point at exactly `p`, if there is one (the first in the tree's order if
+    /// several are).
     ///
     /// ```
     /// use geo::coord;
@@ -40,13 +81,12 @@ impl NodeTree {
     /// assert_eq!(t.at(coord! { x: 3.0, y: 4.5 }), None);
     /// ```
     pub fn at(&self, p: Coord<f64>) -> Option<u32> {
-        self.tree.locate_at_point(&[p.x, p.y]).map(|n| n.data)
+        self.tree.intersecting([p.x, p.y, p.x, p.y]).next()
     }
 
     /// Indexes any points (item `i` is point `i`).
     pub fn from_points(points: &[Coord<f64>]) -> Self {
-        let items = points.iter().enumerate().map(|(i, p)| GeomWithData::new([p.x, p.y], i as u32)).collect();
-        NodeTree { tree: RTree::bulk_load(items) }
+        NodeTree { tree: PackedTree::new(&point_boxes(points)) }
     }
 }
 
@@ -162,8 +202,8 @@ impl DepthBuffer {
     }
 
     /// The bins a box covers as seen from `x` (outside it), or `None` when `x` is inside.
-    fn box_bins(&self, b: &AABB<[f64; 2]>) -> Option<[(usize, usize); 2]> {
-        self.corner_bins(b.lower(), b.upper())
+    fn box_bins(&self, b: &Box2) -> Option<[(usize, usize); 2]> {
+        self.corner_bins([b[0], b[1]], [b[2], b[3]])
     }
 
     /// [`DepthBuffer::box_bins`] of the box from `lo` to `hi`.
@@ -288,32 +328,34 @@ impl Shadows {
     pub fn candidates(&self, points: &[Coord<f64>], index: &NodeTree, skip: Option<u32>, mut visit: impl FnMut(u32)) {
         let (zb, r2, x) = (&self.zb, self.r2, self.zb.x);
         let px = [x.x, x.y];
-        let mut nstack = vec![index.tree.root()];
-        while let Some(p) = nstack.pop() {
-            if p.envelope().distance_2(&px) > r2 {
+        let tree = &index.tree;
+        let mut nstack: Vec<TreeNode> = tree.root().into_iter().collect();
+        while let Some(n) = nstack.pop() {
+            let b = tree.node_box(n);
+            let d2 = PackedTree::box_distance_2(b, px);
+            if d2 > r2 {
                 continue;
             }
-            if let Some(bins) = zb.box_bins(&p.envelope()) {
-                if zb.hidden(bins, p.envelope().distance_2(&px)) {
+            if let Some(bins) = zb.box_bins(b) {
+                if zb.hidden(bins, d2) {
                     continue;
                 }
             }
-            for c in p.children() {
+            for (c, _) in tree.children(n) {
                 match c {
-                    RTreeNode::Leaf(l) => {
-                        let node = l.data;
+                    TreeChild::Item(node) => {
                         let pos = points[node as usize];
                         if Some(node) == skip || pos == x {
                             continue;
                         }
                         let k = ((angle(x, pos) / BIN_W).floor() as usize).min(BINS - 1);
-                        let d2 = l.distance_2(&px);
+                        let d2 = (pos.x - x.x) * (pos.x - x.x) + (pos.y - x.y) * (pos.y - x.y);
                         if d2 > r2 || zb.depth[k] * (1.0 + REL) < d2 {
                             continue;
                         }
                         visit(node);
                     }
-                    RTreeNode::Parent(q) => nstack.push(q),
+                    TreeChild::Node(m) => nstack.push(m),
                 }
             }
         }

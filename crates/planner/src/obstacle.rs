@@ -2,7 +2,7 @@
 //! grown obstacles' convex corners and the dilated boundary's concave corners.
 
 use crate::overlay::Overlay;
-use crate::parts::{Part, decode2, join};
+use crate::parts::{Part, join};
 use crate::progress::{Progress, default_memory_limit};
 use crate::search::OrdF64;
 use crate::view::{EdgeSource, QueryView, ViewEdge};
@@ -17,6 +17,7 @@ use viaplan_graph::{
 use viaplan_map::{Map, Query};
 use viaplan_mesh::{FreeMesh, MeshError, Spot, Triangulation};
 use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_within, costs_from_seeds};
+use viaplan_store::{FlatRef, FlatVec};
 
 /// How the obstacle planner finds which nodes see each other.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -110,12 +111,12 @@ pub struct ObstaclePlanner {
     leave_obstacles: bool,
 }
 
-/// The small parts of an obstacle planner, saved as one part.
+/// The small parts of an obstacle planner, saved as one part (the arrays as byte strings).
 type Rest = (
-    Vec<PathNode>,
-    Vec<Coord<f64>>,
+    FlatVec<PathNode>,
+    FlatVec<Coord<f64>>,
     NodeTree,
-    Vec<u32>,
+    FlatVec<u32>,
     Option<GraphLandmarks>,
     Option<HubLabels>,
     f64,
@@ -129,10 +130,10 @@ impl serde::Serialize for ObstaclePlanner {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeTuple;
         let rest = (
-            &self.nodes,
-            &self.node_pos,
+            FlatRef(&self.nodes),
+            FlatRef(&self.node_pos),
             &self.node_tree,
-            &self.node_of,
+            FlatRef(&self.node_of),
             &self.landmarks,
             &self.index,
             self.prepare_seconds,
@@ -153,18 +154,37 @@ impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::Error;
         let [cspace, graph, mesh, rest] = <[Part<'de>; 4]>::deserialize(d)?;
-        let (a, b) = join(
-            &[&cspace, &graph, &mesh, &rest],
-            || decode2::<ConfigSpace, Rest>(&cspace, &rest),
-            || decode2::<Option<StoredGraph>, Option<FreeMesh>>(&graph, &mesh),
+        // The free space, the biggest part, on one side; the rest, then the graph built on its
+        // nodes, beside the triangulation on the other.
+        let parts = [&cspace, &graph, &mesh, &rest];
+        let with_graph = || {
+            let rest: Rest = rest.decode()?;
+            let graph = graph.decode::<Option<StoredGraph>>()?;
+            let graph =
+                graph.map(|g| VisibilityGraph::from_stored(g, &rest.1.0)).transpose().map_err(|e| e.to_string())?;
+            Ok::<_, String>((rest, graph))
+        };
+        let (cspace, (mesh, rest)) = join(
+            &parts,
+            || cspace.decode::<ConfigSpace>(),
+            || join(&parts, || mesh.decode::<Option<FreeMesh>>(), with_graph),
         );
-        let ((cspace, rest), (graph, mesh)) = (a.map_err(D::Error::custom)?, b.map_err(D::Error::custom)?);
-        let (nodes, node_pos, node_tree, node_of, landmarks, index, prepare_seconds, critical_cos, leave_obstacles) =
-            rest;
+        let (cspace, mesh) = (cspace.map_err(D::Error::custom)?, mesh.map_err(D::Error::custom)?);
+        let (rest, graph) = rest.map_err(D::Error::custom)?;
+        let (
+            FlatVec(nodes),
+            FlatVec(node_pos),
+            node_tree,
+            FlatVec(node_of),
+            landmarks,
+            index,
+            prepare_seconds,
+            critical_cos,
+            leave_obstacles,
+        ) = rest;
         if node_pos.len() != nodes.len() || node_of.len() != cspace.free.vertices().len() {
             return Err(D::Error::custom("the path nodes do not match the free space"));
         }
-        let graph = graph.map(|g| VisibilityGraph::from_stored(g, &node_pos)).transpose().map_err(D::Error::custom)?;
         Ok(ObstaclePlanner {
             cspace,
             nodes,

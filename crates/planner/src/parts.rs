@@ -74,13 +74,3 @@ pub(crate) fn join<A: Send, B: Send>(
 ) -> (A, B) {
     if parts.iter().map(|p| p.len()).sum::<usize>() >= PARALLEL_BYTES { rayon::join(a, b) } else { (a(), b()) }
 }
-
-/// Decodes two parts, at once when they are big ([`join`]), the first error winning.
-pub(crate) fn decode2<A, B>(a: &Part<'_>, b: &Part<'_>) -> Result<(A, B), String>
-where
-    A: DeserializeOwned + Send,
-    B: DeserializeOwned + Send,
-{
-    let (x, y) = join(&[a, b], || a.decode::<A>(), || b.decode::<B>());
-    Ok((x?, y?))
-}

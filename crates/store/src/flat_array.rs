@@ -153,6 +153,35 @@ pub mod flat {
     }
 }
 
+/// A borrowed slice written as [`flat`] writes it (one byte string), for tuples and other
+/// places a field attribute cannot reach; read back as a [`FlatVec`].
+///
+/// ```
+/// use viaplan_store::{FlatRef, FlatVec};
+/// let cfg = bincode::config::standard();
+/// let bytes = bincode::serde::encode_to_vec((FlatRef(&[1u32, 2, 3][..]), 7u8), cfg).unwrap();
+/// let ((back, seven), _): ((FlatVec<u32>, u8), usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+/// assert_eq!((back.0, seven), (vec![1, 2, 3], 7));
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct FlatRef<'a, T>(pub &'a [T]);
+
+impl<T: Flat> serde::Serialize for FlatRef<'_, T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        flat::serialize(self.0, s)
+    }
+}
+
+/// The values a [`FlatRef`] (or [`flat`]) wrote.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FlatVec<T>(pub Vec<T>);
+
+impl<'de, T: Flat> serde::Deserialize<'de> for FlatVec<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        flat::deserialize(d).map(FlatVec)
+    }
+}
+
 /// `#[serde(with = "viaplan_store::nested")]` on a `Vec<Vec<T: Flat>>`: the lengths and all
 /// values, two byte strings.
 ///

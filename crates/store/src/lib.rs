@@ -2,4 +2,4 @@
 
 mod flat_array;
 
-pub use flat_array::{Flat, flat, nested, optional_text, polygons};
+pub use flat_array::{Flat, FlatRef, FlatVec, flat, nested, optional_text, polygons};
