@@ -16,7 +16,7 @@ use viaplan_graph::{
 };
 use viaplan_map::{Map, Query};
 use viaplan_mesh::{FreeMesh, MeshError, Spot, Triangulation};
-use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_within, costs_from_seeds};
+use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_switching, costs_from_seeds};
 use viaplan_store::{FlatRef, FlatVec};
 
 /// How the obstacle planner finds which nodes see each other.
@@ -621,33 +621,36 @@ impl ObstaclePlanner {
         // that sees many corners, a query is first tried with the Euclidean bound alone (as
         // exact), and the landmarks are used only when it does not finish soon.
         let alt = self.landmarks.as_ref().filter(|_| overlay.is_empty() && q.cg.free_sector_count() == 1);
-        let mut tried = 0;
-        if alt.is_some() && q.start_edges().len() >= EUCLID_FIRST_SEEN {
+        let qr = &q;
+        let with_landmarks = |goal_costs: Option<Vec<f64>>| {
+            move |v: u32| {
+                let q = qr;
+                let e = dist(q.pos(v), g);
+                match (&goal_costs, &self.landmarks) {
+                    (Some(t), Some(lm)) if v < n => e.max(lm.true_costs.lower_bound_undirected(v as usize, t)),
+                    _ => e,
+                }
+            }
+        };
+        let goal_costs = || alt.and_then(|lm| self.goal_costs(lm, g, &self.seen_from(g, q.g_at.as_ref())));
+        let out = if alt.is_some() && q.start_edges().len() >= EUCLID_FIRST_SEEN {
+            // The Euclidean bound first; past EUCLID_FIRST closed nodes the search goes on with
+            // the landmarks (what it closed so far stays closed, its costs exact).
             let euclid = |v: u32| dist(q.pos(v), g);
-            let first = astar_filtered_within(
+            let then = || with_landmarks(goal_costs());
+            astar_filtered_switching(
                 view,
                 n,
                 |v| v == n + 1,
                 |e: ViewEdge| e.weight,
                 euclid,
-                &mut filter,
                 EUCLID_FIRST,
-            );
-            match first {
-                Ok(out) => return self.finish(out, &q, lead_in, t0),
-                Err(k) => tried = k,
-            }
-        }
-        let goal_costs = alt.and_then(|lm| self.goal_costs(lm, g, &self.seen_from(g, q.g_at.as_ref())));
-        let heuristic = |v: u32| {
-            let e = dist(q.pos(v), g);
-            match (&goal_costs, &self.landmarks) {
-                (Some(t), Some(lm)) if v < n => e.max(lm.true_costs.lower_bound_undirected(v as usize, t)),
-                _ => e,
-            }
+                then,
+                &mut filter,
+            )
+        } else {
+            astar_filtered(view, n, |v| v == n + 1, |e: ViewEdge| e.weight, with_landmarks(goal_costs()), &mut filter)
         };
-        let mut out = astar_filtered(view, n, |v| v == n + 1, |e: ViewEdge| e.weight, heuristic, &mut filter);
-        out.expanded += tried;
         self.finish(out, &q, lead_in, t0)
     }
 
@@ -683,7 +686,7 @@ pub const AUTO_GRAPH_BYTES: usize = 1 << 30;
 pub const LANDMARK_MIN_NODES: usize = 2_000;
 
 /// How many nodes a query with landmarks first expands with the Euclidean heuristic alone
-/// before it finds the goal's landmark costs and starts again with them, when its start sees
+/// before it finds the goal's landmark costs and goes on with them, when its start sees
 /// at least `EUCLID_FIRST_SEEN` nodes (a speed rule only: both searches are exact).
 const EUCLID_FIRST: usize = 256;
 const EUCLID_FIRST_SEEN: usize = 256;

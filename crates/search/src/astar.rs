@@ -127,11 +127,8 @@ where
     FH: FnMut(G::NodeId) -> K,
     F: EdgeFilter<G>,
 {
-    run(graph, start, is_goal, edge_cost, heuristic, filter, usize::MAX).unwrap_or_else(|expanded| SearchOutcome {
-        path: None,
-        expanded,
-        verified: 0,
-    })
+    run(graph, start, is_goal, edge_cost, heuristic, None::<(usize, NoSwitch<G::NodeId, K>)>, filter, usize::MAX)
+        .unwrap_or_else(|expanded| SearchOutcome { path: None, expanded, verified: 0 })
 }
 
 /// [`astar_filtered`] that gives up after closing `max_expanded` nodes: `Err` with the number
@@ -155,15 +152,64 @@ where
     FH: FnMut(G::NodeId) -> K,
     F: EdgeFilter<G>,
 {
-    run(graph, start, is_goal, edge_cost, heuristic, filter, max_expanded)
+    run(graph, start, is_goal, edge_cost, heuristic, None::<(usize, NoSwitch<G::NodeId, K>)>, filter, max_expanded)
 }
 
-fn run<G, K, FG, FC, FH, F>(
+/// The heuristic type of a search that never switches.
+type NoSwitch<N, K> = fn() -> fn(N) -> K;
+
+/// [`astar_filtered`] that starts with a cheap heuristic, `first`, and when `switch_after`
+/// nodes are closed without reaching a goal goes on with the one `then` builds (a dearer, tighter
+/// bound: one a caller would rather not pay for on short queries), instead of starting again:
+/// the nodes closed so far keep their costs, which are exact, and every queued node gets its
+/// priority again from the new heuristic. With both heuristics consistent the result is the
+/// optimum, as with either alone; `expanded` counts both phases.
+///
+/// ```
+/// use petgraph::graph::UnGraph;
+/// use petgraph::visit::EdgeRef;
+/// use viaplan_search::{NoFilter, astar_filtered_switching};
+/// // A path 0-1-2-3-4 of unit edges; the exact distance to 4 is the tighter heuristic.
+/// let g = UnGraph::<(), f64>::from_edges([(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (3, 4, 1.0)]);
+/// let exact = || |n: petgraph::graph::NodeIndex| 4.0 - n.index() as f64;
+/// let out = astar_filtered_switching(&g, 0.into(), |n| n.index() == 4, |e| *e.weight(), |_| 0.0, 2, exact, &mut NoFilter);
+/// assert_eq!(out.path.unwrap().0, 4.0);
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn astar_filtered_switching<G, K, FG, FC, FH, MT, FT, F>(
+    graph: G,
+    start: G::NodeId,
+    is_goal: FG,
+    edge_cost: FC,
+    first: FH,
+    switch_after: usize,
+    then: MT,
+    filter: &mut F,
+) -> SearchOutcome<G::NodeId, K>
+where
+    G: IntoEdges + NodeIndexable,
+    K: Measure + Copy + 'static,
+    FG: FnMut(G::NodeId) -> bool,
+    FC: FnMut(G::EdgeRef) -> K,
+    FH: FnMut(G::NodeId) -> K,
+    MT: FnOnce() -> FT,
+    FT: FnMut(G::NodeId) -> K,
+    F: EdgeFilter<G>,
+{
+    run(graph, start, is_goal, edge_cost, first, Some((switch_after, then)), filter, usize::MAX)
+        .unwrap_or_else(|expanded| SearchOutcome { path: None, expanded, verified: 0 })
+}
+
+/// The search: with `switch = Some((k, then))`, the heuristic becomes `then()` once `k` nodes
+/// are closed (see [`astar_filtered_switching`]).
+#[allow(clippy::too_many_arguments)]
+fn run<G, K, FG, FC, FH, MT, FT, F>(
     graph: G,
     start: G::NodeId,
     mut is_goal: FG,
     mut edge_cost: FC,
     mut heuristic: FH,
+    switch: Option<(usize, MT)>,
     filter: &mut F,
     max_expanded: usize,
 ) -> Result<SearchOutcome<G::NodeId, K>, usize>
@@ -173,8 +219,15 @@ where
     FG: FnMut(G::NodeId) -> bool,
     FC: FnMut(G::EdgeRef) -> K,
     FH: FnMut(G::NodeId) -> K,
+    MT: FnOnce() -> FT,
+    FT: FnMut(G::NodeId) -> K,
     F: EdgeFilter<G>,
 {
+    let (switch_at, mut then) = match switch {
+        Some((k, then)) => (k, Some(then)),
+        None => (usize::MAX, None),
+    };
+    let mut second: Option<FT> = None;
     let n = graph.node_bound();
     // Node indices are queued in 32 bits (a smaller heap entry: a fifth of a large search's time is
     // the heap's); a graph of 2^32 nodes would need over 100 GB of scratch arrays anyway.
@@ -194,7 +247,36 @@ where
     heap.push(Entry { f: heuristic(start), g: K::default(), node: s as u32, parent: NO_PARENT, lazy: NOT_LAZY });
     let (mut expanded, mut verified) = (0usize, 0usize);
     let mut found = None;
-    while let Some(Entry { g, node, parent: par, lazy, .. }) = heap.pop() {
+    loop {
+        if expanded == switch_at {
+            if let Some(then) = then.take() {
+                // The second heuristic from here on: forget the first's values and queue every
+                // entry again at its cost plus the new bound (closed nodes stay closed: their
+                // costs are exact whatever the order that closed them).
+                let mut h2 = then();
+                for &v in &st.touched {
+                    st.h[v] = None;
+                }
+                let old = std::mem::take(&mut heap).into_vec();
+                heap = BinaryHeap::with_capacity(old.len());
+                for mut e in old {
+                    let v = e.node as usize;
+                    let h = match st.h[v] {
+                        Some(h) => h,
+                        None => {
+                            let h = h2(graph.from_index(v));
+                            st.touch(v);
+                            st.h[v] = Some(h);
+                            h
+                        }
+                    };
+                    e.f = e.g + h;
+                    heap.push(e);
+                }
+                second = Some(h2);
+            }
+        }
+        let Some(Entry { g, node, parent: par, lazy, .. }) = heap.pop() else { break };
         let node = node as usize;
         if st.closed.contains(node) {
             continue;
@@ -247,7 +329,10 @@ where
             let h = match st.h[t] {
                 Some(h) => h,
                 None => {
-                    let h = heuristic(e.target());
+                    let h = match &mut second {
+                        Some(h2) => h2(e.target()),
+                        None => heuristic(e.target()),
+                    };
                     st.touch(t);
                     st.h[t] = Some(h);
                     h

@@ -8,7 +8,7 @@ mod hub_labels;
 mod landmarks;
 mod sweep;
 
-pub use astar::{SearchOutcome, astar, astar_filtered, astar_filtered_within};
+pub use astar::{SearchOutcome, astar, astar_filtered, astar_filtered_switching, astar_filtered_within};
 pub use ch::{ContractionHierarchy, LabelEntry, UpwardSearch};
 pub use filter::{EdgeFilter, NoFilter};
 pub use hub_labels::HubLabels;

@@ -3,7 +3,7 @@
 use petgraph::graph::{NodeIndex, UnGraph};
 use petgraph::visit::{EdgeRef, IntoEdges};
 use proptest::prelude::*;
-use viaplan_search::{EdgeFilter, astar, astar_filtered, astar_filtered_within};
+use viaplan_search::{EdgeFilter, NoFilter, astar, astar_filtered, astar_filtered_switching, astar_filtered_within};
 
 type Points = Vec<(f64, f64)>;
 type Edges = Vec<(usize, usize, f64)>;
@@ -81,6 +81,61 @@ proptest! {
             (Some(d), Some((c, _))) => prop_assert!((d - c).abs() <= 1e-9 * d.max(1.0), "dijkstra {d} astar {c}"),
             (None, None) => {}
             (d, p) => prop_assert!(false, "dijkstra {:?} vs astar {:?}", d, p),
+        }
+    }
+}
+
+proptest! {
+    /// A search that switches heuristics part way (no bound, then the Euclidean one or the exact
+    /// distance to the goal) finds the optimum, with and without lazy edges that fail.
+    #[test]
+    fn switching_heuristics_keeps_the_optimum(
+        (pts, edges) in graph(),
+        goal_pick in 0usize..1000,
+        switch_after in 0usize..40,
+        exact in any::<bool>(),
+        lazy in any::<bool>(),
+    ) {
+        let g = build(&pts, &edges);
+        let goal = NodeIndex::new(goal_pick % pts.len());
+        let oracle = if lazy {
+            let mut kept = UnGraph::<(f64, f64), f64>::new_undirected();
+            for p in &pts { kept.add_node(*p); }
+            for e in g.edge_references() {
+                if e.id().index() % 2 == 0 { kept.add_edge(e.source(), e.target(), *e.weight()); }
+            }
+            kept
+        } else {
+            g.clone()
+        };
+        let dist = petgraph::algo::dijkstra(&oracle, NodeIndex::new(0), Some(goal), |e| *e.weight());
+        let to_goal = petgraph::algo::dijkstra(&oracle, goal, None, |e| *e.weight());
+        let gr = &g;
+        let then = || {
+            move |n: NodeIndex| {
+                let g = gr;
+                if exact {
+                    to_goal.get(&n).copied().unwrap_or(f64::INFINITY)
+                } else {
+                    let (a, b) = (g[n], g[goal]);
+                    (a.0 - b.0).hypot(a.1 - b.1)
+                }
+            }
+        };
+        let (start, is_goal, cost) = (NodeIndex::new(0), |n| n == goal, |e: petgraph::graph::EdgeReference<'_, f64>| *e.weight());
+        let out = if lazy {
+            astar_filtered_switching(&g, start, is_goal, cost, |_| 0.0, switch_after, then, &mut DropOdd)
+        } else {
+            astar_filtered_switching(&g, start, is_goal, cost, |_| 0.0, switch_after, then, &mut NoFilter)
+        };
+        match (dist.get(&goal), out.path) {
+            (Some(d), Some((c, path))) => {
+                prop_assert!((d - c).abs() <= 1e-9 * d.max(1.0), "dijkstra {d} switching {c}");
+                prop_assert_eq!(path[0], start);
+                prop_assert_eq!(path.last().copied(), Some(goal));
+            }
+            (None, None) => {}
+            (d, p) => prop_assert!(false, "dijkstra {:?} vs switching {:?}", d, p),
         }
     }
 }
