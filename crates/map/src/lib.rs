@@ -7,6 +7,7 @@ mod movingai;
 mod native;
 mod osm;
 mod osm_read;
+mod stored;
 mod validate;
 
 pub use error::{MapError, Problem};

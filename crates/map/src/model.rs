@@ -9,8 +9,10 @@ pub struct Map {
     /// The outer ring of the work space, or `None` for an unbounded plane.
     pub boundary: Option<Polygon<f64>>,
     /// Obstacles; they may be convex or concave, and may touch or overlap each other.
+    #[serde(with = "crate::stored::obstacles")]
     pub obstacles: Vec<Obstacle>,
     /// Road centre-lines (kept for the roads planner).
+    #[serde(with = "crate::stored::roads")]
     pub roads: Vec<Road>,
     /// The vehicle; `None` is a point robot (scaling width 0).
     pub vehicle: Option<Vehicle>,
