@@ -73,8 +73,13 @@ impl RoadIndex {
     /// The index [`RoadIndex::new`] built for `net`, rebuilt from what was kept of it.
     ///
     /// # Errors
-    /// A message when an order is not a permutation of the stretches or roads of `net`.
+    /// A message when a road of `net` names a node it does not have, or an order is not a
+    /// permutation of the stretches or roads of `net`.
     pub(crate) fn from_stored(net: &RoadNetwork, stored: StoredIndex) -> Result<Self, String> {
+        let n = net.node_count();
+        if let Some(r) = (0..net.road_count()).find(|&r| net.chain(r).iter().any(|&v| v as usize >= n)) {
+            return Err(format!("road {r} of the network runs through a node it does not have"));
+        }
         let stretches = stretches_of(net);
         let stretch_tree = PackedTree::from_order(&stretch_boxes(&stretches), stored.stretch_order)
             .map_err(|m| format!("the road stretches' index: {m}"))?;
