@@ -230,12 +230,14 @@ fn crc_parallel(bytes: &[u8]) -> crc32fast::Hasher {
 fn read_file(path: &Path) -> std::io::Result<(FileBytes, Option<crc32fast::Hasher>)> {
     let file = std::fs::File::open(path)?;
     let len = file.metadata()?.len();
-    let bytes = if len >= MAPPED_BYTES {
-        FileBytes::Mapped(map_file(&file, len)?)
-    } else {
-        let mut bytes = Vec::new();
-        std::io::Read::read_to_end(&mut &file, &mut bytes)?;
-        FileBytes::Read(bytes)
+    // A file system that cannot map files is read instead.
+    let bytes = match (len >= MAPPED_BYTES).then(|| map_file(&file, len)).and_then(Result::ok) {
+        Some(mapped) => FileBytes::Mapped(mapped),
+        None => {
+            let mut bytes = Vec::new();
+            std::io::Read::read_to_end(&mut &file, &mut bytes)?;
+            FileBytes::Read(bytes)
+        }
     };
     let crc = bytes.get(HEADER..).map(crc_parallel);
     Ok((bytes, crc))
