@@ -621,10 +621,9 @@ impl ObstaclePlanner {
         // that sees many corners, a query is first tried with the Euclidean bound alone (as
         // exact), and the landmarks are used only when it does not finish soon.
         let alt = self.landmarks.as_ref().filter(|_| overlay.is_empty() && q.cg.free_sector_count() == 1);
-        let qr = &q;
         let with_landmarks = |goal_costs: Option<Vec<f64>>| {
+            let q = &q;
             move |v: u32| {
-                let q = qr;
                 let e = dist(q.pos(v), g);
                 match (&goal_costs, &self.landmarks) {
                     (Some(t), Some(lm)) if v < n => e.max(lm.true_costs.lower_bound_undirected(v as usize, t)),
