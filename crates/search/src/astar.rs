@@ -155,7 +155,7 @@ where
     run(graph, start, is_goal, edge_cost, heuristic, None::<(usize, NoSwitch<G::NodeId, K>)>, filter, max_expanded)
 }
 
-/// The heuristic type of a search that never switches.
+/// The `then` of a search that never switches heuristics.
 type NoSwitch<N, K> = fn() -> fn(N) -> K;
 
 /// [`astar_filtered`] that starts with a cheap heuristic, `first`, and when `switch_after`
@@ -261,6 +261,10 @@ where
                 heap = BinaryHeap::with_capacity(old.len());
                 for mut e in old {
                     let v = e.node as usize;
+                    if st.closed.contains(v) {
+                        // A stale entry: it would be skipped when popped.
+                        continue;
+                    }
                     let h = match st.h[v] {
                         Some(h) => h,
                         None => {
