@@ -37,6 +37,9 @@ pub struct StoredGraph {
     targets: Vec<u32>,
 }
 
+/// Graphs with fewer edge ends than this get their lengths on one thread when loaded.
+const PARALLEL_LENGTHS: usize = 1 << 16;
+
 impl VisibilityGraph {
     /// Builds the graph in parallel (rayon): each node sweeps the nodes around it nearest first
     /// ([`visible_candidates`]: angular shadows of nearer edges cull hidden nodes), and tests the
@@ -248,15 +251,20 @@ impl VisibilityGraph {
         if let Some(t) = targets.iter().find(|&&t| t as usize >= n) {
             return damaged(format!("an edge to node {t} of {n}"));
         }
-        // In node order (rayon's collect keeps it), as `from_pairs` measures them.
-        let lengths = (0..n)
-            .into_par_iter()
-            .with_min_len(4096)
-            .flat_map_iter(|i| {
-                let r = offsets[i] as usize..offsets[i + 1] as usize;
-                targets[r].iter().map(move |&t| dist(pos[i], pos[t as usize]))
-            })
-            .collect();
+        // In node order (rayon's collect keeps it), as `from_pairs` measures them. A small
+        // graph is measured on this thread: handing the work to the pool and collecting its
+        // pieces cost more than the lengths (arena's load: a third of it).
+        let lengths_of = |i: usize| {
+            let r = offsets[i] as usize..offsets[i + 1] as usize;
+            targets[r].iter().map(move |&t| dist(pos[i], pos[t as usize]))
+        };
+        let lengths = if targets.len() < PARALLEL_LENGTHS {
+            let mut lengths = Vec::with_capacity(targets.len());
+            lengths.extend((0..n).flat_map(lengths_of));
+            lengths
+        } else {
+            (0..n).into_par_iter().with_min_len(4096).flat_map_iter(lengths_of).collect()
+        };
         Ok(VisibilityGraph { offsets, targets, lengths })
     }
 
