@@ -257,26 +257,14 @@ where
                 for &v in &st.touched {
                     st.h[v] = None;
                 }
-                let old = std::mem::take(&mut heap).into_vec();
-                heap = BinaryHeap::with_capacity(old.len());
-                for mut e in old {
+                let mut entries = std::mem::take(&mut heap).into_vec();
+                // Entries of closed nodes are stale: they would be skipped when popped.
+                entries.retain(|e| !st.closed.contains(e.node as usize));
+                for e in &mut entries {
                     let v = e.node as usize;
-                    if st.closed.contains(v) {
-                        // A stale entry: it would be skipped when popped.
-                        continue;
-                    }
-                    let h = match st.h[v] {
-                        Some(h) => h,
-                        None => {
-                            let h = h2(graph.from_index(v));
-                            st.touch(v);
-                            st.h[v] = Some(h);
-                            h
-                        }
-                    };
-                    e.f = e.g + h;
-                    heap.push(e);
+                    e.f = e.g + st.heuristic(v, || h2(graph.from_index(v)));
                 }
+                heap = BinaryHeap::from(entries);
                 second = Some(h2);
             }
         }
@@ -330,19 +318,11 @@ where
             }
             // Each node's heuristic is computed once per search (a node is queued again each
             // time a cheaper way to it turns up).
-            let h = match st.h[t] {
-                Some(h) => h,
-                None => {
-                    let h = match &mut second {
-                        Some(h2) => h2(e.target()),
-                        None => heuristic(e.target()),
-                    };
-                    st.touch(t);
-                    st.h[t] = Some(h);
-                    h
-                }
-            };
-            let f = ng + h;
+            let f = ng
+                + st.heuristic(t, || match &mut second {
+                    Some(h2) => h2(e.target()),
+                    None => heuristic(e.target()),
+                });
             let lazy = match lazy.then(|| u32::try_from(lazy_edges.len())) {
                 Some(Ok(k)) if k != NOT_LAZY => {
                     lazy_edges.push(e);
@@ -401,6 +381,21 @@ impl<K: Copy + 'static> Scratch<K> {
             st.closed.grow(n);
         }
         st
+    }
+
+    /// Node `v`'s heuristic, computed by `compute` the first time it is asked for in this
+    /// search (or since the heuristic changed).
+    #[inline]
+    fn heuristic(&mut self, v: usize, compute: impl FnOnce() -> K) -> K {
+        match self.h[v] {
+            Some(h) => h,
+            None => {
+                let h = compute();
+                self.touch(v);
+                self.h[v] = Some(h);
+                h
+            }
+        }
     }
 
     #[inline]
