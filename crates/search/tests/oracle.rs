@@ -41,6 +41,18 @@ impl<G: IntoEdges<EdgeId = petgraph::graph::EdgeIndex>> EdgeFilter<G> for DropOd
     }
 }
 
+/// The oracle of [`DropOdd`]: `g` without its odd edges.
+fn even_edges(g: &UnGraph<(f64, f64), f64>) -> UnGraph<(f64, f64), f64> {
+    let mut kept = UnGraph::new_undirected();
+    for n in g.node_indices() {
+        kept.add_node(g[n]);
+    }
+    for e in g.edge_references().filter(|e| e.id().index() % 2 == 0) {
+        kept.add_edge(e.source(), e.target(), *e.weight());
+    }
+    kept
+}
+
 proptest! {
     #[test]
     fn astar_cost_equals_dijkstra((pts, edges) in graph(), goal_pick in 0usize..1000) {
@@ -68,12 +80,7 @@ proptest! {
     fn lazy_edges_that_fail_are_as_if_absent((pts, edges) in graph(), goal_pick in 0usize..1000) {
         let g = build(&pts, &edges);
         let goal = NodeIndex::new(goal_pick % pts.len());
-        // The oracle: the graph without the odd edges.
-        let mut kept = UnGraph::<(f64, f64), f64>::new_undirected();
-        for p in &pts { kept.add_node(*p); }
-        for e in g.edge_references() {
-            if e.id().index() % 2 == 0 { kept.add_edge(e.source(), e.target(), *e.weight()); }
-        }
+        let kept = even_edges(&g);
         let dist = petgraph::algo::dijkstra(&kept, NodeIndex::new(0), Some(goal), |e| *e.weight());
         let h = |n: NodeIndex| { let (a, b) = (g[n], g[goal]); (a.0 - b.0).hypot(a.1 - b.1) };
         let out = astar_filtered(&g, NodeIndex::new(0), |n| n == goal, |e| *e.weight(), h, &mut DropOdd);
@@ -98,22 +105,12 @@ proptest! {
     ) {
         let g = build(&pts, &edges);
         let goal = NodeIndex::new(goal_pick % pts.len());
-        let oracle = if lazy {
-            let mut kept = UnGraph::<(f64, f64), f64>::new_undirected();
-            for p in &pts { kept.add_node(*p); }
-            for e in g.edge_references() {
-                if e.id().index() % 2 == 0 { kept.add_edge(e.source(), e.target(), *e.weight()); }
-            }
-            kept
-        } else {
-            g.clone()
-        };
+        let oracle = if lazy { even_edges(&g) } else { g.clone() };
         let dist = petgraph::algo::dijkstra(&oracle, NodeIndex::new(0), Some(goal), |e| *e.weight());
         let to_goal = petgraph::algo::dijkstra(&oracle, goal, None, |e| *e.weight());
-        let gr = &g;
         let then = || {
+            let g = &g;
             move |n: NodeIndex| {
-                let g = gr;
                 if exact {
                     to_goal.get(&n).copied().unwrap_or(f64::INFINITY)
                 } else {
