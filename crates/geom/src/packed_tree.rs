@@ -120,6 +120,20 @@ impl PackedTree {
         &self.ids
     }
 
+    /// Every item with its box, in packed order.
+    ///
+    /// ```
+    /// use viaplan_geom::PackedTree;
+    /// let boxes = [[0.0, 0.0, 1.0, 1.0], [5.0, 5.0, 6.0, 6.0]];
+    /// let tree = PackedTree::new(&boxes);
+    /// let mut items: Vec<(u32, [f64; 4])> = tree.items().map(|(i, b)| (i, *b)).collect();
+    /// items.sort_by_key(|x| x.0);
+    /// assert_eq!(items, vec![(0, boxes[0]), (1, boxes[1])]);
+    /// ```
+    pub fn items(&self) -> impl Iterator<Item = (u32, &Box2)> + '_ {
+        self.ids.iter().copied().zip(&self.boxes)
+    }
+
     /// The number of items.
     pub fn len(&self) -> usize {
         self.ids.len()

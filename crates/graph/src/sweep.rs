@@ -38,18 +38,10 @@ fn point_boxes(points: &[Coord<f64>]) -> Vec<Box2> {
 
 impl serde::Serialize for NodeTree {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        // The points in item order, from the tree's own boxes.
+        // The points by item, from the tree's own boxes.
         let mut points = vec![Coord { x: 0.0, y: 0.0 }; self.tree.len()];
-        if let Some(root) = self.tree.root() {
-            let mut stack = vec![root];
-            while let Some(n) = stack.pop() {
-                for (c, b) in self.tree.children(n) {
-                    match c {
-                        TreeChild::Item(i) => points[i as usize] = Coord { x: b[0], y: b[1] },
-                        TreeChild::Node(m) => stack.push(m),
-                    }
-                }
-            }
+        for (i, b) in self.tree.items() {
+            points[i as usize] = Coord { x: b[0], y: b[1] };
         }
         StoredTree { points, order: self.tree.order().to_vec() }.serialize(s)
     }
