@@ -3,7 +3,7 @@
 
 use crate::cone::{Cone, StoredCones, Wedge, angle_cmp};
 use crate::measure::{closest_on_segment, signed_area2};
-use crate::packed_tree::{Box2, EMPTY, PackedTree};
+use crate::packed_tree::{Box2, EMPTY, PackedTree, hilbert_order};
 use crate::predicates::{in_box, on_open_segment, orient};
 use geo::{Coord, LineString, Polygon, Rect};
 use rayon::prelude::*;
@@ -405,6 +405,21 @@ impl FreeSpace {
                 add_ring(hole, regions, &mut vertices, &mut corner_wedges);
             }
             regions += 1;
+        }
+        drop(add_ring);
+        // Vertices numbered along a Hilbert curve (the rings come in the map's order, often
+        // scattered over it): whatever walks the space, a visibility expansion above all, reads
+        // the vertices it meets from nearby memory.
+        let order = hilbert_order(&vertices.iter().map(|v| [v.x, v.y]).collect::<Vec<_>>());
+        let mut new_of = vec![0u32; order.len()];
+        for (i, &v) in order.iter().enumerate() {
+            new_of[v as usize] = i as u32;
+        }
+        let vertices: Vec<Coord<f64>> = order.iter().map(|&v| vertices[v as usize]).collect();
+        let mut corner_wedges: Vec<Vec<(Wedge, u32)>> =
+            order.iter().map(|&v| std::mem::take(&mut corner_wedges[v as usize])).collect();
+        for e in &mut edges {
+            (e.a_id, e.b_id) = (new_of[e.a_id as usize], new_of[e.b_id as usize]);
         }
         for (v, wedges) in vertices.iter().zip(corner_wedges.iter_mut()) {
             repair_pinch(*v, wedges);

@@ -126,8 +126,10 @@ fn overlapping_obstacles_leave_edges_out_and_mark_their_faces() {
 #[test]
 fn huge_coordinates_are_refused_with_the_vertex() {
     let big = Polygon::new(LineString::from(vec![(0.0, 0.0), (1e61, 0.0), (0.0, 1.0)]), vec![]);
-    let err = FreeMesh::new(&FreeSpace::new(&[big], None)).expect_err("too big");
-    assert!(err.to_string().contains("vertex 1"), "{err}");
+    let fs = FreeSpace::new(&[big], None);
+    let i = fs.vertices().iter().position(|v| v.x == 1e61).expect("the vertex");
+    let err = FreeMesh::new(&fs).expect_err("too big");
+    assert!(err.to_string().contains(&format!("vertex {i} at (")), "{err}");
 }
 
 /// Overlapping rectangles whose edges cross (one edge left out of the triangulation), a turned
