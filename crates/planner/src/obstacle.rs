@@ -690,6 +690,10 @@ pub const LANDMARK_MIN_NODES: usize = 2_000;
 const EUCLID_FIRST: usize = 256;
 const EUCLID_FIRST_SEEN: usize = 256;
 
+/// Up to how many path nodes a query's start takes an edge to every node tangent from it,
+/// each tested when the search takes it, instead of walking its view.
+const SMALL_VIEW: usize = 128;
+
 /// How many landmarks the ALT heuristic of the precomputed graph uses.
 const LANDMARKS: usize = 8;
 
@@ -1000,6 +1004,18 @@ impl ObstacleQuery<'_> {
         let from = self.pos(v);
         out.push(edge(v, n + 1, from, self.g));
         let start = out.len();
+        if nodes.len() <= SMALL_VIEW {
+            // A handful of corners: every one tangent from here is an edge, each tested only if
+            // the search takes it (a search on such a map closes a few nodes; the view would
+            // cost more than the tests it saves).
+            for (j, node) in nodes.iter().enumerate() {
+                if node.pos != from && node.tangent(from) {
+                    out.push(edge(v, j as u32, from, node.pos));
+                }
+            }
+            self.push_extra(v, from, out);
+            return;
+        }
         let at = self.located(v);
         let on_mesh = self.p.mesh.as_ref().is_some_and(|mesh| {
             let emit = |w: u32, sure: bool| {
@@ -1028,10 +1044,16 @@ impl ObstacleQuery<'_> {
                 }
             });
         }
+        self.push_extra(v, from, out);
+    }
+
+    /// Edges from node `v` at `from` to the overlay's corners.
+    fn push_extra(&self, v: u32, from: Coord<f64>, out: &mut Vec<ViewEdge>) {
+        let n = self.p.nodes.len() as u32;
         for (k, &x) in self.extra.iter().enumerate() {
             let t = n + 2 + k as u32;
             if t != v && x != from {
-                out.push(edge(v, t, from, x));
+                out.push(ViewEdge { source: v, target: t, weight: dist(from, x) });
             }
         }
     }
