@@ -141,7 +141,14 @@ pub(crate) fn bench(root: &Path, args: &[String]) -> Result<()> {
             v.get("query_s").and_then(Value::as_array).map(|q| {
                 let mut q: Vec<f64> = q.iter().filter_map(Value::as_f64).collect();
                 q.sort_by(f64::total_cmp);
-                q[q.len() / 2]
+                // As viaplan-bench and the peer harness take it: the mean of the two middle
+                // values of an even count.
+                let n = q.len();
+                match n {
+                    0 => f64::NAN,
+                    n if n % 2 == 1 => q[n / 2],
+                    n => (q[n / 2 - 1] + q[n / 2]) / 2.0,
+                }
             })
         };
         let mut fp_median = fp.as_ref().and_then(median_of);

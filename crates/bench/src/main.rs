@@ -41,14 +41,28 @@ use viaplan_map::Map;
 use viaplan_map::Query;
 use viaplan_planner::{Planner, PlannerOptions, Prepared, PreparedPlanner, Visibility};
 
+/// The median as the peer harness takes it (Python's `statistics.median`: the mean of the two
+/// middle values of an even count), so that both sides of a ratio are the same measure.
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
-    if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
 }
 
+/// The 95th percentile as the peer harness takes it (`pctl` in `run_peer.py`: linear
+/// interpolation between the two nearest ranks).
 fn p95(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
-    if v.is_empty() { f64::NAN } else { v[((v.len() - 1) as f64 * 0.95).round() as usize] }
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let k = (v.len() - 1) as f64 * 0.95;
+    let f = k.floor() as usize;
+    let c = (f + 1).min(v.len() - 1);
+    v[f] + (v[c] - v[f]) * (k - f as f64)
 }
 
 fn peak_rss_mb() -> f64 {
@@ -334,4 +348,20 @@ fn road_pairs(map: &Map, n: usize, mut seed: u64, off: f64) -> Result<Vec<Query>
             Query::new([a.x + off, a.y], [b.x + off, b.y])
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{median, p95};
+
+    /// The same figures as the peer harness's `statistics.median` and `pctl(xs, 0.95)`.
+    #[test]
+    fn median_and_p95_are_the_peer_harness_measures() {
+        assert_eq!(median(&mut [3.0, 1.0, 4.0, 2.0]), 2.5);
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        let mut xs: Vec<f64> = (0..20).rev().map(f64::from).collect();
+        assert!((p95(&mut xs) - 18.05).abs() < 1e-12);
+        assert_eq!(p95(&mut [7.0]), 7.0);
+        assert!(median(&mut []).is_nan());
+    }
 }
