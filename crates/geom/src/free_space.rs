@@ -406,7 +406,6 @@ impl FreeSpace {
             }
             regions += 1;
         }
-        drop(add_ring);
         // Vertices numbered along a Hilbert curve (the rings come in the map's order, often
         // scattered over it): whatever walks the space, a visibility expansion above all, reads
         // the vertices it meets from nearby memory.
