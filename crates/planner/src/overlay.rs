@@ -9,8 +9,6 @@ use geo::Coord;
 pub(crate) struct Overlay {
     /// Counter-clockwise rings, without the closing point.
     rings: Vec<Vec<Coord<f64>>>,
-    /// Tolerance of the side tests, relative to the rings' scale.
-    eps: f64,
 }
 
 fn cross(o: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> f64 {
@@ -20,7 +18,6 @@ fn cross(o: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> f64 {
 impl Overlay {
     /// The overlay of convex `rings` (either orientation).
     pub(crate) fn new(rings: &[Vec<Coord<f64>>]) -> Self {
-        let mut scale: f64 = 1.0;
         let rings = rings
             .iter()
             .map(|r| {
@@ -32,13 +29,10 @@ impl Overlay {
                 if area < 0.0 {
                     r.reverse();
                 }
-                for p in &r {
-                    scale = scale.max(p.x.abs()).max(p.y.abs());
-                }
                 r
             })
             .collect();
-        Overlay { rings, eps: 1e-12 * scale }
+        Overlay { rings }
     }
 
     /// Whether there is nothing to overlay.
@@ -69,34 +63,41 @@ impl Overlay {
         self.rings.iter().any(|r| (0..r.len()).all(|i| viaplan_geom::orient(r[i], r[(i + 1) % r.len()], p) > 0))
     }
 
-    /// The segment `a`-`b` passes through the inside of some ring.
+    /// The segment `a`-`b` passes through the inside of some ring. Exact, as the rebuilt
+    /// configuration space would decide it (a ring that overlaps a segment's line by a
+    /// rounding error still blocks it: a tolerance here had let a path slide along an obstacle's
+    /// side through a ring whose corner poked into it by 4e-16).
     pub(crate) fn blocks(&self, a: Coord<f64>, b: Coord<f64>) -> bool {
-        self.rings.iter().any(|r| crosses_inside(r, a, b, self.eps))
+        self.rings.iter().any(|r| crosses_inside(r, a, b))
     }
 }
 
-/// Cyrus-Beck: the part of `a`-`b` strictly inside every side of the convex `ring` (by more than
-/// `eps`) is not empty.
-fn crosses_inside(ring: &[Coord<f64>], a: Coord<f64>, b: Coord<f64>, eps: f64) -> bool {
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for i in 0..ring.len() {
-        let (p, q) = (ring[i], ring[(i + 1) % ring.len()]);
-        // Inside is the left of p->q: f(t) = cross(p, q, a + t (b - a)) > eps.
-        let fa = cross(p, q, a) - eps;
-        let fb = cross(p, q, b) - eps;
-        if fa <= 0.0 && fb <= 0.0 {
-            return false;
-        }
-        if fa <= 0.0 {
-            t0 = t0.max(fa / (fa - fb));
-        } else if fb <= 0.0 {
-            t1 = t1.min(fa / (fa - fb));
-        }
-        if t0 >= t1 {
-            return false;
+/// The closed segment `a`-`b` meets the inside of the convex counter-clockwise `ring`: no
+/// line separates them, neither a side's (both ends on its closed outer side) nor the
+/// segment's own (every corner on one closed side of it). These are the only lines that can
+/// separate a segment from a convex polygon (the separating axis theorem); every test is an
+/// exact orientation.
+fn crosses_inside(ring: &[Coord<f64>], a: Coord<f64>, b: Coord<f64>) -> bool {
+    use viaplan_geom::orient;
+    let n = ring.len();
+    if n < 3 {
+        return false;
+    }
+    if a == b {
+        return (0..n).all(|i| orient(ring[i], ring[(i + 1) % n], a) > 0);
+    }
+    if (0..n).any(|i| orient(ring[i], ring[(i + 1) % n], a) <= 0 && orient(ring[i], ring[(i + 1) % n], b) <= 0) {
+        return false;
+    }
+    let (mut left, mut right) = (false, false);
+    for &v in ring {
+        match orient(a, b, v) {
+            o if o > 0 => left = true,
+            o if o < 0 => right = true,
+            _ => {}
         }
     }
-    true
+    left && right
 }
 
 #[cfg(test)]
@@ -118,5 +119,16 @@ mod tests {
         assert!(!o.blocks(c(-1.0, 1.0), c(1.0, 3.0)), "through a corner");
         assert!(!o.blocks(c(3.0, 0.0), c(3.0, 2.0)));
         assert!(o.blocks(c(-1.0, 1.0), c(1.0, 2.5)), "cutting a corner");
+        // A bar turned by 60 degrees whose corner pokes 4e-16 past the line x = 3: a segment
+        // along that line crosses its inside (the overlay property test found it, where the
+        // rebuilt configuration space blocked the segment and the overlay let it through).
+        let bar = Overlay::new(&[vec![
+            c(1.0, 1.0),
+            c(3.0000000000000004, 4.464101615137754),
+            c(2.1339745962155616, 4.964101615137754),
+            c(0.1339745962155614, 1.5),
+        ]]);
+        assert!(bar.blocks(c(3.0, 6.0), c(3.0, 3.0)));
+        assert!(!bar.blocks(c(3.0, 6.0), c(3.0, 4.5)));
     }
 }
