@@ -13,7 +13,8 @@
 
 use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
 use geo::Coord;
-use std::collections::HashMap;
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 use viaplan_geom::{FreeSpace, closest_on_segment, orient};
 
@@ -80,6 +81,75 @@ impl Hasher for VertexHasher {
     }
 }
 
+/// Where an expansion reports the vertices it sees.
+trait Emit {
+    fn emit(&mut self, v: u32, certain: bool);
+}
+
+impl<F: FnMut(u32, bool)> Emit for F {
+    #[inline]
+    fn emit(&mut self, v: u32, certain: bool) {
+        self(v, certain)
+    }
+}
+
+/// The reports of a [`ViewFrontier`], kept until they are handed out.
+#[derive(Debug, Default)]
+struct Buffer(Vec<(u32, bool)>);
+
+impl Emit for Buffer {
+    #[inline]
+    fn emit(&mut self, v: u32, certain: bool) {
+        self.0.push((v, certain));
+    }
+}
+
+/// What a goal-directed expansion has still to walk: a window, or a ray on beyond a vertex.
+#[derive(Debug, Clone, Copy)]
+enum Item {
+    Window(Step),
+    Ray(u32, bool),
+}
+
+/// An [`Item`] with its bound: every vertex it may yet report has a distance from the viewpoint
+/// plus a distance to the goal of at least `key`. Ordered for a min-heap (ties by `seq`, the
+/// order of queuing, so that the walk is deterministic).
+#[derive(Debug, Clone, Copy)]
+struct Keyed {
+    key: f64,
+    seq: u64,
+    item: Item,
+}
+
+impl PartialEq for Keyed {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Keyed {}
+impl PartialOrd for Keyed {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Keyed {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.key.total_cmp(&self.key).then(other.seq.cmp(&self.seq))
+    }
+}
+
+/// A lower bound of `|p - x| + |x - g|` over the points `x` of the segment `a b`, a little
+/// below it for rounding: every point seen from `p` through the segment is at least this far
+/// from `p` and the goal together (the straight line to it crosses the segment, and the
+/// triangle inequality does the rest).
+#[inline]
+fn through_bound(p: Coord<f64>, g: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> f64 {
+    let d = |u: Coord<f64>, v: Coord<f64>| (u.x - v.x).hypot(u.y - v.y);
+    let (_, cp) = closest_on_segment(a, b, p);
+    let (_, cg) = closest_on_segment(a, b, g);
+    d(p, g).max(d(p, cp) + d(cg, g)) * (1.0 - 1e-12)
+}
+
 struct Expansion<'m, F> {
     mesh: &'m FreeMesh,
     fs: &'m FreeSpace,
@@ -98,10 +168,29 @@ struct Expansion<'m, F> {
     /// Nothing farther from the viewpoint than this need be reported: an edge (or a ray's
     /// vertex) farther than it, with a margin for rounding, is not walked past.
     reach: f64,
+    /// The goal of a goal-directed walk ([`ViewFrontier`]): windows and rays wait in `queue`,
+    /// least bound first, instead of on `stack` and `rays`.
+    goal: Option<Coord<f64>>,
+    queue: BinaryHeap<Keyed>,
+    seq: u64,
     emit: F,
 }
 
-impl<F: FnMut(u32, bool)> Expansion<'_, F> {
+impl<F: Emit> Expansion<'_, F> {
+    /// Queues `item`: at once (depth first) without a goal, else by its bound.
+    #[inline]
+    fn queue_item(&mut self, item: Item, key: impl FnOnce(&Self, Coord<f64>) -> f64) {
+        match (self.goal, item) {
+            (None, Item::Window(step)) => self.stack.push(step),
+            (None, Item::Ray(v, clear)) => self.rays.push((v, clear)),
+            (Some(g), item) => {
+                let key = key(self, g);
+                self.seq += 1;
+                self.queue.push(Keyed { key, seq: self.seq, item });
+            }
+        }
+    }
+
     /// Face `f` is walked: some of it may be seen.
     #[inline]
     fn walk_face(&mut self, f: u32) {
@@ -113,7 +202,7 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     #[inline]
     fn report(&mut self, v: u32, certain: bool) {
         if v < self.mesh.n_free {
-            (self.emit)(v, certain);
+            self.emit.emit(v, certain);
         }
     }
 
@@ -139,7 +228,12 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     #[inline]
     fn report_on_ray(&mut self, v: u32, certain: bool) {
         self.report(v, certain);
-        self.rays.push((v, certain));
+        // Beyond `v` along the ray, every point is farther from the viewpoint and the goal
+        // together than `v` is.
+        self.queue_item(Item::Ray(v, certain), |e, g| {
+            let pv = e.mesh.pos[v as usize];
+            ((pv.x - e.p.x).hypot(pv.y - e.p.y) + (pv.x - g.x).hypot(pv.y - g.y)) * (1.0 - 1e-12)
+        });
     }
 
     /// Walks the ray from the viewpoint through vertex `o` on beyond `o`, reporting every vertex
@@ -277,7 +371,10 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
         }
         step.face = next;
         step.free = step.free && kind == FaceKind::Free;
-        self.stack.push(step);
+        let (a, b) = (here.tri[(k + 1) % 3], here.tri[(k + 2) % 3]);
+        self.queue_item(Item::Window(step), |e, g| {
+            through_bound(e.p, g, e.mesh.pos[a as usize], e.mesh.pos[b as usize])
+        });
     }
 
     /// A first window, from ray `r` to ray `l`, across edge `(r, l)` of `face` (opposite its
@@ -289,7 +386,6 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
     }
 
     fn run(&mut self) {
-        let m = self.mesh;
         loop {
             let Some(s) = self.stack.pop() else {
                 match self.rays.pop() {
@@ -300,6 +396,27 @@ impl<F: FnMut(u32, bool)> Expansion<'_, F> {
                     None => return,
                 }
             };
+            self.step(s);
+        }
+    }
+
+    /// A goal-directed walk: every queued item whose bound is at most `limit`, least first.
+    fn run_until(&mut self, limit: f64) {
+        while self.queue.peek().is_some_and(|k| k.key <= limit) {
+            let Some(k) = self.queue.pop() else { return };
+            match k.item {
+                Item::Window(s) => self.step(s),
+                Item::Ray(v, clear) => self.walk_ray(v, clear),
+            }
+        }
+    }
+
+    /// Walks the window of `s` through its face: reports the face's far vertex if it is in
+    /// the window, and queues the parts of the window beyond.
+    #[inline]
+    fn step(&mut self, s: Step) {
+        let m = self.mesh;
+        {
             self.walk_face(s.face);
             let t = m.faces[s.face as usize].tri;
             let (mut ia, mut ib, mut io) = (0, 0, 0);
@@ -465,6 +582,9 @@ impl FreeMesh {
             faces: None,
             relay,
             reach,
+            goal: None,
+            queue: BinaryHeap::new(),
+            seq: 0,
             emit,
         };
         e.start_at_vertex(v);
@@ -514,6 +634,34 @@ impl FreeMesh {
         Some(faces)
     }
 
+    /// The corners of the faces whose closure holds the located point (each once, sorted):
+    /// free-space vertices below [`FreeSpace::vertices`]' length, frame corners above.
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_mesh::FreeMesh;
+    /// let sq = polygon![(x: 0., y: 0.), (x: 2., y: 0.), (x: 2., y: 2.), (x: 0., y: 2.)];
+    /// let fs = FreeSpace::new(&[sq], None);
+    /// let mesh = FreeMesh::new(&fs).unwrap();
+    /// // Inside the square, off both diagonals: one face, three of the square's corners.
+    /// let corners = mesh.corners_around(&mesh.spot(coord! { x: 0.5, y: 0.2 }));
+    /// assert_eq!(corners.len(), 3);
+    /// assert!(corners.iter().all(|&v| (v as usize) < fs.vertices().len()));
+    /// ```
+    pub fn corners_around(&self, spot: &Spot) -> Vec<u32> {
+        let faces = match &spot.at {
+            Some(Located::Face(f)) => vec![*f],
+            Some(Located::Edge(faces)) => faces.clone(),
+            Some(Located::Vertex(v)) => self.fan(*v).to_vec(),
+            None => Vec::new(),
+        };
+        let mut corners: Vec<u32> = faces.iter().flat_map(|&f| self.faces[f as usize].tri).collect();
+        corners.sort_unstable();
+        corners.dedup();
+        corners
+    }
+
     /// The faces whose closure holds `p`: one inside a face, two on an edge, the fan around a
     /// vertex; none outside the frame.
     pub fn faces_at(&self, p: Coord<f64>) -> Vec<u32> {
@@ -546,6 +694,9 @@ impl FreeMesh {
             faces: faces.then(Vec::new),
             relay: None,
             reach: f64::INFINITY,
+            goal: None,
+            queue: BinaryHeap::new(),
+            seq: 0,
             emit,
         };
         match at {
@@ -555,5 +706,94 @@ impl FreeMesh {
         }
         e.run();
         Some(e.faces)
+    }
+}
+
+/// The view from a point walked towards a goal a little at a time, least bound first: the
+/// windows and rays left to walk wait in a queue keyed by a lower bound of the distance from
+/// the viewpoint to any vertex they may still report plus its distance to the goal. A search
+/// from the viewpoint takes the vertices it needs first and leaves the far side of a wide
+/// view unwalked (Monaco's open ground: a start sees up to a thousand corners, and its view
+/// was most of a query). Advanced to the end, it reports what
+/// [`FreeMesh::visible_from_spot`] reports.
+///
+/// ```
+/// use geo::{coord, polygon};
+/// use viaplan_geom::FreeSpace;
+/// use viaplan_mesh::FreeMesh;
+/// let sq = polygon![(x: 0., y: 0.), (x: 2., y: 0.), (x: 2., y: 2.), (x: 0., y: 2.)];
+/// let fs = FreeSpace::new(&[sq], None);
+/// let mesh = FreeMesh::new(&fs).unwrap();
+/// let (p, goal) = (coord! { x: -1., y: 3. }, coord! { x: 3., y: -1. });
+/// let mut view = mesh.view_towards(&fs, &mesh.spot(p), goal).unwrap();
+/// let mut seen = vec![];
+/// while let Some(bound) = view.bound() {
+///     view.advance(bound, |v, _| seen.push(v));
+/// }
+/// view.advance(f64::INFINITY, |v, _| seen.push(v));
+/// let mut all = vec![];
+/// mesh.visible_from_point(&fs, p, |v, _| all.push(v));
+/// seen.sort();
+/// seen.dedup();
+/// all.sort();
+/// all.dedup();
+/// assert_eq!(seen, all);
+/// ```
+pub struct ViewFrontier<'m> {
+    e: Expansion<'m, Buffer>,
+}
+
+impl std::fmt::Debug for ViewFrontier<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ViewFrontier").field("p", &self.e.p).field("queued", &self.e.queue.len()).finish()
+    }
+}
+
+impl FreeMesh {
+    /// The view from the located point `spot` towards `goal`, not walked yet (the faces around
+    /// the point are: their corners come out with the first [`ViewFrontier::advance`]). `None`
+    /// when the point is outside the frame.
+    pub fn view_towards<'m>(&'m self, fs: &'m FreeSpace, spot: &Spot, goal: Coord<f64>) -> Option<ViewFrontier<'m>> {
+        let (p, at) = (spot.p, spot.at.as_ref()?);
+        let mut e = Expansion {
+            mesh: self,
+            fs,
+            p,
+            tangent: None,
+            stack: Vec::new(),
+            rays: Vec::new(),
+            walked: HashMap::default(),
+            faces: None,
+            relay: None,
+            reach: f64::INFINITY,
+            goal: Some(goal),
+            queue: BinaryHeap::with_capacity(64),
+            seq: 0,
+            emit: Buffer::default(),
+        };
+        match at {
+            Located::Face(f) => e.start_in_face(*f),
+            Located::Edge(faces) => faces.iter().for_each(|&f| e.start_in_face(f)),
+            Located::Vertex(v) => e.start_at_vertex(*v),
+        }
+        Some(ViewFrontier { e })
+    }
+}
+
+impl ViewFrontier<'_> {
+    /// The least bound of what is left to walk, `None` once the view is complete: every
+    /// vertex `v` not handed out yet has `|p - v| + |v - goal|` at least this.
+    pub fn bound(&self) -> Option<f64> {
+        self.e.queue.peek().map(|k| k.key)
+    }
+
+    /// Walks on through everything whose bound is at most `limit`, then hands out every vertex
+    /// reported since the last call, each with whether the segment to it is certainly clear
+    /// (as [`FreeMesh::visible_from_spot`] does; a vertex may come out more than once).
+    pub fn advance(&mut self, limit: f64, mut emit: impl FnMut(u32, bool)) {
+        self.e.run_until(limit);
+        for (v, certain) in self.e.emit.0.drain(..) {
+            emit(v, certain);
+        }
     }
 }

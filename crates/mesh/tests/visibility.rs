@@ -109,6 +109,58 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// The view walked towards a goal in small steps: every vertex handed out after the
+    /// frontier's bound was `b` is at least `b` from the point and the goal together, and
+    /// walked to the end it is the whole view (every visible vertex, certain ones clear).
+    #[test]
+    fn a_view_walked_towards_a_goal_keeps_its_bound_and_sees_everything(
+        obstacles in scene(),
+        bounded in any::<bool>(),
+        points in prop::collection::vec(((-2i32..44, -2i32..44), (-2i32..44, -2i32..44)), 1..6),
+        step in 0.0f64..3.0,
+    ) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        for ((x, y), (gx, gy)) in points {
+            let p = Coord { x: x as f64 * 0.5, y: y as f64 * 0.5 };
+            let g = Coord { x: gx as f64 * 0.5, y: gy as f64 * 0.5 };
+            if !fs.point_free(p) {
+                continue;
+            }
+            let Some(mut view) = mesh.view_towards(&fs, &mesh.spot(p), g) else { continue };
+            let d = |a: Coord<f64>, b: Coord<f64>| (a.x - b.x).hypot(a.y - b.y);
+            let mut seen: Vec<(u32, bool)> = Vec::new();
+            // The corners of the faces around the point come out first, whatever their bound.
+            view.advance(f64::NEG_INFINITY, |w, c| seen.push((w, c)));
+            while let Some(b) = view.bound() {
+                let mut batch = Vec::new();
+                view.advance(b + step, |w, c| batch.push((w, c)));
+                for &(w, _) in &batch {
+                    let q = fs.vertices()[w as usize];
+                    prop_assert!(d(p, q) + d(q, g) >= b * (1.0 - 1e-9), "{:?} -> {:?} -> {:?} below {}", p, q, g, b);
+                }
+                seen.extend(batch);
+            }
+            let cp = fs.cone_at(p);
+            for (w, &q) in fs.vertices().iter().enumerate() {
+                if q == p {
+                    continue;
+                }
+                let free = fs.segment_free(p, &cp, q, &fs.cone_at(q));
+                let reported: Vec<bool> = seen.iter().filter(|s| s.0 == w as u32).map(|s| s.1).collect();
+                if free {
+                    prop_assert!(!reported.is_empty(), "{:?} sees {:?} but the walk towards {:?} missed it", p, q, g);
+                }
+                if reported.iter().any(|&c| c) {
+                    prop_assert!(free, "{:?} to {:?} reported certainly clear but it is not", p, q);
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn overlapping_obstacles_leave_edges_out_and_mark_their_faces() {
     let sq = |x: f64, y: f64| {
