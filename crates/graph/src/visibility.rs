@@ -278,6 +278,11 @@ impl VisibilityGraph {
         self.targets.len() / 2
     }
 
+    /// Number of neighbours of node `i`.
+    pub fn degree(&self, i: usize) -> usize {
+        (self.offsets[i + 1] - self.offsets[i]) as usize
+    }
+
     /// Neighbours of node `i` and the edge lengths, by increasing neighbour index.
     pub fn neighbours(&self, i: usize) -> impl Iterator<Item = (u32, f64)> + '_ {
         let r = self.offsets[i] as usize..self.offsets[i + 1] as usize;

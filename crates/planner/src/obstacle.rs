@@ -15,7 +15,7 @@ use viaplan_graph::{
     BuildLimits, NodeTree, PathNode, StoredGraph, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates,
 };
 use viaplan_map::{Map, Query};
-use viaplan_mesh::{FreeMesh, MeshError, Spot, Triangulation};
+use viaplan_mesh::{FreeMesh, MeshError, Spot, Triangulation, ViewFrontier};
 use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_switching, costs_from_seeds};
 use viaplan_store::{FlatRef, FlatVec};
 
@@ -607,8 +607,32 @@ impl ObstaclePlanner {
                 }
             }
         }
-        let q =
-            ObstacleQuery { p: self, s, g, s_at, g_at, cs, cg, overlay, extra, pinch, start_edges: Default::default() };
+        // Past a handful of corners, the start's view is walked towards the goal as the search
+        // needs it (on the prepared map, from a point inside the mesh's frame).
+        let frontier = match (&self.mesh, &s_at) {
+            (Some(mesh), Some(at)) if overlay.is_empty() && self.nodes.len() > SMALL_VIEW => {
+                mesh.view_towards(fs, at, g)
+            }
+            _ => None,
+        };
+        let mut q = ObstacleQuery {
+            p: self,
+            s,
+            g,
+            s_at,
+            g_at,
+            cs,
+            cg,
+            overlay,
+            extra,
+            pinch,
+            start_edges: Default::default(),
+            frontier: std::cell::RefCell::new(frontier),
+            bounds: Default::default(),
+            certain: Default::default(),
+        };
+        let alt = self.landmarks.as_ref().filter(|_| overlay.is_empty() && q.cg.free_sector_count() == 1);
+        let open = q.settle_start(alt.is_some());
         let n = self.nodes.len() as u32;
         let view = QueryView { source: &q };
         let mut filter = ObstacleFilter { q: &q, turn: (u32::MAX, u32::MAX, 0) };
@@ -620,11 +644,10 @@ impl ObstaclePlanner {
         // streets and sea: 0.6 ms median, against 57 us on aurora); there, seen from a start
         // that sees many corners, a query is first tried with the Euclidean bound alone (as
         // exact), and the landmarks are used only when it does not finish soon.
-        let alt = self.landmarks.as_ref().filter(|_| overlay.is_empty() && q.cg.free_sector_count() == 1);
         let with_landmarks = |goal_costs: Option<Vec<f64>>| {
             let q = &q;
             move |v: u32| {
-                let e = dist(q.pos(v), g);
+                let e = dist(q.pos(v), g).max(q.rest_bound(v));
                 match (&goal_costs, &self.landmarks) {
                     (Some(t), Some(lm)) if v < n => e.max(lm.true_costs.lower_bound_undirected(v as usize, t)),
                     _ => e,
@@ -632,10 +655,10 @@ impl ObstaclePlanner {
             }
         };
         let goal_costs = || alt.and_then(|lm| self.goal_costs(lm, g, &self.seen_from(g, q.g_at.as_ref())));
-        let out = if alt.is_some() && q.start_edges().len() >= EUCLID_FIRST_SEEN {
+        let out = if alt.is_some() && open {
             // The Euclidean bound first; past EUCLID_FIRST closed nodes the search goes on with
             // the landmarks (what it closed so far stays closed, its costs exact).
-            let euclid = |v: u32| dist(q.pos(v), g);
+            let euclid = |v: u32| dist(q.pos(v), g).max(q.rest_bound(v));
             let then = || with_landmarks(goal_costs());
             astar_filtered_switching(
                 view,
@@ -665,7 +688,9 @@ impl ObstaclePlanner {
         match out.path {
             None => PlanResult::failed(Status::NoPath, out.expanded, seconds),
             Some((_, ids)) => {
-                let via: Vec<Coord<f64>> = lead_in.into_iter().chain(ids.iter().map(|&v| q.pos(v))).collect();
+                // (The start's stand-ins are the start.)
+                let ids = ids.iter().filter(|&&v| v < q.first_rest());
+                let via: Vec<Coord<f64>> = lead_in.into_iter().chain(ids.map(|&v| q.pos(v))).collect();
                 let length = crate::polyline_length(&via);
                 let mut r = PlanResult::found(via, length, vec![], out.expanded, seconds);
                 r.note =
@@ -690,9 +715,21 @@ pub const LANDMARK_MIN_NODES: usize = 2_000;
 const EUCLID_FIRST: usize = 256;
 const EUCLID_FIRST_SEEN: usize = 256;
 
+/// A start in a face with a corner of this many edges or more is in open ground (see
+/// `ObstacleQuery::settle_start`).
+const OPEN_DEGREE: usize = 160;
+
 /// Up to how many path nodes a query's start takes an edge to every node tangent from it,
 /// each tested when the search takes it, instead of walking its view.
 const SMALL_VIEW: usize = 128;
+
+/// How many stand-ins a query's start may have (the part of its view the last holds is
+/// walked whole).
+const MAX_RESTS: usize = 256;
+
+/// How far past the least bound left one part of the start's view reaches, as a share of
+/// that bound.
+const REST_STEP: f64 = 0.02;
 
 /// How many landmarks the ALT heuristic of the precomputed graph uses.
 const LANDMARKS: usize = 8;
@@ -989,6 +1026,15 @@ struct ObstacleQuery<'a> {
     /// The start's edges, found once (a query may search twice), and the targets the mesh saw
     /// along segments inside free faces (sorted; their edges need no segment test).
     start_edges: std::cell::OnceCell<(Vec<ViewEdge>, Vec<u32>)>,
+    /// The start's view walked towards the goal a part at a time (`None`: walked whole, once).
+    /// What is left of it hangs from a chain of stand-ins for the start (nodes from
+    /// [`ObstacleQuery::first_rest`] on, at the start's position, joined to it and to each
+    /// other by edges of no length), `bounds[k]` the least cost of a path through the part
+    /// the `k`-th holds.
+    frontier: std::cell::RefCell<Option<ViewFrontier<'a>>>,
+    bounds: std::cell::RefCell<Vec<f64>>,
+    /// The targets the walked parts saw along segments inside free faces (sorted).
+    certain: std::cell::RefCell<Vec<u32>>,
 }
 
 impl ObstacleQuery<'_> {
@@ -1068,15 +1114,108 @@ impl ObstacleQuery<'_> {
         let n = self.p.nodes.len() as u32;
         self.start_edges.get_or_init(|| {
             let (mut out, mut certain) = (Vec::with_capacity(64), Vec::with_capacity(64));
-            self.edges_seen_from(n, &mut out, &mut certain);
+            if self.frontier.borrow().is_some() {
+                out.push(ViewEdge { source: n, target: n + 1, weight: dist(self.s, self.g) });
+                self.walk_on(n, &mut out);
+            } else {
+                self.edges_seen_from(n, &mut out, &mut certain);
+            }
             (out, certain)
         })
+    }
+
+    /// The first of the start's stand-ins (see [`ObstacleQuery::frontier`]).
+    #[inline]
+    fn first_rest(&self) -> u32 {
+        (self.p.nodes.len() + 2 + self.extra.len()) as u32
+    }
+
+    /// Walks the start's view on a part (up to a bound a little above the least one left), for
+    /// node `from` (the start or a stand-in): an edge from it to every node seen tangent from
+    /// the start, and one to the next stand-in if anything is left.
+    fn walk_on(&self, from: u32, out: &mut Vec<ViewEdge>) {
+        let mut frontier = self.frontier.borrow_mut();
+        let Some(view) = frontier.as_mut() else { return };
+        let (nodes, s) = (&self.p.nodes, self.s);
+        let mut bounds = self.bounds.borrow_mut();
+        let mut certain = self.certain.borrow_mut();
+        let last = bounds.len() + 1 >= MAX_RESTS;
+        let limit = match view.bound() {
+            _ if last => f64::INFINITY,
+            Some(b) => b + REST_STEP * b.max(dist(s, self.g)),
+            None => f64::NEG_INFINITY,
+        };
+        let start = out.len();
+        let had = certain.len();
+        view.advance(limit, |w, sure| {
+            let j = self.p.node_of[w as usize];
+            if j != u32::MAX && nodes[j as usize].tangent(s) {
+                out.push(ViewEdge { source: from, target: j, weight: dist(s, nodes[j as usize].pos) });
+                if sure {
+                    certain.push(j);
+                }
+            }
+        });
+        dedup_targets(out, start);
+        if certain.len() > had {
+            certain.sort_unstable();
+            certain.dedup();
+        }
+        if let Some(b) = view.bound() {
+            // Everything left is at least `b` away through the start, and at least the bound of
+            // the part before (whatever it holds was left then too).
+            let b = bounds.last().map_or(b, |&prev| prev.max(b));
+            let next = self.first_rest() + bounds.len() as u32;
+            bounds.push(b);
+            out.push(ViewEdge { source: from, target: next, weight: 0.0 });
+        }
+    }
+
+    /// Settles how the start's view is walked, and tells whether the start lies in open
+    /// ground, where the goal's view (which the landmarks' bound needs) is dear and a search
+    /// with the Euclidean bound alone often ends soon: a corner of the start's face has at
+    /// least `OPEN_DEGREE` edges (without a graph to tell: the start sees at least
+    /// `EUCLID_FIRST_SEEN` nodes). On Monaco's buildings the corners' rule picks the starts
+    /// that see 260 or more (the other 18 of 40 see at most 188, their corners have at most
+    /// 146 edges); aurora's corners have at most 134 edges, v50000's 47.
+    ///
+    /// A search that takes the landmarks from the start reaches as far as its path is long by
+    /// a bound much tighter than the parts' Euclidean one: every part would be walked, which
+    /// is dearer than walking the view whole at once, so it gets the whole view.
+    fn settle_start(&mut self, landmarks: bool) -> bool {
+        let node_of = &self.p.node_of;
+        let open = match (&self.p.graph, &self.p.mesh, &self.s_at) {
+            (Some(graph), Some(mesh), Some(at)) => mesh.corners_around(at).iter().any(|&v| {
+                let j = node_of.get(v as usize).copied().unwrap_or(u32::MAX);
+                j != u32::MAX && graph.degree(j as usize) >= OPEN_DEGREE
+            }),
+            _ => self.start_edges().len() >= EUCLID_FIRST_SEEN,
+        };
+        if landmarks && !open {
+            *self.frontier.get_mut() = None;
+        }
+        open
+    }
+
+    /// The least cost of a path through the start's stand-in `v` (0 for any other node).
+    #[inline]
+    fn rest_bound(&self, v: u32) -> f64 {
+        match v.checked_sub(self.first_rest()) {
+            Some(k) => self.bounds.borrow().get(k as usize).copied().unwrap_or(0.0),
+            None => 0.0,
+        }
+    }
+
+    /// `v` is the start or one of its stand-ins.
+    #[inline]
+    fn is_start(&self, v: u32) -> bool {
+        v == self.p.nodes.len() as u32 || v >= self.first_rest()
     }
 
     /// Where node `v` lies in the mesh, if it is the start or the goal (located once a query).
     fn located(&self, v: u32) -> Option<&Spot> {
         let n = self.p.nodes.len() as u32;
-        if v == n {
+        if self.is_start(v) {
             self.s_at.as_ref()
         } else if v == n + 1 {
             self.g_at.as_ref()
@@ -1094,6 +1233,8 @@ impl ObstacleQuery<'_> {
             self.s
         } else if v == n + 1 {
             self.g
+        } else if v >= self.first_rest() {
+            self.s
         } else {
             self.extra[(v - n - 2) as usize]
         }
@@ -1104,7 +1245,7 @@ impl EdgeSource for ObstacleQuery<'_> {
     type Edge = ViewEdge;
 
     fn node_bound(&self) -> usize {
-        self.p.nodes.len() + 2 + self.extra.len()
+        self.p.nodes.len() + 2 + self.extra.len() + if self.frontier.borrow().is_some() { MAX_RESTS } else { 0 }
     }
 
     fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {
@@ -1123,6 +1264,10 @@ impl EdgeSource for ObstacleQuery<'_> {
         };
         if v == n {
             out.extend_from_slice(self.start_edges());
+            return;
+        }
+        if v >= self.first_rest() {
+            self.walk_on(v, out);
             return;
         }
         if v > n + 1 {
@@ -1249,14 +1394,21 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
     fn verify(&mut self, e: &ViewEdge) -> bool {
         let q = self.q;
         let n = q.p.nodes.len() as u32;
+        if e.target >= q.first_rest() {
+            return true; // to a stand-in for the start: no segment
+        }
         let (a, b) = (q.pos(e.source), q.pos(e.target));
-        if e.source == n && q.cs.free_sector(b).is_none() {
+        let from_start = q.is_start(e.source);
+        if from_start && q.cs.free_sector(b).is_none() {
             return false;
         }
         if e.target == n + 1 && q.cg.free_sector(a).is_none() {
             return false;
         }
-        if e.source == n && q.start_view().1.binary_search(&e.target).is_ok() {
+        if from_start
+            && (q.start_view().1.binary_search(&e.target).is_ok()
+                || q.certain.borrow().binary_search(&e.target).is_ok())
+        {
             return true; // seen along a segment inside free faces
         }
         // Walked from the end that is no path node (the start, the goal, an overlay corner),
