@@ -272,7 +272,12 @@ impl ObstaclePlanner {
         // Auto keeps the graph to at most AUTO_GRAPH_BYTES (beyond, visibility on demand is
         // the better trade: the graph would take minutes to build); Precomputed takes what the
         // memory limit allows.
-        let limit = options.memory_limit.or_else(default_memory_limit);
+        // A graph of n nodes holds at most n (n - 1) list entries (28 bytes each at most, see
+        // `BuildLimits`): when even that is small no limit is needed, and `/proc/meminfo` is not
+        // read (on arena, 64 nodes, its read was 3.6% of the preparation).
+        let worst = (nodes.len() as f64).powi(2) * 28.0 + 40.0 * nodes.len() as f64;
+        let limit =
+            options.memory_limit.or_else(|| if worst <= SMALL_GRAPH_BYTES { None } else { default_memory_limit() });
         let max_bytes = match options.visibility {
             Visibility::Auto => Some(limit.map_or(AUTO_GRAPH_BYTES, |l| l.min(AUTO_GRAPH_BYTES))),
             _ => limit,
@@ -706,6 +711,10 @@ impl ObstaclePlanner {
 /// about 0.5 GiB).
 pub const AUTO_GRAPH_BYTES: usize = 1 << 30;
 
+/// A visibility graph that cannot take more than this (every pair of nodes an edge) is built
+/// without looking up the memory available.
+const SMALL_GRAPH_BYTES: f64 = 64.0 * 1024.0 * 1024.0;
+
 /// Maps with fewer path nodes plan with the Euclidean heuristic alone, by default.
 pub const LANDMARK_MIN_NODES: usize = 2_000;
 
@@ -786,6 +795,7 @@ impl GraphLandmarks {
             None => true,
             Some(k) => fs.vertex_cone(nodes[v].vertex as usize).free_sector(from) == Some(k),
         };
+        let tl = Instant::now();
         let costs: Vec<(Vec<f64>, Vec<f64>)> = ids
             .par_iter()
             .map(|&l| {
@@ -801,9 +811,9 @@ impl GraphLandmarks {
                             .map(|&v| (v, dist(at, nodes[v as usize].pos))),
                     )
                     .collect();
-                let bend = costs_from_seeds(nodes.len(), &first, |v, out| {
+                let bend = costs_from_seeds(nodes.len(), &first, |v, relax| {
                     if v as usize != l {
-                        out.extend(graph.neighbours(v as usize));
+                        graph.neighbours(v as usize).for_each(|(t, w)| relax.edge(t, w));
                     }
                 });
                 let mut exact = bend.clone();
@@ -816,6 +826,7 @@ impl GraphLandmarks {
                 (bend, exact)
             })
             .collect();
+        eprintln!("PHASE lm dijkstras {:?}", tl.elapsed());
         let (bend, mut exact): (Vec<Vec<f64>>, Vec<Vec<f64>>) = costs.into_iter().unzip();
         // Last legs off a tangent at the node reached: one pass over the tangent lists for all
         // landmarks at once (each leg's length found once), landmarks split between threads,

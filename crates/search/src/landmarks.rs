@@ -73,29 +73,31 @@ where
     G: IntoEdges + NodeIndexable,
     F: FnMut(G::EdgeRef) -> f64,
 {
-    costs_from_seeds(graph.node_bound(), &[(source as u32, 0.0)], |u, out| {
-        out.extend(graph.edges(graph.from_index(u as usize)).map(|e| (graph.to_index(e.target()) as u32, cost(e))));
+    costs_from_seeds(graph.node_bound(), &[(source as u32, 0.0)], |u, relax| {
+        for e in graph.edges(graph.from_index(u as usize)) {
+            relax.edge(graph.to_index(e.target()) as u32, cost(e));
+        }
     })
 }
 
 /// Costs from several seeds, each reached at its own cost, to every node (`f64::INFINITY`
-/// where unreachable), over the adjacency `edges(v, out)` (which appends to `out` the nodes
-/// out of `v` with each edge's cost): Dijkstra's algorithm without a graph type, for a
-/// compressed adjacency read in place, or a graph changed at a few nodes (a seed whose own
-/// edges are replaced by the seeds' costs lists none).
+/// where unreachable), over the adjacency `edges(v, relax)` (which calls [`Relax::edge`] for
+/// every edge out of `v`, with its target and cost): Dijkstra's algorithm without a graph type,
+/// for a compressed adjacency read in place (no edge is copied into a list first), or a graph
+/// changed at a few nodes (a seed whose own edges are replaced by the seeds' costs lists none).
 ///
 /// ```
 /// // A path 0 - 1 - 2 - 3 with unit edges, entered at 1 (cost 5) and at 3 (cost 0.5).
 /// let adj = [vec![1], vec![0, 2], vec![1, 3], vec![2]];
-/// let d = viaplan_search::costs_from_seeds(4, &[(1, 5.0), (3, 0.5)], |v, out| {
-///     out.extend(adj[v as usize].iter().map(|&w| (w, 1.0)))
+/// let d = viaplan_search::costs_from_seeds(4, &[(1, 5.0), (3, 0.5)], |v, relax| {
+///     adj[v as usize].iter().for_each(|&w| relax.edge(w, 1.0))
 /// });
 /// assert_eq!(d, vec![3.5, 2.5, 1.5, 0.5]);
 /// ```
 pub fn costs_from_seeds(
     node_bound: usize,
     seeds: &[(u32, f64)],
-    mut edges: impl FnMut(u32, &mut Vec<(u32, f64)>),
+    mut edges: impl FnMut(u32, &mut Relax<'_>),
 ) -> Vec<f64> {
     let mut d = vec![f64::INFINITY; node_bound];
     let mut heap = RadixHeap::new();
@@ -105,22 +107,32 @@ pub fn costs_from_seeds(
             heap.push(c, s);
         }
     }
-    let mut out = Vec::new();
     while let Some((du, u)) = heap.pop() {
         if du > d[u as usize] {
             continue;
         }
-        out.clear();
-        edges(u, &mut out);
-        for &(v, w) in &out {
-            let nd = du + w;
-            if nd < d[v as usize] {
-                d[v as usize] = nd;
-                heap.push(nd, v);
-            }
-        }
+        edges(u, &mut Relax { d: &mut d, heap: &mut heap, from: du });
     }
     d
+}
+
+/// The edges out of the node [`costs_from_seeds`] is settling, handed to it one at a time.
+pub struct Relax<'a> {
+    d: &'a mut [f64],
+    heap: &'a mut RadixHeap,
+    from: f64,
+}
+
+impl Relax<'_> {
+    /// An edge to node `to` of cost `cost` (non-negative).
+    #[inline]
+    pub fn edge(&mut self, to: u32, cost: f64) {
+        let nd = self.from + cost;
+        if nd < self.d[to as usize] {
+            self.d[to as usize] = nd;
+            self.heap.push(nd, to);
+        }
+    }
 }
 
 impl Landmarks {

@@ -12,5 +12,5 @@ pub use astar::{SearchOutcome, astar, astar_filtered, astar_filtered_switching, 
 pub use ch::{ContractionHierarchy, LabelEntry, UpwardSearch};
 pub use filter::{EdgeFilter, NoFilter};
 pub use hub_labels::HubLabels;
-pub use landmarks::{Landmarks, costs_from, costs_from_seeds};
+pub use landmarks::{Landmarks, Relax, costs_from, costs_from_seeds};
 pub use sweep::Sweep;
