@@ -795,7 +795,6 @@ impl GraphLandmarks {
             None => true,
             Some(k) => fs.vertex_cone(nodes[v].vertex as usize).free_sector(from) == Some(k),
         };
-        let tl = Instant::now();
         let costs: Vec<(Vec<f64>, Vec<f64>)> = ids
             .par_iter()
             .map(|&l| {
@@ -826,7 +825,6 @@ impl GraphLandmarks {
                 (bend, exact)
             })
             .collect();
-        eprintln!("PHASE lm dijkstras {:?}", tl.elapsed());
         let (bend, mut exact): (Vec<Vec<f64>>, Vec<Vec<f64>>) = costs.into_iter().unzip();
         // Last legs off a tangent at the node reached: one pass over the tangent lists for all
         // landmarks at once (each leg's length found once), landmarks split between threads,
