@@ -109,6 +109,9 @@ pub struct ObstaclePlanner {
     /// Cosine of the critical angle, when that pruning is on.
     critical_cos: Option<f64>,
     leave_obstacles: bool,
+    /// The open-ground rule's threshold ([`OPEN_DEGREE`]; a speed rule, not saved: the unit
+    /// tests set it to take every start, or none, as in open ground).
+    open_degree: usize,
 }
 
 /// The small parts of an obstacle planner, saved as one part (the arrays as byte strings).
@@ -198,6 +201,7 @@ impl<'de> serde::Deserialize<'de> for ObstaclePlanner {
             prepare_seconds,
             critical_cos,
             leave_obstacles,
+            open_degree: OPEN_DEGREE,
         })
     }
 }
@@ -347,6 +351,7 @@ impl ObstaclePlanner {
             prepare_seconds: t0.elapsed().as_secs_f64(),
             critical_cos: options.critical_angle.map(|deg| deg.clamp(0.0, 180.0).to_radians().cos()),
             leave_obstacles: options.leave_obstacles,
+            open_degree: OPEN_DEGREE,
         })
     }
 
@@ -1196,7 +1201,7 @@ impl ObstacleQuery<'_> {
         let open = match (&self.p.graph, &self.p.mesh, &self.s_at) {
             (Some(graph), Some(mesh), Some(at)) => mesh.corners_around(at).iter().any(|&v| {
                 let j = node_of.get(v as usize).copied().unwrap_or(u32::MAX);
-                j != u32::MAX && graph.degree(j as usize) >= OPEN_DEGREE
+                j != u32::MAX && graph.degree(j as usize) >= self.p.open_degree
             }),
             _ => self.start_edges().len() >= EUCLID_FIRST_SEEN,
         };
@@ -1486,6 +1491,51 @@ mod overlay_tests {
                 prop_assert_eq!(got.status, want.status, "{:?} vs {:?}", got.via_points, want.via_points);
                 if let (Some(a), Some(b)) = (got.length, want.length) {
                     prop_assert!((a - b).abs() < 1e-9 * (1.0 + b), "length {} vs {}: {:?} vs {:?}", a, b, got.via_points, want.via_points);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod start_parts_tests {
+    use super::*;
+    use geo::LineString;
+    use proptest::prelude::*;
+    use viaplan_map::Obstacle;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// The start's view walked in parts (every start taken as in open ground: the Euclidean
+        /// bound first, then the landmarks) gives the same answers as the view walked whole with
+        /// the landmarks from the start (no start in open ground), on crowded lattice maps of
+        /// 130 to 400 path nodes where obstacles touch, overlap and line up.
+        #[test]
+        fn parts_of_the_start_view_plan_as_the_whole_view(
+            obs in prop::collection::vec((0i32..58, 0i32..58, 1i32..4, 1i32..4), 60..120),
+            queries in prop::collection::vec((0i32..=120, 0i32..=120, 0i32..=120, 0i32..=120), 4..12),
+        ) {
+            let rect = |x: f64, y: f64, w: f64, h: f64| {
+                Polygon::new(LineString::from(vec![(x, y), (x + w, y), (x + w, y + h), (x, y + h)]), vec![])
+            };
+            let map = Map {
+                boundary: Some(rect(0.0, 0.0, 60.0, 60.0)),
+                obstacles: obs.iter().map(|&(x, y, w, h)| Obstacle::polygon(rect(x.into(), y.into(), w.into(), h.into()))).collect(),
+                ..Map::default()
+            };
+            let options = ObstacleOptions { visibility: Visibility::Precomputed, landmark_min_nodes: 0, ..Default::default() };
+            let mut open = ObstaclePlanner::new(&map, &options).expect("prepare");
+            prop_assume!(open.nodes.len() > SMALL_VIEW);
+            open.open_degree = 0;
+            let mut closed = open.clone();
+            closed.open_degree = usize::MAX;
+            for &(a, b, c, d) in &queries {
+                let q = Query::new([f64::from(a) * 0.5, f64::from(b) * 0.5], [f64::from(c) * 0.5, f64::from(d) * 0.5]);
+                let (x, y) = (open.plan(&q), closed.plan(&q));
+                prop_assert_eq!(x.status, y.status, "{:?}", q);
+                match (x.length, y.length) {
+                    (Some(l), Some(m)) => prop_assert!((l - m).abs() <= 1e-9 * m.max(1.0), "{:?}: parts {}, whole {}", q, l, m),
+                    (l, m) => prop_assert_eq!(l, m),
                 }
             }
         }

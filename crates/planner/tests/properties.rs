@@ -198,6 +198,31 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Maps of more than 128 path nodes and fewer than 2,000 (no landmarks by default): every
+    /// query walks its start's view in parts as the search needs it. The answers are the
+    /// brute-force oracle's, and their paths are free.
+    #[test]
+    fn the_start_view_walked_in_parts_is_optimal((map, queries) in lattice_scene(60, 80..140, 1..5, 6..12)) {
+        let p = ObstaclePlanner::new(&map, &ObstacleOptions { visibility: Visibility::Precomputed, ..Default::default() })
+            .expect("prepare");
+        prop_assume!(p.nodes().len() > 128);
+        let fs = &p.config_space().free;
+        for q in &queries {
+            let r = p.plan(q);
+            match (r.length, brute_force(fs, q.start, q.goal)) {
+                (Some(l), Some(o)) => prop_assert!((l - o).abs() <= 1e-9 * o.max(1.0), "{q:?}: planner {l}, oracle {o}"),
+                (l, o) => prop_assert_eq!(l, o, "{:?}", q),
+            }
+            if let Err(e) = path_is_free(&map, &r.via_points) {
+                prop_assert!(false, "{}", e);
+            }
+        }
+    }
+}
+
 #[test]
 fn results_are_identical_in_parallel_and_alone() {
     let map =
