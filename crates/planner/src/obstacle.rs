@@ -1197,6 +1197,10 @@ impl ObstacleQuery<'_> {
     /// a bound much tighter than the parts' Euclidean one: every part would be walked, which
     /// is dearer than walking the view whole at once, so it gets the whole view.
     fn settle_start(&mut self, landmarks: bool) -> bool {
+        if !landmarks {
+            // The rule only chooses between heuristics.
+            return false;
+        }
         let node_of = &self.p.node_of;
         let open = match (&self.p.graph, &self.p.mesh, &self.s_at) {
             (Some(graph), Some(mesh), Some(at)) => mesh.corners_around(at).iter().any(|&v| {
@@ -1205,7 +1209,7 @@ impl ObstacleQuery<'_> {
             }),
             _ => self.start_edges().len() >= EUCLID_FIRST_SEEN,
         };
-        if landmarks && !open {
+        if !open {
             *self.frontier.get_mut() = None;
         }
         open
