@@ -497,7 +497,18 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, MergedQuery<'b>>> for MergedFilter<'a, 'b>
     fn admit(&mut self, pred: Option<u32>, e: &ViewEdge) -> bool {
         let q = self.q;
         match (pred, q.corner(e.source)) {
-            (Some(p), Some(c)) => c.taut(q.pos(p), q.pos(e.target)),
+            (Some(p), Some(c)) => {
+                // A path that bends the wrong way round a corner is never the best: a shorter one
+                // runs inside the triangle of the predecessor, the corner and the next point, its
+                // legs no longer than that triangle's longest side. With legs bounded, that
+                // shorter path is there only when the triangle's sides are within the bound;
+                // else the bend may be the best there is (two ways of the same cost to a corner,
+                // one of them bending on only by a leg over the bound, lost the optimum when the
+                // search closed the corner by the other).
+                let (a, b) = (q.pos(p), q.pos(e.target));
+                let within = [dist(a, c.pos), dist(c.pos, b), dist(a, b)].iter().all(|&l| l <= q.p.max_leg);
+                !within || c.taut(a, b)
+            }
             _ => true,
         }
     }
@@ -648,5 +659,59 @@ mod tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod bounded_legs_tests {
+    use super::*;
+    use geo::{LineString, Polygon};
+    use viaplan_map::{Obstacle, Road};
+
+    /// Two ways of the same cost reach the corner (8, 8): past (6, 9) and past (7, 10). From
+    /// (6, 9) the way on to (11, 4) bends the wrong way round (8, 8), and the straight leg that
+    /// would undercut it, (6, 9) to (11, 4), is longer than the legs' bound: with the landmarks
+    /// the search closed (8, 8) by (6, 9) and lost the optimum (23.42 against 22.93; the leg
+    /// table's property test found it).
+    #[test]
+    fn a_bend_that_only_an_overlong_leg_undercuts_is_kept() {
+        let sq = |x: f64, y: f64, w: f64, h: f64| {
+            Obstacle::polygon(Polygon::new(
+                LineString::from(vec![(x, y), (x + w, y), (x + w, y + h), (x, y + h)]),
+                vec![],
+            ))
+        };
+        let road =
+            |p: &[(f64, f64)]| Road { points: p.iter().map(|&(x, y)| Coord { x, y }).collect(), ..Road::default() };
+        let map = Map {
+            obstacles: vec![
+                sq(2.0, 0.0, 1.0, 1.0),
+                sq(8.0, 8.0, 1.0, 1.0),
+                sq(11.0, 4.0, 2.0, 3.0),
+                sq(6.0, 9.0, 1.0, 1.0),
+            ],
+            roads: vec![
+                road(&[(0.5, 0.5), (4.5, 11.5)]),
+                road(&[(0.5, 7.5), (0.5, 0.5)]),
+                road(&[(8.5, 8.5), (0.5, 14.5)]),
+            ],
+            ..Map::default()
+        };
+        let q = Query::new([3.25, 12.25], [16.25, 0.25]);
+        let roads = RoadsOptions {
+            off_road_factor: 1.2823756777158326,
+            max_off_road_leg: Some(6.581660806138709),
+            ..RoadsOptions::default()
+        };
+        let obstacle = ObstacleOptions { visibility: crate::Visibility::Precomputed, ..ObstacleOptions::default() };
+        let with = MergedPlanner::new(&map, &obstacle, &roads).expect("prepare");
+        assert!(with.landmarks.is_some());
+        let mut without = with.clone();
+        without.landmarks = None;
+        without.legs = None;
+        without.obstacle.mesh = None;
+        let (a, b) = (with.plan(&q).cost.expect("a route"), without.plan(&q).cost.expect("a route"));
+        assert!((a - b).abs() <= 1e-9 * b, "with the landmarks {a}, sweeps {b}");
+        assert!((b - 22.934008892933697).abs() < 1e-9, "{b}");
     }
 }
