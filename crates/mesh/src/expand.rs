@@ -185,7 +185,37 @@ struct Expansion<'m, F> {
     emit: F,
 }
 
-impl<F: Emit> Expansion<'_, F> {
+impl<'m, F: Emit> Expansion<'m, F> {
+    /// An expansion from `p`, nothing walked yet: no tangent filter, relay, reach or goal (the
+    /// callers set those they need).
+    fn new(mesh: &'m FreeMesh, fs: &'m FreeSpace, p: Coord<f64>, emit: F) -> Self {
+        Expansion {
+            mesh,
+            fs,
+            p,
+            tangent: None,
+            stack: Vec::with_capacity(32),
+            rays: Vec::with_capacity(32),
+            walked: HashMap::default(),
+            faces: None,
+            relay: None,
+            reach: f64::INFINITY,
+            goal: None,
+            queue: BinaryHeap::new(),
+            seq: 0,
+            emit,
+        }
+    }
+
+    /// Starts from where the viewpoint lies: the faces around it that are not blocked.
+    fn start(&mut self, at: &Located) {
+        match at {
+            Located::Face(f) => self.start_in_face(*f),
+            Located::Edge(faces) => faces.iter().for_each(|&f| self.start_in_face(f)),
+            Located::Vertex(v) => self.start_at_vertex(*v),
+        }
+    }
+
     /// Queues `item`: at once (depth first) without a goal, else by its bound.
     #[inline]
     fn queue_item(&mut self, item: Item, key: impl FnOnce(&Self, Coord<f64>) -> f64) {
@@ -425,57 +455,55 @@ impl<F: Emit> Expansion<'_, F> {
     #[inline]
     fn step(&mut self, s: Step) {
         let m = self.mesh;
-        {
-            self.walk_face(s.face);
-            let t = m.faces[s.face as usize].tri;
-            let (mut ia, mut ib, mut io) = (0, 0, 0);
-            for (i, &v) in t.iter().enumerate() {
-                if v == s.a {
-                    ia = i;
-                } else if v == s.b {
-                    ib = i;
-                } else {
-                    io = i;
-                }
-            }
-            let o = t[io];
-            let po = m.pos[o as usize];
-            let sr = orient(self.p, m.pos[s.r as usize], po);
-            let sl = orient(self.p, m.pos[s.l as usize], po);
-            if sr >= 0 && sl <= 0 {
-                // In the window. Strictly inside, the segment to `o` runs inside the walked
-                // faces; on a bounding ray, it passes through the vertex that bounds it.
-                let clear = if sr > 0 && sl < 0 {
-                    self.report(o, s.free);
-                    s.free
-                } else {
-                    let (bound, clear) = if sr == 0 { (s.r, s.clear_r) } else { (s.l, s.clear_l) };
-                    if self.passes(bound) {
-                        let clear = s.free && clear;
-                        self.report_on_ray(o, clear);
-                        clear
-                    } else {
-                        // Hidden behind the vertex that bounds the window: a straight line
-                        // cannot go on past it.
-                        false
-                    }
-                };
-                let side_o = self.side(o);
-                if sr > 0 {
-                    // Right part: across (a, o), the edge opposite b.
-                    let step = Step { b: o, l: o, side_l: side_o, clear_l: clear, ..s };
-                    self.cross(s.face, ib, step);
-                }
-                if sl < 0 {
-                    // Left part: across (o, b), the edge opposite a.
-                    let step = Step { a: o, r: o, side_r: side_o, clear_r: clear, ..s };
-                    self.cross(s.face, ia, step);
-                }
-            } else if sr < 0 {
-                self.cross(s.face, ia, Step { a: o, ..s });
+        self.walk_face(s.face);
+        let t = m.faces[s.face as usize].tri;
+        let (mut ia, mut ib, mut io) = (0, 0, 0);
+        for (i, &v) in t.iter().enumerate() {
+            if v == s.a {
+                ia = i;
+            } else if v == s.b {
+                ib = i;
             } else {
-                self.cross(s.face, ib, Step { b: o, ..s });
+                io = i;
             }
+        }
+        let o = t[io];
+        let po = m.pos[o as usize];
+        let sr = orient(self.p, m.pos[s.r as usize], po);
+        let sl = orient(self.p, m.pos[s.l as usize], po);
+        if sr >= 0 && sl <= 0 {
+            // In the window. Strictly inside, the segment to `o` runs inside the walked
+            // faces; on a bounding ray, it passes through the vertex that bounds it.
+            let clear = if sr > 0 && sl < 0 {
+                self.report(o, s.free);
+                s.free
+            } else {
+                let (bound, clear) = if sr == 0 { (s.r, s.clear_r) } else { (s.l, s.clear_l) };
+                if self.passes(bound) {
+                    let clear = s.free && clear;
+                    self.report_on_ray(o, clear);
+                    clear
+                } else {
+                    // Hidden behind the vertex that bounds the window: a straight line
+                    // cannot go on past it.
+                    false
+                }
+            };
+            let side_o = self.side(o);
+            if sr > 0 {
+                // Right part: across (a, o), the edge opposite b.
+                let step = Step { b: o, l: o, side_l: side_o, clear_l: clear, ..s };
+                self.cross(s.face, ib, step);
+            }
+            if sl < 0 {
+                // Left part: across (o, b), the edge opposite a.
+                let step = Step { a: o, r: o, side_r: side_o, clear_r: clear, ..s };
+                self.cross(s.face, ia, step);
+            }
+        } else if sr < 0 {
+            self.cross(s.face, ia, Step { a: o, ..s });
+        } else {
+            self.cross(s.face, ib, Step { b: o, ..s });
         }
     }
 
@@ -580,22 +608,10 @@ impl FreeMesh {
         if v >= self.n_free {
             return;
         }
-        let mut e = Expansion {
-            mesh: self,
-            fs,
-            p: self.pos[v as usize],
-            tangent: tangent.map(|(last, first)| Tangent { last, first }),
-            stack: Vec::with_capacity(32),
-            rays: Vec::with_capacity(32),
-            walked: HashMap::default(),
-            faces: None,
-            relay,
-            reach,
-            goal: None,
-            queue: BinaryHeap::new(),
-            seq: 0,
-            emit,
-        };
+        let mut e = Expansion::new(self, fs, self.pos[v as usize], emit);
+        e.tangent = tangent.map(|(last, first)| Tangent { last, first });
+        e.relay = relay;
+        e.reach = reach;
         e.start_at_vertex(v);
         e.run();
     }
@@ -659,12 +675,7 @@ impl FreeMesh {
     /// assert!(corners.iter().all(|&v| (v as usize) < fs.vertices().len()));
     /// ```
     pub fn corners_around(&self, spot: &Spot) -> Vec<u32> {
-        let faces = match &spot.at {
-            Some(Located::Face(f)) => vec![*f],
-            Some(Located::Edge(faces)) => faces.clone(),
-            Some(Located::Vertex(v)) => self.fan(*v).to_vec(),
-            None => Vec::new(),
-        };
+        let faces = self.faces_holding(spot.at.as_ref());
         let mut corners: Vec<u32> = faces.iter().flat_map(|&f| self.faces[f as usize].tri).collect();
         corners.sort_unstable();
         corners.dedup();
@@ -674,10 +685,15 @@ impl FreeMesh {
     /// The faces whose closure holds `p`: one inside a face, two on an edge, the fan around a
     /// vertex; none outside the frame.
     pub fn faces_at(&self, p: Coord<f64>) -> Vec<u32> {
-        match self.locate(p) {
-            Some(Located::Face(f)) => vec![f],
-            Some(Located::Edge(faces)) => faces,
-            Some(Located::Vertex(v)) => self.fan(v).to_vec(),
+        self.faces_holding(self.locate(p).as_ref())
+    }
+
+    /// The faces whose closure holds a point located `at`.
+    fn faces_holding(&self, at: Option<&Located>) -> Vec<u32> {
+        match at {
+            Some(Located::Face(f)) => vec![*f],
+            Some(Located::Edge(faces)) => faces.clone(),
+            Some(Located::Vertex(v)) => self.fan(*v).to_vec(),
             None => Vec::new(),
         }
     }
@@ -692,27 +708,9 @@ impl FreeMesh {
         emit: impl FnMut(u32, bool),
     ) -> Option<Option<Vec<u32>>> {
         let (p, at) = (spot.p, spot.at.as_ref()?);
-        let mut e = Expansion {
-            mesh: self,
-            fs,
-            p,
-            tangent: None,
-            stack: Vec::with_capacity(32),
-            rays: Vec::with_capacity(32),
-            walked: HashMap::default(),
-            faces: faces.then(Vec::new),
-            relay: None,
-            reach: f64::INFINITY,
-            goal: None,
-            queue: BinaryHeap::new(),
-            seq: 0,
-            emit,
-        };
-        match at {
-            Located::Face(f) => e.start_in_face(*f),
-            Located::Edge(faces) => faces.iter().for_each(|&f| e.start_in_face(f)),
-            Located::Vertex(v) => e.start_at_vertex(*v),
-        }
+        let mut e = Expansion::new(self, fs, p, emit);
+        e.faces = faces.then(Vec::new);
+        e.start(at);
         e.run();
         Some(e.faces)
     }
@@ -764,27 +762,10 @@ impl FreeMesh {
     /// when the point is outside the frame.
     pub fn view_towards<'m>(&'m self, fs: &'m FreeSpace, spot: &Spot, goal: Coord<f64>) -> Option<ViewFrontier<'m>> {
         let (p, at) = (spot.p, spot.at.as_ref()?);
-        let mut e = Expansion {
-            mesh: self,
-            fs,
-            p,
-            tangent: None,
-            stack: Vec::new(),
-            rays: Vec::new(),
-            walked: HashMap::default(),
-            faces: None,
-            relay: None,
-            reach: f64::INFINITY,
-            goal: Some(goal),
-            queue: BinaryHeap::with_capacity(64),
-            seq: 0,
-            emit: Buffer::default(),
-        };
-        match at {
-            Located::Face(f) => e.start_in_face(*f),
-            Located::Edge(faces) => faces.iter().for_each(|&f| e.start_in_face(f)),
-            Located::Vertex(v) => e.start_at_vertex(*v),
-        }
+        let mut e = Expansion::new(self, fs, p, Buffer::default());
+        e.goal = Some(goal);
+        e.queue.reserve(64);
+        e.start(at);
         Some(ViewFrontier { e })
     }
 }
