@@ -32,3 +32,20 @@ pub fn closest_on_segment(a: Coord<f64>, b: Coord<f64>, p: Coord<f64>) -> (f64, 
     let t = if len2 > 0.0 { (((p.x - a.x) * dx + (p.y - a.y) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
     (t, Coord { x: a.x + t * dx, y: a.y + t * dy })
 }
+
+/// Euclidean distance: the square root of the sum of squares (within an ulp of `hypot` and
+/// several times faster), `hypot` only where the squares overflow or underflow.
+///
+/// ```
+/// use viaplan_geom::dist;
+/// use geo::coord;
+/// assert_eq!(dist(coord! {x: 0., y: 0.}, coord! {x: 3., y: 4.}), 5.0);
+/// // No overflow where the squares would: hypot takes over.
+/// assert!((dist(coord! {x: 0., y: 0.}, coord! {x: 3e200, y: 4e200}) / 5e200 - 1.0).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn dist(a: Coord<f64>, b: Coord<f64>) -> f64 {
+    let (dx, dy) = (a.x - b.x, a.y - b.y);
+    let s = dx * dx + dy * dy;
+    if s.is_normal() { s.sqrt() } else { dx.hypot(dy) }
+}

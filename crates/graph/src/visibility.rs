@@ -4,7 +4,7 @@ use geo::Coord;
 use petgraph::graph::{NodeIndex, UnGraph};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use viaplan_geom::FreeSpace;
+use viaplan_geom::{FreeSpace, dist};
 use viaplan_mesh::FreeMesh;
 
 /// Whether two path nodes see each other along a common tangent (the reduced visibility graph
@@ -344,13 +344,4 @@ pub fn node_of_vertex(fs: &FreeSpace, nodes: &[PathNode]) -> Vec<u32> {
         node_of[n.vertex as usize] = i as u32;
     }
     node_of
-}
-
-/// Euclidean distance: the square root of the sum of squares (within an ulp of `hypot` and
-/// several times faster), `hypot` only where the squares overflow or underflow.
-#[inline]
-pub fn dist(a: Coord<f64>, b: Coord<f64>) -> f64 {
-    let (dx, dy) = (a.x - b.x, a.y - b.y);
-    let s = dx * dx + dy * dy;
-    if s.is_normal() { s.sqrt() } else { dx.hypot(dy) }
 }

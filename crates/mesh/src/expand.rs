@@ -16,7 +16,7 @@ use geo::Coord;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
-use viaplan_geom::{FreeSpace, closest_on_segment, orient};
+use viaplan_geom::{FreeSpace, closest_on_segment, dist, orient};
 
 /// A face entered across its edge `(a, b)`, `a` on the right and `b` on the left as seen from
 /// the viewpoint, with the window of directions from ray `r` (right) to ray `l` (left).
@@ -138,25 +138,15 @@ impl Ord for Keyed {
     }
 }
 
-/// The distance from `u` to `v`: the square root of the sum of squares (within an ulp of
-/// `hypot`, which the bounds' margin covers, and several times faster), `hypot` only where the
-/// squares overflow or underflow.
-#[inline]
-fn d(u: Coord<f64>, v: Coord<f64>) -> f64 {
-    let (dx, dy) = (u.x - v.x, u.y - v.y);
-    let s = dx * dx + dy * dy;
-    if s.is_normal() { s.sqrt() } else { dx.hypot(dy) }
-}
-
 /// A lower bound of `|p - x| + |x - g|` over the points `x` of the segment `a b`, a little
-/// below it for rounding: every point seen from `p` through the segment is at least this far
+/// below it for rounding (the margin covers [`dist`]'s ulp): every point seen from `p` through the segment is at least this far
 /// from `p` and the goal together (the straight line to it crosses the segment, and the
 /// triangle inequality does the rest).
 #[inline]
 fn through_bound(p: Coord<f64>, g: Coord<f64>, a: Coord<f64>, b: Coord<f64>) -> f64 {
     let (_, cp) = closest_on_segment(a, b, p);
     let (_, cg) = closest_on_segment(a, b, g);
-    d(p, g).max(d(p, cp) + d(cg, g)) * (1.0 - 1e-12)
+    dist(p, g).max(dist(p, cp) + dist(cg, g)) * (1.0 - 1e-12)
 }
 
 struct Expansion<'m, F> {
@@ -271,7 +261,7 @@ impl<'m, F: Emit> Expansion<'m, F> {
         // together than `v` is.
         self.queue_item(Item::Ray(v, certain), |e, g| {
             let pv = e.mesh.pos[v as usize];
-            (d(pv, e.p) + d(pv, g)) * (1.0 - 1e-12)
+            (dist(pv, e.p) + dist(pv, g)) * (1.0 - 1e-12)
         });
     }
 
