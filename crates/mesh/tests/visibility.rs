@@ -67,6 +67,13 @@ fn check(fs: &FreeSpace, mesh: &FreeMesh, p: Coord<f64>, v: Option<u32>) -> Resu
             }
         }
     }
+    check_reports(fs, p, &seen, "the expansion")
+}
+
+/// Checks the vertices reported from `p` (with their `certain` flags; `by` names what reported
+/// them) against the exact segment test of every vertex: each one `p` sees is reported, and each
+/// reported certainly clear is.
+fn check_reports(fs: &FreeSpace, p: Coord<f64>, seen: &[(u32, bool)], by: &str) -> Result<(), TestCaseError> {
     let cp = fs.cone_at(p);
     for (w, &q) in fs.vertices().iter().enumerate() {
         if q == p {
@@ -75,7 +82,7 @@ fn check(fs: &FreeSpace, mesh: &FreeMesh, p: Coord<f64>, v: Option<u32>) -> Resu
         let free = fs.segment_free(p, &cp, q, &fs.cone_at(q));
         let reported: Vec<bool> = seen.iter().filter(|s| s.0 == w as u32).map(|s| s.1).collect();
         if free {
-            prop_assert!(!reported.is_empty(), "{:?} sees {:?} but the expansion missed it", p, q);
+            prop_assert!(!reported.is_empty(), "{:?} sees {:?} but {} missed it", p, q, by);
         }
         if reported.iter().any(|&c| c) {
             prop_assert!(free, "{:?} to {:?} reported certainly clear but it is not", p, q);
@@ -143,20 +150,7 @@ proptest! {
                 }
                 seen.extend(batch);
             }
-            let cp = fs.cone_at(p);
-            for (w, &q) in fs.vertices().iter().enumerate() {
-                if q == p {
-                    continue;
-                }
-                let free = fs.segment_free(p, &cp, q, &fs.cone_at(q));
-                let reported: Vec<bool> = seen.iter().filter(|s| s.0 == w as u32).map(|s| s.1).collect();
-                if free {
-                    prop_assert!(!reported.is_empty(), "{:?} sees {:?} but the walk towards {:?} missed it", p, q, g);
-                }
-                if reported.iter().any(|&c| c) {
-                    prop_assert!(free, "{:?} to {:?} reported certainly clear but it is not", p, q);
-                }
-            }
+            check_reports(&fs, p, &seen, &format!("the walk towards {g:?}"))?;
         }
     }
 }
