@@ -657,7 +657,7 @@ impl ObstaclePlanner {
         let with_landmarks = |goal_costs: Option<Vec<f64>>| {
             let q = &q;
             move |v: u32| {
-                let e = dist(q.pos(v), g).max(q.rest_bound(v));
+                let e = q.euclid(v);
                 match (&goal_costs, &self.landmarks) {
                     (Some(t), Some(lm)) if v < n => e.max(lm.true_costs.lower_bound_undirected(v as usize, t)),
                     _ => e,
@@ -668,7 +668,7 @@ impl ObstaclePlanner {
         let out = if alt.is_some() && open {
             // The Euclidean bound first; past EUCLID_FIRST closed nodes the search goes on with
             // the landmarks (what it closed so far stays closed, its costs exact).
-            let euclid = |v: u32| dist(q.pos(v), g).max(q.rest_bound(v));
+            let euclid = |v: u32| q.euclid(v);
             let then = || with_landmarks(goal_costs());
             astar_filtered_switching(
                 view,
@@ -1037,9 +1037,8 @@ struct ObstacleQuery<'a> {
     extra: Vec<Coord<f64>>,
     /// Points where the overlay meets the prepared obstacles, with their combined cones.
     pinch: Vec<(Coord<f64>, Cone)>,
-    /// The start's edges, found once (a query may search twice), and the targets the mesh saw
-    /// along segments inside free faces (sorted; their edges need no segment test).
-    start_edges: std::cell::OnceCell<(Vec<ViewEdge>, Vec<u32>)>,
+    /// The start's edges, found once (a query may search twice).
+    start_edges: std::cell::OnceCell<Vec<ViewEdge>>,
     /// The start's view walked towards the goal a part at a time (`None`: walked whole, once).
     /// What is left of it hangs from a chain of stand-ins for the start (nodes from
     /// [`ObstacleQuery::first_rest`] on, at the start's position, joined to it and to each
@@ -1047,7 +1046,8 @@ struct ObstacleQuery<'a> {
     /// the `k`-th holds.
     frontier: std::cell::RefCell<Option<ViewFrontier<'a>>>,
     bounds: std::cell::RefCell<Vec<f64>>,
-    /// The targets the walked parts saw along segments inside free faces (sorted).
+    /// The targets the start's view saw along segments inside free faces, walked whole or so
+    /// far in parts (sorted; their edges need no segment test).
     certain: std::cell::RefCell<Vec<u32>>,
 }
 
@@ -1118,23 +1118,21 @@ impl ObstacleQuery<'_> {
         }
     }
 
-    /// The start's edges: everything it may see (found once per query).
+    /// The start's edges: everything it may see, or the first part of it (found once per
+    /// query); what it certainly sees goes to `certain`.
     fn start_edges(&self) -> &[ViewEdge] {
-        &self.start_view().0
-    }
-
-    /// The start's edges and the targets it certainly sees.
-    fn start_view(&self) -> &(Vec<ViewEdge>, Vec<u32>) {
         let n = self.p.nodes.len() as u32;
         self.start_edges.get_or_init(|| {
-            let (mut out, mut certain) = (Vec::with_capacity(64), Vec::with_capacity(64));
+            let mut out = Vec::with_capacity(64);
             if self.frontier.borrow().is_some() {
                 out.push(ViewEdge { source: n, target: n + 1, weight: dist(self.s, self.g) });
                 self.walk_on(n, &mut out);
             } else {
+                let mut certain = Vec::with_capacity(64);
                 self.edges_seen_from(n, &mut out, &mut certain);
+                *self.certain.borrow_mut() = certain;
             }
-            (out, certain)
+            out
         })
     }
 
@@ -1213,6 +1211,13 @@ impl ObstacleQuery<'_> {
             *self.frontier.get_mut() = None;
         }
         open
+    }
+
+    /// The Euclidean bound from node `v` to the goal (from a stand-in for the start: the least
+    /// cost of a path through its part of the view, if more).
+    #[inline]
+    fn euclid(&self, v: u32) -> f64 {
+        dist(self.pos(v), self.g).max(self.rest_bound(v))
     }
 
     /// The least cost of a path through the start's stand-in `v` (0 for any other node).
@@ -1423,10 +1428,7 @@ impl<'a, 'b> EdgeFilter<QueryView<'a, ObstacleQuery<'b>>> for ObstacleFilter<'a,
         if e.target == n + 1 && q.cg.free_sector(a).is_none() {
             return false;
         }
-        if from_start
-            && (q.start_view().1.binary_search(&e.target).is_ok()
-                || q.certain.borrow().binary_search(&e.target).is_ok())
-        {
+        if from_start && q.certain.borrow().binary_search(&e.target).is_ok() {
             return true; // seen along a segment inside free faces
         }
         // Walked from the end that is no path node (the start, the goal, an overlay corner),
