@@ -291,7 +291,7 @@ impl ObstaclePlanner {
             (_, false) => (None, None),
             (Some(mesh), true) => {
                 match VisibilityGraph::build_on_mesh_with_tangents(&cspace.free, &nodes, mesh, &limits) {
-                    Ok((graph, tangents)) => {
+                    Ok((graph, _)) => {
                         options.progress.report("landmarks", 0, LANDMARKS as u64);
                         let see = |p: Coord<f64>, out: &mut Vec<u32>| {
                             let at = mesh.spot(p);
@@ -300,7 +300,7 @@ impl ObstaclePlanner {
                         // On small maps a search expands a handful of nodes: landmarks would
                         // cost more to prepare than they save.
                         let lm = (max_leg.is_none() && nodes.len() >= options.landmark_min_nodes)
-                            .then(|| GraphLandmarks::new(&cspace.free, &graph, &tangents, &nodes, &node_pos, see));
+                            .then(|| GraphLandmarks::new(&graph, &nodes, see));
                         (Some(graph), lm)
                     }
                     // Too big to keep: on demand, unless the graph was asked for.
@@ -654,12 +654,12 @@ impl ObstaclePlanner {
         // streets and sea: 0.6 ms median, against 57 us on aurora); there, seen from a start
         // that sees many corners, a query is first tried with the Euclidean bound alone (as
         // exact), and the landmarks are used only when it does not finish soon.
-        let with_landmarks = |goal_costs: Option<Vec<f64>>| {
+        let with_landmarks = |goal_costs: Option<GoalCosts>| {
             let q = &q;
             move |v: u32| {
                 let e = q.euclid(v);
                 match (&goal_costs, &self.landmarks) {
-                    (Some(t), Some(lm)) if v < n => e.max(lm.true_costs.lower_bound_undirected(v as usize, t)),
+                    (Some(t), Some(lm)) if v < n => e.max(t.bound(lm, v as usize)),
                     _ => e,
                 }
             }
@@ -748,37 +748,33 @@ const REST_STEP: f64 = 0.02;
 /// How many landmarks the ALT heuristic of the precomputed graph uses.
 const LANDMARKS: usize = 8;
 
-/// The ALT heuristic over the precomputed graph: a few landmark nodes, each with two costs to
-/// every node. `bend_costs` are over paths that may bend at the node (arriving along a tangent:
-/// the graph's edges, or a first leg from the landmark tangent at the node), `true_costs` the
-/// shortest-path distances in free space (the last leg may also arrive off a tangent). True
-/// distances are a metric, so `|d(L, goal) - d(L, v)|` is a consistent lower bound both ways;
-/// distances in the reduced graph alone are not (its edges are tangent at both ends, so it can
-/// be longer between two nodes than free space is; the overlay property test found that). A
-/// path may end at a point where obstacles touch coming from any side, but not pass through it
-/// from one side to another, so the triangle inequality fails there (the symmetry property test
-/// found that): at path nodes that are such points only arrivals in the wide sector count (the
-/// sector the search leaves them by), and goals that are such points get no landmark bound.
+/// The ALT heuristic over the precomputed graph: a few landmark nodes, each with its cost to
+/// every node over paths that may bend at the node (`d(L, v)`: arriving along a tangent, by the
+/// graph's edges or a first leg from the landmark tangent at the node). These are the shortest
+/// paths of the graph with the landmark as a point, so `d(L, .)` changes along an edge by at most
+/// its length, even at points where obstacles touch (the graph lets a path turn there any way,
+/// the search does not: its costs are only higher). They are not free-space distances (a
+/// shortest path may arrive at a node off a tangent, and the goal is such a way in), so the
+/// goal's cost is not one number but two bounds ([`ObstaclePlanner::goal_costs`]): every way to
+/// the goal from `v` ends with a leg from a node `w` that sees the goal along a tangent at `w`,
+/// so it costs at least `min_w (d(L, w) + |w g|) - d(L, v)` and at least
+/// `d(L, v) - max_w (d(L, w) - |w g|)` (the triangle inequality of the graph through `w`).
+/// Goals where obstacles touch get none (the search cannot pass through them from every side).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct GraphLandmarks {
     bend_costs: Landmarks,
-    true_costs: Landmarks,
 }
 
 impl GraphLandmarks {
     /// Landmarks at the nodes nearest to the corners and side midpoints of the nodes' bounding
     /// box (the classic planar choice: far apart and on the rim), their costs found in
-    /// parallel. `tangents[u]` lists the nodes `u` sees along a line tangent at `u`; `pos` holds
-    /// the nodes' positions; `see` lists every node a point sees (checked exactly).
+    /// parallel. `see` lists every node a point sees (checked exactly).
     fn new(
-        fs: &FreeSpace,
         graph: &VisibilityGraph,
-        tangents: &[Vec<u32>],
         nodes: &[PathNode],
-        pos: &[Coord<f64>],
         see: impl Fn(Coord<f64>, &mut Vec<u32>) + Sync,
     ) -> Self {
-        let empty = GraphLandmarks { bend_costs: Landmarks::default(), true_costs: Landmarks::default() };
+        let empty = GraphLandmarks { bend_costs: Landmarks::default() };
         if nodes.is_empty() {
             return empty;
         }
@@ -786,21 +782,7 @@ impl GraphLandmarks {
         let linked: Vec<u32> =
             (0..nodes.len() as u32).filter(|&i| graph.neighbours(i as usize).next().is_some()).collect();
         let ids = crate::search::rim_sites(bbox, LANDMARKS, &linked, |i| nodes[i as usize].pos);
-        // At a node where obstacles also touch, a path that goes on around the corner must have
-        // arrived in its wide sector: only such arrivals count for it (`wide` is `None` for the
-        // plain corners, where every arrival counts).
-        let wide: Vec<Option<usize>> = nodes
-            .iter()
-            .map(|n| {
-                let cone = fs.vertex_cone(n.vertex as usize);
-                if cone.free_sector_count() == 1 { None } else { cone.reflex_sector().map(|r| r.0) }
-            })
-            .collect();
-        let arrives = |v: usize, from: Coord<f64>| match wide[v] {
-            None => true,
-            Some(k) => fs.vertex_cone(nodes[v].vertex as usize).free_sector(from) == Some(k),
-        };
-        let costs: Vec<(Vec<f64>, Vec<f64>)> = ids
+        let bend: Vec<Vec<f64>> = ids
             .par_iter()
             .map(|&l| {
                 let at = nodes[l].pos;
@@ -815,61 +797,14 @@ impl GraphLandmarks {
                             .map(|&v| (v, dist(at, nodes[v as usize].pos))),
                     )
                     .collect();
-                let bend = costs_from_seeds(nodes.len(), &first, |v, relax| {
+                costs_from_seeds(nodes.len(), &first, |v, relax| {
                     if v as usize != l {
                         graph.neighbours(v as usize).for_each(|(t, w)| relax.edge(t, w));
                     }
-                });
-                let mut exact = bend.clone();
-                for &v in &seen {
-                    if arrives(v as usize, at) {
-                        let d = dist(at, nodes[v as usize].pos);
-                        exact[v as usize] = exact[v as usize].min(d);
-                    }
-                }
-                (bend, exact)
+                })
             })
             .collect();
-        let (bend, mut exact): (Vec<Vec<f64>>, Vec<Vec<f64>>) = costs.into_iter().unzip();
-        // Last legs off a tangent at the node reached: one pass over the tangent lists for all
-        // landmarks at once (each leg's length found once), landmarks split between threads,
-        // each thread's costs node by node (a leg reads and writes one run of memory).
-        let n = nodes.len();
-        let half = exact.len().div_ceil(2).max(1);
-        exact.par_chunks_mut(half).enumerate().for_each(|(c, chunk)| {
-            let w = chunk.len();
-            let ls = c * half..c * half + w;
-            let mut x = vec![0.0; n * w];
-            let mut b = vec![0.0; n * w];
-            for v in 0..n {
-                for (j, l) in ls.clone().enumerate() {
-                    x[v * w + j] = chunk[j][v];
-                    b[v * w + j] = bend[l][v];
-                }
-            }
-            for (u, list) in tangents.iter().enumerate() {
-                let (pu, bu) = (pos[u], &b[u * w..u * w + w]);
-                for &v in list {
-                    let v = v as usize;
-                    if !arrives(v, pu) {
-                        continue;
-                    }
-                    let d = dist(pu, pos[v]);
-                    for (xv, &bu) in x[v * w..v * w + w].iter_mut().zip(bu) {
-                        let c = bu + d;
-                        if c < *xv {
-                            *xv = c;
-                        }
-                    }
-                }
-            }
-            for (j, costs) in chunk.iter_mut().enumerate() {
-                for (v, cost) in costs.iter_mut().enumerate() {
-                    *cost = x[v * w + j];
-                }
-            }
-        });
-        GraphLandmarks { bend_costs: Landmarks::new(ids.clone(), bend), true_costs: Landmarks::new(ids, exact) }
+        GraphLandmarks { bend_costs: Landmarks::new(ids, bend) }
     }
 }
 
@@ -919,7 +854,7 @@ impl ObstaclePlanner {
                 .map(|&(j, c)| {
                     let e = dist(self.node_pos[j as usize], end);
                     c + match (lm, &costs) {
-                        (Some(lm), Some(t)) => e.max(lm.true_costs.lower_bound_undirected(j as usize, t)),
+                        (Some(lm), Some(t)) => e.max(t.bound(lm, j as usize)),
                         _ => e,
                     }
                 })
@@ -999,26 +934,50 @@ impl ObstaclePlanner {
         seen
     }
 
-    /// The goal's true distance from each landmark: the least, over the nodes that see the goal
-    /// along a line tangent at the node, of the node's bending cost plus that leg, or the
-    /// straight leg when the landmark sees the goal (every shortest path arrives one of these
-    /// ways). `None` when no landmark reaches the goal.
-    /// `seen` lists every path node that sees the goal ([`ObstaclePlanner::seen_from`]).
-    fn goal_costs(&self, lm: &GraphLandmarks, g: Coord<f64>, seen: &[u32]) -> Option<Vec<f64>> {
-        let mut costs = vec![f64::INFINITY; lm.bend_costs.count()];
+    /// The goal's two bounds for each landmark ([`GraphLandmarks`]): `reach`, the cheapest way
+    /// from the landmark to the goal (the least, over the nodes that see the goal along a line
+    /// tangent at the node, of the node's cost plus that leg, or the straight leg when the
+    /// landmark sees the goal: every shortest path arrives one of these ways), and `leave`, the
+    /// most, over those nodes, of the node's cost less its leg. `None` when no landmark reaches
+    /// the goal. `seen` lists every path node that sees the goal
+    /// ([`ObstaclePlanner::seen_from`]).
+    fn goal_costs(&self, lm: &GraphLandmarks, g: Coord<f64>, seen: &[u32]) -> Option<GoalCosts> {
+        let k = lm.bend_costs.count();
+        let (mut reach, mut leave) = (vec![f64::INFINITY; k], vec![f64::NEG_INFINITY; k]);
         for &j in seen {
             let (j, u) = (j as usize, self.node_pos[j as usize]);
             let leg = dist(u, g);
             let tangent = self.nodes[j].tangent(g);
-            for (l, c) in costs.iter_mut().enumerate() {
-                if lm.bend_costs.ids()[l] == j {
-                    *c = c.min(leg);
-                } else if tangent {
-                    *c = c.min(lm.bend_costs.from(l, j) + leg);
+            for l in 0..k {
+                if tangent {
+                    let d = lm.bend_costs.from(l, j);
+                    reach[l] = reach[l].min(d + leg);
+                    leave[l] = leave[l].max(d - leg);
+                } else if lm.bend_costs.ids()[l] == j {
+                    reach[l] = reach[l].min(leg);
                 }
             }
         }
-        costs.iter().any(|c| c.is_finite()).then_some(costs)
+        // No way in from a node: nothing bounds the far side.
+        for b in &mut leave {
+            if *b == f64::NEG_INFINITY {
+                *b = f64::INFINITY;
+            }
+        }
+        reach.iter().any(|c| c.is_finite()).then_some(GoalCosts { reach, leave })
+    }
+}
+
+/// A goal's costs from the landmarks, as two one-sided bounds ([`ObstaclePlanner::goal_costs`]).
+struct GoalCosts {
+    reach: Vec<f64>,
+    leave: Vec<f64>,
+}
+
+impl GoalCosts {
+    /// The landmarks' lower bound of the cost from node `v` to the goal.
+    fn bound(&self, lm: &GraphLandmarks, v: usize) -> f64 {
+        lm.bend_costs.lower_bound_between(v, &self.reach, &self.leave)
     }
 }
 

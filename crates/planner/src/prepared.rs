@@ -15,7 +15,7 @@ pub const PREPARED_MAGIC: [u8; 8] = *b"VIAPLAN\x1a";
 
 /// The version of the prepared-file layout this build reads and writes. Files of any other
 /// version are refused with a message naming both (prepare the map again).
-pub const PREPARED_VERSION: u32 = 13;
+pub const PREPARED_VERSION: u32 = 14;
 
 /// Header: magic (8), version (4), planner name (16, zero padded), the writing viaplan's
 /// version (16, zero padded), payload length (8), payload CRC-32 (4), reserved (4).

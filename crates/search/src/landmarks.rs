@@ -250,10 +250,34 @@ impl Landmarks {
     /// assert_eq!(lm.lower_bound_undirected(0, &[lm.from(0, 2)]), 2.0);
     /// ```
     pub fn lower_bound_undirected(&self, v: usize, target: &[f64]) -> f64 {
+        self.lower_bound_between(v, target, target)
+    }
+
+    /// The ALT lower bound on an undirected graph when the target's costs from the landmarks
+    /// are known only as two one-sided bounds: for landmark `l`, every way from a node `v` to
+    /// the target costs at least `reach[l] - d(l, v)` (the target is `reach[l]` from `l` by
+    /// the cheapest way in) and at least `d(l, v) - leave[l]` (every way in arrives from a place
+    /// at most `leave[l]` less its last leg from `l`). The largest finite such bound, or 0; with
+    /// `reach == leave` the bound of [`Landmarks::lower_bound_undirected`]. Consistent when the
+    /// bounds hold for every `v`, since `d(l, .)` changes along an edge by at most its cost.
+    ///
+    /// ```
+    /// use viaplan_search::Landmarks;
+    /// // Costs 1 from landmark 0 and 6 from landmark 1 at node 0.
+    /// let lm = Landmarks::new(vec![3, 4], vec![vec![1.0], vec![6.0]]);
+    /// // Landmark 0 bounds from below (4 - 1), landmark 1 from above (6 - 2).
+    /// assert_eq!(lm.lower_bound_between(0, &[4.0, 7.0], &[4.0, 2.0]), 4.0);
+    /// ```
+    pub fn lower_bound_between(&self, v: usize, reach: &[f64], leave: &[f64]) -> f64 {
         let mut best = 0.0f64;
-        for (t, &dv) in target.iter().zip(self.at(v)) {
-            if t.is_finite() && dv.is_finite() {
-                best = best.max((t - dv).abs());
+        for ((r, b), &dv) in reach.iter().zip(leave).zip(self.at(v)) {
+            if dv.is_finite() {
+                if r.is_finite() {
+                    best = best.max(r - dv);
+                }
+                if b.is_finite() {
+                    best = best.max(dv - b);
+                }
             }
         }
         best
