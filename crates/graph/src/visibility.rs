@@ -5,7 +5,7 @@ use petgraph::graph::{NodeIndex, UnGraph};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use viaplan_geom::{FreeSpace, dist};
-use viaplan_mesh::FreeMesh;
+use viaplan_mesh::{FreeMesh, NodeView};
 
 /// Whether two path nodes see each other along a common tangent (the reduced visibility graph
 /// keeps only such bitangent edges; they are all a shortest path ever uses).
@@ -77,26 +77,25 @@ impl VisibilityGraph {
     /// Per node, proportional to the faces in its view (within its tangent wedges), not to the
     /// map's size.
     pub fn build_on_mesh(fs: &FreeSpace, nodes: &[PathNode], mesh: &FreeMesh) -> Self {
-        match Self::build_on_mesh_with_tangents(fs, nodes, mesh, &BuildLimits::default()) {
-            Ok((graph, _)) => graph,
+        match Self::build_on_mesh_limited(fs, nodes, mesh, &BuildLimits::default()) {
+            Ok(graph) => graph,
             Err(_) => unreachable!("no memory budget was set"),
         }
     }
 
-    /// [`VisibilityGraph::build_on_mesh`], also returning for every node `u` the nodes it sees
-    /// along a line tangent at `u` (tangent or not at the other end), sorted: the edges a
-    /// shortest path from anywhere may take into a node where it ends rather than bends, which
-    /// the landmark heuristic needs for true distances.
+    /// [`VisibilityGraph::build_on_mesh`] within `limits`: each edge is found once, from the
+    /// end that sees the other upward ([`viaplan_mesh::NodeView`]), so every node walks about
+    /// half its view.
     ///
     /// # Errors
-    /// [`GraphError::TooBig`] as soon as the lists found so far, projected over all nodes, need
+    /// [`GraphError::TooBig`] as soon as the edges found so far, projected over all nodes, need
     /// more than `limits.max_bytes`.
-    pub fn build_on_mesh_with_tangents(
+    pub fn build_on_mesh_limited(
         fs: &FreeSpace,
         nodes: &[PathNode],
         mesh: &FreeMesh,
         limits: &BuildLimits<'_>,
-    ) -> Result<(Self, Vec<Vec<u32>>), GraphError> {
+    ) -> Result<Self, GraphError> {
         let node_of = node_of_vertex(fs, nodes);
         let (done, entries, over) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false));
         let n = nodes.len();
@@ -104,7 +103,7 @@ impl VisibilityGraph {
         // Nodes taken in order, which `path_nodes` makes an order along a Hilbert curve: views
         // walked one after the other overlap and share faces in the cache (maps list their
         // obstacles in any order; v50000's visibility 20% faster than in vertex order).
-        let tangents: Vec<Vec<u32>> = (0..n)
+        let upper: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
             .map_init(Vec::new, |found, i| {
                 if over.load(Ordering::Relaxed) {
@@ -114,7 +113,8 @@ impl VisibilityGraph {
                 found.clear();
                 // Rays through another node end there: it sees on along them itself.
                 let relay = |w: u32| w != a.vertex && node_of[w as usize] != u32::MAX;
-                mesh.visible_from_vertex_relayed(fs, a.vertex, Some((a.last, a.first)), &relay, reach, |w, certain| {
+                let view = NodeView { tangent: (a.last, a.first), relay: &relay, reach, upward: true };
+                mesh.visible_from_node(fs, a.vertex, &view, |w, certain| {
                     let j = node_of[w as usize];
                     if j != u32::MAX && j as usize != i {
                         found.push((j, !certain));
@@ -127,7 +127,10 @@ impl VisibilityGraph {
                     .iter()
                     .filter(|&&(j, test)| {
                         let b = &nodes[j as usize];
-                        dist(a.pos, b.pos) <= reach && a.tangent(b.pos) && (!test || fs.segment_clear(a.pos, b.pos))
+                        dist(a.pos, b.pos) <= reach
+                            && a.tangent(b.pos)
+                            && b.tangent(a.pos)
+                            && (!test || fs.segment_clear(a.pos, b.pos))
                     })
                     .map(|c| c.0)
                     .collect();
@@ -155,14 +158,7 @@ impl VisibilityGraph {
                 nodes: n,
             });
         }
-        let upper: Vec<Vec<u32>> = tangents
-            .par_iter()
-            .enumerate()
-            .map(|(i, l)| {
-                l.iter().copied().filter(|&j| j as usize > i && nodes[j as usize].tangent(nodes[i].pos)).collect()
-            })
-            .collect();
-        Ok((Self::from_pairs(nodes, &upper), tangents))
+        Ok(Self::from_pairs(nodes, &upper))
     }
 
     /// Builds the graph by testing every pair of nodes (no culling): the oracle the culled
@@ -328,9 +324,9 @@ impl std::fmt::Debug for BuildLimits<'_> {
     }
 }
 
-/// Bytes the graph will hold when `entries` list entries were found for `done` of `n` nodes:
-/// each entry is kept as a tangent list entry (4 bytes) and, at most, two directed edges of the
-/// graph (target and length, 12 bytes each), plus per node the list and offset headers.
+/// Bytes the graph will hold when `entries` edges were found from `done` of `n` nodes: each
+/// edge is kept in its finder's list (4 bytes) and as two directed edges of the graph (target
+/// and length, 12 bytes each), plus per node the list and offset headers.
 fn projected_bytes(entries: usize, done: usize, n: usize) -> usize {
     let per_node = (entries as f64 / done.max(1) as f64) * 28.0 + 40.0;
     (per_node * n as f64) as usize

@@ -98,9 +98,8 @@ proptest! {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
-    /// A build that walks each view only so far keeps exactly the edges (and tangent lists) of
-    /// the full build that are no longer than that, reaches on the lattice's own distances
-    /// included.
+    /// A build that walks each view only so far keeps exactly the edges of the full build that
+    /// are no longer than that, reaches on the lattice's own distances included.
     #[test]
     fn bounded_build_keeps_the_short_edges(obstacles in scene(), reach in prop_oneof![1u32..40, Just(5), Just(10)]) {
         let b = Polygon::new(LineString::from(vec![(-1.0, -1.0), (25.0, -1.0), (25.0, 25.0), (-1.0, 25.0)]), vec![]);
@@ -108,16 +107,12 @@ proptest! {
         let nodes = path_nodes(&fs);
         let mesh = FreeMesh::new(&fs).expect("mesh");
         let reach = f64::from(reach) / 2.0;
-        let (full, full_tangents) = VisibilityGraph::build_on_mesh_with_tangents(&fs, &nodes, &mesh, &BuildLimits::default()).expect("full");
+        let full = VisibilityGraph::build_on_mesh_limited(&fs, &nodes, &mesh, &BuildLimits::default()).expect("full");
         let limits = BuildLimits { max_length: Some(reach), ..BuildLimits::default() };
-        let (short, short_tangents) = VisibilityGraph::build_on_mesh_with_tangents(&fs, &nodes, &mesh, &limits).expect("bounded");
+        let short = VisibilityGraph::build_on_mesh_limited(&fs, &nodes, &mesh, &limits).expect("bounded");
         let within = |i: usize, j: u32| dist(nodes[i].pos, nodes[j as usize].pos) <= reach;
         let want: Vec<(usize, u32)> = edges(&full).into_iter().filter(|&(i, j)| within(i, j)).collect();
         prop_assert_eq!(edges(&short), want);
-        for (i, (s, f)) in short_tangents.iter().zip(&full_tangents).enumerate() {
-            let f: Vec<u32> = f.iter().copied().filter(|&j| within(i, j)).collect();
-            prop_assert_eq!(s, &f, "tangents of node {}", i);
-        }
     }
 }
 

@@ -27,9 +27,9 @@ struct Step {
     b: u32,
     r: u32,
     l: u32,
-    /// [`Tangent::side`] of the rays `r` and `l` (0 without a tangent filter).
-    side_r: i8,
-    side_l: i8,
+    /// [`Expansion::side`] of the rays `r` and `l` (0 without a filter).
+    side_r: u8,
+    side_l: u8,
     /// Every face walked so far is free (no face of overlapping obstacles).
     free: bool,
     /// The segments from the viewpoint to `r` and to `l` are certainly clear.
@@ -46,20 +46,34 @@ struct Tangent {
     first: Coord<f64>,
 }
 
+/// Bits of [`Expansion::side`]: a direction strictly inside the blocked wedge, strictly inside
+/// its mirror image, or strictly below the viewpoint. Each set is convex and a window spans less
+/// than a half-turn, so a window whose two rays share a bit lies wholly inside that set.
+const WEDGE: u8 = 1;
+const MIRROR: u8 = 2;
+const BELOW: u8 = 4;
+
 impl Tangent {
-    /// Direction towards `t` strictly inside the blocked wedge (+1), its mirror image (-1), or
-    /// neither (0).
+    /// Direction towards `t` strictly inside the blocked wedge ([`WEDGE`]), its mirror image
+    /// ([`MIRROR`]), or neither (0).
     #[inline]
-    fn side(&self, p: Coord<f64>, t: Coord<f64>) -> i8 {
+    fn side(&self, p: Coord<f64>, t: Coord<f64>) -> u8 {
         let (o1, o2) = (orient(p, self.last, t), orient(p, t, self.first));
         if o1 > 0 && o2 > 0 {
-            1
+            WEDGE
         } else if o1 < 0 && o2 < 0 {
-            -1
+            MIRROR
         } else {
             0
         }
     }
+}
+
+/// The direction from `p` to `t` is *upward*: `t` lies above `p`, or level with it and to its
+/// right. Of two distinct points, exactly one is upward from the other.
+#[inline]
+fn upward(p: Coord<f64>, t: Coord<f64>) -> bool {
+    t.y > p.y || (t.y == p.y && t.x > p.x)
 }
 
 /// Hashes a vertex index by one multiplication (Fibonacci hashing): the walked rays' keys are
@@ -154,6 +168,8 @@ struct Expansion<'m, F> {
     fs: &'m FreeSpace,
     p: Coord<f64>,
     tangent: Option<Tangent>,
+    /// Only upward vertices ([`upward`]) are reported, and only what may hold them walked.
+    upward: bool,
     stack: Vec<Step>,
     /// Vertices on the edge of a window, with whether the segment to them is certainly clear:
     /// the ray from the viewpoint through them is walked on beyond them.
@@ -162,7 +178,7 @@ struct Expansion<'m, F> {
     walked: HashMap<u32, bool, BuildHasherDefault<VertexHasher>>,
     /// Every face walked, when asked for (with repeats).
     faces: Option<Vec<u32>>,
-    /// Vertices a ray is not walked on beyond (see [`FreeMesh::visible_from_vertex_relayed`]).
+    /// Vertices a ray is not walked on beyond (see [`NodeView::relay`]).
     relay: Option<&'m dyn Fn(u32) -> bool>,
     /// Nothing farther from the viewpoint than this need be reported: an edge (or a ray's
     /// vertex) farther than it, with a margin for rounding, is not walked past.
@@ -184,6 +200,7 @@ impl<'m, F: Emit> Expansion<'m, F> {
             fs,
             p,
             tangent: None,
+            upward: false,
             stack: Vec::with_capacity(32),
             rays: Vec::with_capacity(32),
             walked: HashMap::default(),
@@ -230,7 +247,7 @@ impl<'m, F: Emit> Expansion<'m, F> {
 
     #[inline]
     fn report(&mut self, v: u32, certain: bool) {
-        if v < self.mesh.n_free {
+        if v < self.mesh.n_free && (!self.upward || upward(self.p, self.mesh.pos[v as usize])) {
             self.emit.emit(v, certain);
         }
     }
@@ -257,6 +274,10 @@ impl<'m, F: Emit> Expansion<'m, F> {
     #[inline]
     fn report_on_ray(&mut self, v: u32, certain: bool) {
         self.report(v, certain);
+        if self.upward && !upward(self.p, self.mesh.pos[v as usize]) {
+            // All beyond `v` along the ray lies the same way from the viewpoint.
+            return;
+        }
         // Beyond `v` along the ray, every point is farther from the viewpoint and the goal
         // together than `v` is.
         self.queue_item(Item::Ray(v, certain), |e, g| {
@@ -372,9 +393,14 @@ impl<'m, F: Emit> Expansion<'m, F> {
         }
     }
 
+    /// Which of the sets of directions that need no walking the direction to vertex `v` lies
+    /// strictly inside (bits [`WEDGE`], [`MIRROR`], [`BELOW`]; none without a tangent filter or
+    /// an upward walk).
     #[inline]
-    fn side(&self, v: u32) -> i8 {
-        self.tangent.map_or(0, |t| t.side(self.p, self.mesh.pos[v as usize]))
+    fn side(&self, v: u32) -> u8 {
+        let t = self.mesh.pos[v as usize];
+        let wedge = self.tangent.map_or(0, |tg| tg.side(self.p, t));
+        if self.upward && t.y < self.p.y { wedge | BELOW } else { wedge }
     }
 
     /// Walks from `face` across its edge opposite vertex index `k` into the face beyond, with
@@ -394,8 +420,9 @@ impl<'m, F: Emit> Expansion<'m, F> {
         if kind == FaceKind::Blocked {
             return;
         }
-        if step.side_r != 0 && step.side_r == step.side_l {
-            // The whole window lies strictly inside the blocked wedge or its mirror image.
+        if step.side_r & step.side_l != 0 {
+            // The whole window lies strictly inside the blocked wedge, its mirror image or
+            // (walking upward) the half-plane below.
             return;
         }
         step.face = next;
@@ -556,34 +583,20 @@ impl FreeMesh {
         tangent: Option<(Coord<f64>, Coord<f64>)>,
         emit: impl FnMut(u32, bool),
     ) {
-        self.expand_from_vertex(fs, v, tangent, None, f64::INFINITY, emit);
+        self.expand_from_vertex(fs, v, tangent, None, (f64::INFINITY, false), emit);
     }
 
-    /// [`FreeMesh::visible_from_vertex`], except that a ray through a vertex for which `relay`
-    /// holds is not walked on beyond it: what lies beyond along that line is left to that
-    /// vertex's own view. For a graph whose nodes are the relay vertices, an edge from `v`
-    /// through node `o` straight on to `w` has the same length as `v`-`o`-`w`, and `o` sees
-    /// `w` (the line passes `o` straight, within one free sector, and is tangent there), so
-    /// shortest paths are unchanged while grid maps, full of collinear corners, lose many of
-    /// their edges and of the walks along rows and columns.
-    ///
-    /// Vertices farther from `v` than `reach` may be left out (the walk does not cross an edge
-    /// that lies wholly beyond it); all those within it come out as without (`f64::INFINITY`:
-    /// no bound).
-    pub fn visible_from_vertex_relayed(
-        &self,
-        fs: &FreeSpace,
-        v: u32,
-        tangent: Option<(Coord<f64>, Coord<f64>)>,
-        relay: &dyn Fn(u32) -> bool,
-        reach: f64,
-        emit: impl FnMut(u32, bool),
-    ) {
+    /// The view of path node `v` a visibility graph needs ([`NodeView`]): as
+    /// [`FreeMesh::visible_from_vertex`] with the node's tangent filter, except that a ray
+    /// through a vertex for which `view.relay` holds is not walked on beyond it (what lies beyond
+    /// along that line is left to that vertex's own view), vertices farther than `view.reach`
+    /// may be left out, and with `view.upward` only upward vertices come out.
+    pub fn visible_from_node(&self, fs: &FreeSpace, v: u32, view: &NodeView<'_>, emit: impl FnMut(u32, bool)) {
         // A margin for the rounding of the distances compared (a vertex exactly at the reach,
         // as the caller measures it, must still come out).
         let p = self.pos.get(v as usize).copied().unwrap_or_default();
-        let reach = reach + 1e-9 * (reach + p.x.abs() + p.y.abs() + 1.0);
-        self.expand_from_vertex(fs, v, tangent, Some(relay), reach, emit);
+        let reach = view.reach + 1e-9 * (view.reach + p.x.abs() + p.y.abs() + 1.0);
+        self.expand_from_vertex(fs, v, Some(view.tangent), Some(view.relay), (reach, view.upward), emit);
     }
 
     fn expand_from_vertex(
@@ -592,7 +605,7 @@ impl FreeMesh {
         v: u32,
         tangent: Option<(Coord<f64>, Coord<f64>)>,
         relay: Option<&dyn Fn(u32) -> bool>,
-        reach: f64,
+        (reach, upward): (f64, bool),
         emit: impl FnMut(u32, bool),
     ) {
         if v >= self.n_free {
@@ -602,6 +615,7 @@ impl FreeMesh {
         e.tangent = tangent.map(|(last, first)| Tangent { last, first });
         e.relay = relay;
         e.reach = reach;
+        e.upward = upward;
         e.start_at_vertex(v);
         e.run();
     }
@@ -775,5 +789,38 @@ impl ViewFrontier<'_> {
         for (v, certain) in self.e.emit.0.drain(..) {
             emit(v, certain);
         }
+    }
+}
+
+/// How [`FreeMesh::visible_from_node`] walks a path node's view for a visibility graph.
+///
+/// A graph needs each node's *upward* view only: of a segment's two ends, exactly one sees the
+/// other upward (above it, or level and to its right), so every edge is found once, from that
+/// end, and about half of each view is left unwalked.
+#[derive(Clone, Copy)]
+pub struct NodeView<'a> {
+    /// The node's blocked wedge `(last, first)` (as in `viaplan_graph::PathNode`): windows that
+    /// only hold directions no tangent could take are not walked.
+    pub tangent: (Coord<f64>, Coord<f64>),
+    /// Vertices a ray is not walked on beyond. For a graph whose nodes are the relay vertices,
+    /// an edge from `v` through node `o` straight on to `w` has the same length as `v`-`o`-`w`,
+    /// and `o` sees `w` (the line passes `o` straight, within one free sector, and is tangent
+    /// there), so shortest paths are unchanged while grid maps, full of collinear corners, lose
+    /// many of their edges and of the walks along rows and columns.
+    pub relay: &'a dyn Fn(u32) -> bool,
+    /// Vertices farther than this may be left out (the walk does not cross an edge that lies
+    /// wholly beyond it); all those within it come out (`f64::INFINITY`: no bound).
+    pub reach: f64,
+    /// Report only the vertices upward from the node, and walk only what may hold them.
+    pub upward: bool,
+}
+
+impl std::fmt::Debug for NodeView<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NodeView")
+            .field("tangent", &self.tangent)
+            .field("reach", &self.reach)
+            .field("upward", &self.upward)
+            .finish_non_exhaustive()
     }
 }

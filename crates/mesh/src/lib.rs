@@ -6,5 +6,5 @@ mod mesh;
 mod walk;
 
 pub use error::MeshError;
-pub use expand::ViewFrontier;
+pub use expand::{NodeView, ViewFrontier};
 pub use mesh::{FreeMesh, Spot, Triangulation};

@@ -4,7 +4,7 @@
 use geo::{Coord, LineString, Polygon};
 use proptest::prelude::*;
 use viaplan_geom::FreeSpace;
-use viaplan_mesh::FreeMesh;
+use viaplan_mesh::{FreeMesh, NodeView};
 
 /// Random rectangles and triangles on a coarse lattice (touching, overlapping, sharing edges,
 /// collinear), some turned by 30 degrees.
@@ -111,6 +111,47 @@ proptest! {
             let p = Coord { x: x as f64 * 0.5, y: y as f64 * 0.5 };
             if fs.point_free(p) {
                 check(&fs, &mesh, p, None)?;
+            }
+        }
+    }
+}
+
+/// Checks the upward view of vertex `v` (no tangent filter, relay or reach): it reports every
+/// vertex above `v`, or level with it and to its right, that the exact segment test sees, and
+/// nothing else.
+fn check_upward(fs: &FreeSpace, mesh: &FreeMesh, v: u32) -> Result<(), TestCaseError> {
+    let p = fs.vertices()[v as usize];
+    let up = |q: Coord<f64>| q.y > p.y || (q.y == p.y && q.x > p.x);
+    // A wedge of no width blocks no direction.
+    let view = NodeView { tangent: (p, p), relay: &|_| false, reach: f64::INFINITY, upward: true };
+    let mut seen: Vec<(u32, bool)> = Vec::new();
+    mesh.visible_from_node(fs, v, &view, |w, c| seen.push((w, c)));
+    let cp = fs.cone_at(p);
+    let free = |q: Coord<f64>| fs.segment_free(p, &cp, q, &fs.cone_at(q));
+    for &(w, certain) in &seen {
+        let q = fs.vertices()[w as usize];
+        prop_assert!(up(q), "{:?} reported {:?}, which is not upward", p, q);
+        prop_assert!(!certain || free(q), "{:?} to {:?} reported certainly clear but it is not", p, q);
+    }
+    for (w, &q) in fs.vertices().iter().enumerate() {
+        if q != p && up(q) && free(q) {
+            prop_assert!(seen.iter().any(|s| s.0 == w as u32), "{:?} sees {:?} upward but missed it", p, q);
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// A node's upward view (half of its view, for a visibility graph) against the exact
+    /// segment test: every upward vertex seen, none other, every certain report clear.
+    #[test]
+    fn the_upward_view_is_the_upward_half_of_the_view(obstacles in scene(), bounded in any::<bool>()) {
+        let fs = free_space(&obstacles, bounded);
+        let mesh = FreeMesh::new(&fs).expect("mesh");
+        for v in 0..fs.vertices().len() {
+            if fs.vertex_cone(v).is_free() {
+                check_upward(&fs, &mesh, v as u32)?;
             }
         }
     }

@@ -290,8 +290,8 @@ impl ObstaclePlanner {
         let (graph, landmarks) = match (&mesh, precompute) {
             (_, false) => (None, None),
             (Some(mesh), true) => {
-                match VisibilityGraph::build_on_mesh_with_tangents(&cspace.free, &nodes, mesh, &limits) {
-                    Ok((graph, _)) => {
+                match VisibilityGraph::build_on_mesh_limited(&cspace.free, &nodes, mesh, &limits) {
+                    Ok(graph) => {
                         options.progress.report("landmarks", 0, LANDMARKS as u64);
                         let see = |p: Coord<f64>, out: &mut Vec<u32>| {
                             let at = mesh.spot(p);
@@ -769,11 +769,7 @@ impl GraphLandmarks {
     /// Landmarks at the nodes nearest to the corners and side midpoints of the nodes' bounding
     /// box (the classic planar choice: far apart and on the rim), their costs found in
     /// parallel. `see` lists every node a point sees (checked exactly).
-    fn new(
-        graph: &VisibilityGraph,
-        nodes: &[PathNode],
-        see: impl Fn(Coord<f64>, &mut Vec<u32>) + Sync,
-    ) -> Self {
+    fn new(graph: &VisibilityGraph, nodes: &[PathNode], see: impl Fn(Coord<f64>, &mut Vec<u32>) + Sync) -> Self {
         let empty = GraphLandmarks { bend_costs: Landmarks::default() };
         if nodes.is_empty() {
             return empty;
