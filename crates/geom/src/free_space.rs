@@ -110,6 +110,12 @@ pub struct FreeSpace {
     region_box: Vec<Box2>,
     /// Where each region's edges start in `edges` (they come region by region), then the end.
     region_edges: Vec<u32>,
+    /// The regions with more than [`SMALL_REGION`] edges but at most half of all, by region,
+    /// each with a tree of its own edges (item `i`: edge `region_edges[r] + i`): an inside
+    /// test's ray walks only that region's edges, not every edge along it (Monaco's buildings:
+    /// a harbour of 1,500 edges whose box holds much of the town). Not saved: rebuilt on
+    /// loading from the edges.
+    region_trees: Vec<(u32, PackedTree)>,
 }
 
 /// Per vertex, the corner wedges of the rings with a corner there and their regions, in one
@@ -179,6 +185,50 @@ fn region_edges(edges: &[BlockedEdge], regions: u32) -> Option<Vec<u32>> {
 /// Up to this many edges, a region's inside test counts its own edges' crossings directly
 /// instead of walking the edge tree along a ray.
 const SMALL_REGION: u32 = 64;
+
+/// The trees of [`FreeSpace`]'s `region_trees`: every region with more than [`SMALL_REGION`]
+/// edges and at most half of all (a bigger one is most of what the edge tree holds anyway).
+fn region_trees(edges: &[BlockedEdge], region_edges: &[u32]) -> Vec<(u32, PackedTree)> {
+    let half = edges.len() / 2;
+    let big: Vec<u32> = (0..region_edges.len().saturating_sub(1) as u32)
+        .filter(|&r| {
+            let k = (region_edges[r as usize + 1] - region_edges[r as usize]) as usize;
+            k > SMALL_REGION as usize && k <= half
+        })
+        .collect();
+    big.into_par_iter()
+        .map(|r| {
+            let own = &edges[region_edges[r as usize] as usize..region_edges[r as usize + 1] as usize];
+            (r, PackedTree::new(&own.iter().map(edge_box).collect::<Vec<_>>()))
+        })
+        .collect()
+}
+
+/// The shortest way out of the box `(lo, hi)` from `x` inside it: `+x`, `+y`, `-x` or `-y`
+/// (0 to 3), with the ray's box. Each way is a rotation of the `+x` ray ([`turned`]).
+fn way_out(x: Coord<f64>, (lo, hi): ([f64; 2], [f64; 2])) -> (u8, Box2) {
+    let ways = [hi[0] - x.x, hi[1] - x.y, x.x - lo[0], x.y - lo[1]];
+    let way = (0..4).min_by(|&i, &j| ways[i].total_cmp(&ways[j])).unwrap_or(0);
+    let env = match way {
+        0 => [x.x, x.y, hi[0], x.y],
+        1 => [x.x, x.y, x.x, hi[1]],
+        2 => [lo[0], x.y, x.x, x.y],
+        _ => [x.x, lo[1], x.x, x.y],
+    };
+    (way as u8, env)
+}
+
+/// `p` turned so that way `way` of [`way_out`] becomes `+x` (rotations keep orientation, so
+/// [`crossing`] counts the same).
+#[inline]
+fn turned(p: Coord<f64>, way: u8) -> Coord<f64> {
+    match way {
+        0 => p,
+        1 => Coord { x: p.y, y: -p.x },
+        2 => Coord { x: -p.x, y: -p.y },
+        _ => Coord { x: -p.y, y: p.x },
+    }
+}
 
 /// The packed trees of the edges and of the regions' boxes, and the regions' boxes (the same
 /// edges always give the same trees).
@@ -282,6 +332,7 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
         let (tree, region_boxes, region_box) = trees.map_err(D::Error::custom)?;
         let region_edges = region_edges(&st.edges, st.regions)
             .ok_or_else(|| D::Error::custom("the free space's edges do not come region by region"))?;
+        let region_trees = region_trees(&st.edges, &region_edges);
         Ok(FreeSpace {
             vertices: st.vertices,
             cones,
@@ -295,6 +346,7 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
             region_boxes,
             region_box,
             region_edges,
+            region_trees,
         })
     }
 }
@@ -425,6 +477,7 @@ impl FreeSpace {
         }
         let (tree, region_boxes, region_box) = trees(&edges, regions);
         let region_edges = region_edges(&edges, regions).expect("rings are added region by region");
+        let region_trees = region_trees(&edges, &region_edges);
         let bbox = if vertices.is_empty() {
             None
         } else {
@@ -448,6 +501,7 @@ impl FreeSpace {
             region_boxes,
             region_box,
             region_edges,
+            region_trees,
         };
         // In parallel: each cone may cast a ray (deterministic, `collect` keeps the order).
         let (cones, other) = rayon::join(
@@ -554,6 +608,21 @@ impl FreeSpace {
                     self.edges[first as usize..end as usize].iter().map(|e| crossing(e.a, e.b, x)).sum::<i64>();
                 continue;
             }
+            if let Ok(k) = self.region_trees.binary_search_by_key(&r, |t| t.0) {
+                let env = self.region_box[r as usize];
+                let (way, ray) = way_out(x, ([env[0], env[1]], [env[2], env[3]]));
+                let tx = turned(x, way);
+                let own = &self.edges[first as usize..end as usize];
+                winds[kind(r)] += self.region_trees[k]
+                    .1
+                    .intersecting(ray)
+                    .map(|i| {
+                        let e = &own[i as usize];
+                        crossing(turned(e.a, way), turned(e.b, way), tx)
+                    })
+                    .sum::<i64>();
+                continue;
+            }
             candidates.push(r);
             let env = self.region_box[r as usize];
             lo = [lo[0].min(env[0]), lo[1].min(env[1])];
@@ -572,33 +641,18 @@ impl FreeSpace {
         &self,
         x: Coord<f64>,
         candidates: &mut [u32],
-        (lo, hi): ([f64; 2], [f64; 2]),
+        bounds: ([f64; 2], [f64; 2]),
         mut add: impl FnMut(u32, i64),
     ) {
         candidates.sort_unstable();
-        // The shortest way out of the candidates' boxes: +x, +y, -x or -y. Each direction is a
-        // rotation of the +x ray (rotations keep orientation, so the crossing rule is the same).
-        let ways = [hi[0] - x.x, hi[1] - x.y, x.x - lo[0], x.y - lo[1]];
-        let way = (0..4).min_by(|&i, &j| ways[i].total_cmp(&ways[j])).unwrap_or(0);
-        let turn = |p: Coord<f64>| match way {
-            0 => p,
-            1 => Coord { x: p.y, y: -p.x },
-            2 => Coord { x: -p.x, y: -p.y },
-            _ => Coord { x: -p.y, y: p.x },
-        };
-        let env = match way {
-            0 => [x.x, x.y, hi[0], x.y],
-            1 => [x.x, x.y, x.x, hi[1]],
-            2 => [lo[0], x.y, x.x, x.y],
-            _ => [x.x, lo[1], x.x, x.y],
-        };
-        let tx = turn(x);
+        let (way, env) = way_out(x, bounds);
+        let tx = turned(x, way);
         for i in self.tree.intersecting(env) {
             let e = &self.edges[i as usize];
             if candidates.binary_search(&e.region).is_err() {
                 continue;
             }
-            add(e.region, crossing(turn(e.a), turn(e.b), tx));
+            add(e.region, crossing(turned(e.a, way), turned(e.b, way), tx));
         }
     }
 
