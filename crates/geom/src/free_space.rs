@@ -9,6 +9,7 @@ use geo::{Coord, LineString, Polygon, Rect};
 use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
 
 /// An edge of an obstacle or of the work-space boundary, directed so that the blocked side is on
 /// its left.
@@ -127,14 +128,25 @@ struct Corners {
 }
 
 impl Corners {
-    fn new(per_vertex: Vec<Vec<(Wedge, u32)>>) -> Self {
-        let mut c = Corners { off: Vec::with_capacity(per_vertex.len() + 1), list: Vec::new() };
-        c.off.push(0);
-        for w in per_vertex {
-            c.list.extend(w);
-            c.off.push(c.list.len() as u32);
+    /// The corners `(vertex, wedge, region)` listed per vertex, vertex `v` becoming
+    /// `new_of[v]`; each vertex's corners keep the order they came in.
+    fn by_vertex(new_of: &[u32], corners: Vec<(u32, Wedge, u32)>) -> Self {
+        let mut off = vec![0u32; new_of.len() + 1];
+        for &(v, _, _) in &corners {
+            off[new_of[v as usize] as usize + 1] += 1;
         }
-        c
+        for i in 0..new_of.len() {
+            off[i + 1] += off[i];
+        }
+        let mut fill = off.clone();
+        let none = (Wedge { from: Coord::zero(), to: Coord::zero() }, 0);
+        let mut list = vec![none; corners.len()];
+        for (v, w, r) in corners {
+            let slot = &mut fill[new_of[v as usize] as usize];
+            list[*slot as usize] = (w, r);
+            *slot += 1;
+        }
+        Corners { off, list }
     }
 
     fn of(&self, v: usize) -> &[(Wedge, u32)] {
@@ -351,6 +363,31 @@ impl<'de> serde::Deserialize<'de> for FreeSpace {
     }
 }
 
+/// Hashes a point's key (its two coordinates' bits) by a few multiplications: the free space
+/// numbers its vertices through a map of them, a few hundred nanoseconds a vertex with the
+/// standard hasher. The points come from the map, not from an adversary of the hash.
+#[derive(Default)]
+struct PointHasher(u64);
+
+impl std::hash::Hasher for PointHasher {
+    fn finish(&self) -> u64 {
+        // MurmurHash3's finaliser: every bit of the state reaches the low bits a table uses
+        // (integer coordinates have no low mantissa bits).
+        let mut h = self.0;
+        h ^= h >> 33;
+        h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        h ^ (h >> 33)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
 fn key(c: Coord<f64>) -> (u64, u64) {
     // +0.0 and -0.0 are the same point.
     ((c.x + 0.0).to_bits(), (c.y + 0.0).to_bits())
@@ -392,14 +429,15 @@ impl FreeSpace {
         alongside: impl FnOnce(&[Coord<f64>], &[BlockedEdge], Option<Rect<f64>>) -> T + Send,
     ) -> (Self, T) {
         let mut vertices: Vec<Coord<f64>> = Vec::new();
-        let mut ids: HashMap<(u64, u64), u32> = HashMap::new();
+        let mut ids: HashMap<(u64, u64), u32, BuildHasherDefault<PointHasher>> = HashMap::default();
         let mut edges: Vec<BlockedEdge> = Vec::new();
-        // Per vertex: the wedges of the rings that have a corner there, and their regions.
-        let mut corner_wedges: Vec<Vec<(Wedge, u32)>> = Vec::new();
+        // Every ring corner: its vertex, its ring's wedge there and its region (one list, no
+        // list per vertex: they become `Corners` by a counting sort).
+        let mut corner_wedges: Vec<(u32, Wedge, u32)> = Vec::new();
         let mut add_ring = |ring: Vec<Coord<f64>>,
                             region: u32,
                             vertices: &mut Vec<Coord<f64>>,
-                            corner_wedges: &mut Vec<Vec<(Wedge, u32)>>| {
+                            corner_wedges: &mut Vec<(u32, Wedge, u32)>| {
             let n = ring.len();
             if n < 3 {
                 return;
@@ -409,7 +447,6 @@ impl FreeSpace {
                 .map(|&c| {
                     *ids.entry(key(c)).or_insert_with(|| {
                         vertices.push(c);
-                        corner_wedges.push(Vec::new());
                         (vertices.len() - 1) as u32
                     })
                 })
@@ -419,7 +456,7 @@ impl FreeSpace {
                 if cur == next {
                     continue;
                 }
-                corner_wedges[vid[i] as usize].push((Wedge { from: next, to: prev }, region));
+                corner_wedges.push((vid[i], Wedge { from: next, to: prev }, region));
                 edges.push(BlockedEdge { a: cur, b: next, a_id: vid[i], b_id: vid[(i + 1) % n], region });
             }
         };
@@ -467,13 +504,14 @@ impl FreeSpace {
             new_of[v as usize] = i as u32;
         }
         let vertices: Vec<Coord<f64>> = order.iter().map(|&v| vertices[v as usize]).collect();
-        let mut corner_wedges: Vec<Vec<(Wedge, u32)>> =
-            order.iter().map(|&v| std::mem::take(&mut corner_wedges[v as usize])).collect();
+        let corner_wedges = Corners::by_vertex(&new_of, corner_wedges);
         for e in &mut edges {
             (e.a_id, e.b_id) = (new_of[e.a_id as usize], new_of[e.b_id as usize]);
         }
-        for (v, wedges) in vertices.iter().zip(corner_wedges.iter_mut()) {
-            repair_pinch(*v, wedges);
+        let mut corner_wedges = corner_wedges;
+        for (v, &p) in vertices.iter().enumerate() {
+            let (from, to) = (corner_wedges.off[v] as usize, corner_wedges.off[v + 1] as usize);
+            repair_pinch(p, &mut corner_wedges.list[from..to]);
         }
         let (tree, region_boxes, region_box) = trees(&edges, regions);
         let region_edges = region_edges(&edges, regions).expect("rings are added region by region");
@@ -496,7 +534,7 @@ impl FreeSpace {
             n_obstacles,
             has_boundary,
             bbox,
-            corner_wedges: Corners::new(corner_wedges),
+            corner_wedges,
             regions,
             region_boxes,
             region_box,
