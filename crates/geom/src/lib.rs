@@ -22,7 +22,7 @@ pub use cone::{Cone, stored_cones};
 pub use dubins::{dubins, dubins_reverse};
 pub use error::GeomError;
 pub use footprint::{Footprint, FootprintChecker};
-pub use free_space::{BlockedEdge, FreeSpace};
+pub use free_space::{BlockedEdge, FreeSpace, PARALLEL_MIN_VERTICES};
 pub use grow::{ConfigSpace, MITER_LIMIT, dilate_boundary, grow_obstacle};
 pub use maneuver::{MAX_PIECES, Maneuver, Piece, Pose, Steer};
 pub use measure::{closest_on_segment, dist, signed_area2};

@@ -4,7 +4,7 @@ use geo::Coord;
 use petgraph::graph::{NodeIndex, UnGraph};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use viaplan_geom::{FreeSpace, dist};
+use viaplan_geom::{FreeSpace, PARALLEL_MIN_VERTICES, dist};
 use viaplan_mesh::{FreeMesh, NodeView};
 
 /// Whether two path nodes see each other along a common tangent (the reduced visibility graph
@@ -103,53 +103,56 @@ impl VisibilityGraph {
         // Nodes taken in order, which `path_nodes` makes an order along a Hilbert curve: views
         // walked one after the other overlap and share faces in the cache (maps list their
         // obstacles in any order; v50000's visibility 20% faster than in vertex order).
-        let upper: Vec<Vec<u32>> = (0..n)
-            .into_par_iter()
-            .map_init(Vec::new, |found, i| {
-                if over.load(Ordering::Relaxed) {
-                    return Vec::new();
+        let view_of = |found: &mut Vec<(u32, bool)>, i: usize| {
+            if over.load(Ordering::Relaxed) {
+                return Vec::new();
+            }
+            let a = &nodes[i];
+            found.clear();
+            // Rays through another node end there: it sees on along them itself.
+            let relay = |w: u32| w != a.vertex && node_of[w as usize] != u32::MAX;
+            let view = NodeView { tangent: (a.last, a.first), relay: &relay, reach, upward: true };
+            mesh.visible_from_node(fs, a.vertex, &view, |w, certain| {
+                let j = node_of[w as usize];
+                if j != u32::MAX && j as usize != i {
+                    found.push((j, !certain));
                 }
-                let a = &nodes[i];
-                found.clear();
-                // Rays through another node end there: it sees on along them itself.
-                let relay = |w: u32| w != a.vertex && node_of[w as usize] != u32::MAX;
-                let view = NodeView { tangent: (a.last, a.first), relay: &relay, reach, upward: true };
-                mesh.visible_from_node(fs, a.vertex, &view, |w, certain| {
-                    let j = node_of[w as usize];
-                    if j != u32::MAX && j as usize != i {
-                        found.push((j, !certain));
-                    }
-                });
-                // Each node once; certain if any walk found it clear.
-                found.sort_unstable();
-                found.dedup_by_key(|c| c.0);
-                let list: Vec<u32> = found
-                    .iter()
-                    .filter(|&&(j, test)| {
-                        let b = &nodes[j as usize];
-                        dist(a.pos, b.pos) <= reach
-                            && a.tangent(b.pos)
-                            && b.tangent(a.pos)
-                            && (!test || fs.segment_clear(a.pos, b.pos))
-                    })
-                    .map(|c| c.0)
-                    .collect();
-                let (k, e) =
-                    (done.fetch_add(1, Ordering::Relaxed) + 1, entries.fetch_add(list.len(), Ordering::Relaxed));
-                if let Some(max) = limits.max_bytes
-                    && k >= 64.min(n)
-                    && projected_bytes(e + list.len(), k, n) > max
-                {
-                    over.store(true, Ordering::Relaxed);
-                }
-                if let Some(progress) = limits.progress
-                    && (k % 1024 == 0 || k == n)
-                {
-                    progress(k, n);
-                }
-                list
-            })
-            .collect();
+            });
+            // Each node once; certain if any walk found it clear.
+            found.sort_unstable();
+            found.dedup_by_key(|c| c.0);
+            let list: Vec<u32> = found
+                .iter()
+                .filter(|&&(j, test)| {
+                    let b = &nodes[j as usize];
+                    dist(a.pos, b.pos) <= reach
+                        && a.tangent(b.pos)
+                        && b.tangent(a.pos)
+                        && (!test || fs.segment_clear(a.pos, b.pos))
+                })
+                .map(|c| c.0)
+                .collect();
+            let (k, e) = (done.fetch_add(1, Ordering::Relaxed) + 1, entries.fetch_add(list.len(), Ordering::Relaxed));
+            if let Some(max) = limits.max_bytes
+                && k >= 64.min(n)
+                && projected_bytes(e + list.len(), k, n) > max
+            {
+                over.store(true, Ordering::Relaxed);
+            }
+            if let Some(progress) = limits.progress
+                && (k % 1024 == 0 || k == n)
+            {
+                progress(k, n);
+            }
+            list
+        };
+        // A small graph is built on this thread (`PARALLEL_MIN_VERTICES`).
+        let upper: Vec<Vec<u32>> = if n < PARALLEL_MIN_VERTICES {
+            let mut found = Vec::new();
+            (0..n).map(|i| view_of(&mut found, i)).collect()
+        } else {
+            (0..n).into_par_iter().map_init(Vec::new, view_of).collect()
+        };
         if over.load(Ordering::Relaxed) {
             let k = done.load(Ordering::Relaxed).max(1);
             return Err(GraphError::TooBig {

@@ -10,7 +10,7 @@ use crate::{MatrixTargets, PlanError, PlanResult, Planner, Scene, Status};
 use geo::{Coord, Polygon};
 use rayon::prelude::*;
 use std::time::Instant;
-use viaplan_geom::{Cone, ConfigSpace, FreeSpace};
+use viaplan_geom::{Cone, ConfigSpace, FreeSpace, PARALLEL_MIN_VERTICES};
 use viaplan_graph::{
     BuildLimits, NodeTree, PathNode, StoredGraph, VisibilityGraph, dist, node_of_vertex, path_nodes, visible_candidates,
 };
@@ -254,18 +254,22 @@ impl ObstaclePlanner {
     ) -> Result<Self, PlanError> {
         // The mesh (or the triangulation too, spade's, on one thread) while the path nodes are
         // found.
-        let (mesh, (nodes, node_tree, node_of)) = rayon::join(
-            || match tri {
-                Some(tri) => tri.and_then(|tri| FreeMesh::from_triangulation(tri, &cspace.free)).ok(),
-                None => FreeMesh::new(&cspace.free).ok(),
-            },
-            || {
-                let nodes = path_nodes(&cspace.free);
-                let node_tree = NodeTree::new(&nodes);
-                let node_of = node_of_vertex(&cspace.free, &nodes);
-                (nodes, node_tree, node_of)
-            },
-        );
+        // found (on this thread alone for a small map, where the pool's hand-off costs more).
+        let mesh_of = || match tri {
+            Some(tri) => tri.and_then(|tri| FreeMesh::from_triangulation(tri, &cspace.free)).ok(),
+            None => FreeMesh::new(&cspace.free).ok(),
+        };
+        let nodes_of = || {
+            let nodes = path_nodes(&cspace.free);
+            let node_tree = NodeTree::new(&nodes);
+            let node_of = node_of_vertex(&cspace.free, &nodes);
+            (nodes, node_tree, node_of)
+        };
+        let (mesh, (nodes, node_tree, node_of)) = if cspace.free.vertices().len() < PARALLEL_MIN_VERTICES {
+            (mesh_of(), nodes_of())
+        } else {
+            rayon::join(mesh_of, nodes_of)
+        };
         let precompute = match options.visibility {
             Visibility::Precomputed => true,
             Visibility::OnDemand => false,
