@@ -196,10 +196,10 @@ fn region_edges(edges: &[BlockedEdge], regions: u32) -> Option<Vec<u32>> {
 
 /// Below this many vertices a free space is built on the calling thread alone, and so are the
 /// obstacle planner's mesh and visibility graph over it: handing work to rayon's pool and
-/// waiting for it costs more than the second core saves there (preparation, min of 16
-/// alternating runs: arena 0.534 -> 0.448 ms, v1000 5.28 -> 4.76 ms; v10000 sequential 52 -> 73
-/// ms).
-pub const PARALLEL_MIN_VERTICES: usize = 2048;
+/// waiting for it costs more than the second core saves there (arena's preparation, min of 16
+/// alternating runs: 0.534 -> 0.448 ms). v1000 (1,000 vertices) gains from the second core
+/// when it is free (3.3 ms in one bench run, 4.5-4.8 ms on one thread).
+pub const PARALLEL_MIN_VERTICES: usize = 512;
 
 /// Up to this many edges, a region's inside test counts its own edges' crossings directly
 /// instead of walking the edge tree along a ray.
