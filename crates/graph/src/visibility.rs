@@ -146,8 +146,8 @@ impl VisibilityGraph {
             }
             list
         };
-        // A small graph is built on this thread (`PARALLEL_MIN_VERTICES`).
-        let upper: Vec<Vec<u32>> = if n < PARALLEL_MIN_VERTICES {
+        // The graph of a small free space is built on this thread (`PARALLEL_MIN_VERTICES`).
+        let upper: Vec<Vec<u32>> = if fs.vertices().len() < PARALLEL_MIN_VERTICES {
             let mut found = Vec::new();
             (0..n).map(|i| view_of(&mut found, i)).collect()
         } else {
