@@ -152,6 +152,10 @@ impl Corners {
     fn of(&self, v: usize) -> &[(Wedge, u32)] {
         &self.list[self.off[v] as usize..self.off[v + 1] as usize]
     }
+
+    fn of_mut(&mut self, v: usize) -> &mut [(Wedge, u32)] {
+        &mut self.list[self.off[v] as usize..self.off[v + 1] as usize]
+    }
 }
 
 /// An edge's box.
@@ -511,14 +515,12 @@ impl FreeSpace {
             new_of[v as usize] = i as u32;
         }
         let vertices: Vec<Coord<f64>> = order.iter().map(|&v| vertices[v as usize]).collect();
-        let corner_wedges = Corners::by_vertex(&new_of, corner_wedges);
+        let mut corner_wedges = Corners::by_vertex(&new_of, corner_wedges);
         for e in &mut edges {
             (e.a_id, e.b_id) = (new_of[e.a_id as usize], new_of[e.b_id as usize]);
         }
-        let mut corner_wedges = corner_wedges;
         for (v, &p) in vertices.iter().enumerate() {
-            let (from, to) = (corner_wedges.off[v] as usize, corner_wedges.off[v + 1] as usize);
-            repair_pinch(p, &mut corner_wedges.list[from..to]);
+            repair_pinch(p, corner_wedges.of_mut(v));
         }
         let (tree, region_boxes, region_box) = trees(&edges, regions);
         let region_edges = region_edges(&edges, regions).expect("rings are added region by region");
@@ -637,10 +639,11 @@ impl FreeSpace {
             return false;
         }
         // Only the regions whose box holds x can hold x. A small region counts its own edges'
-        // crossings of the +x ray; the others share one ray from x to the nearest side of their
-        // boxes, through the edge tree. Either way the crossings give each region's winding
-        // number (x lies on no candidate's boundary, so any ray gives the same), summed apart
-        // for obstacles and for boundary regions.
+        // crossings of the +x ray; a big one with a tree of its own edges casts a ray through
+        // that tree; the rest share one ray from x to the nearest side of their boxes, through
+        // the edge tree. Each way the crossings give each region's winding number (x lies on no
+        // candidate's boundary, so any ray gives the same), summed apart for obstacles and for
+        // boundary regions.
         let mut winds = [0i64; 2];
         let kind = |r: u32| usize::from(r >= self.n_obstacles);
         let mut candidates: Vec<u32> = Vec::new();
@@ -656,18 +659,7 @@ impl FreeSpace {
                 continue;
             }
             if let Ok(k) = self.region_trees.binary_search_by_key(&r, |t| t.0) {
-                let env = self.region_box[r as usize];
-                let (way, ray) = way_out(x, ([env[0], env[1]], [env[2], env[3]]));
-                let tx = turned(x, way);
-                let own = &self.edges[first as usize..end as usize];
-                winds[kind(r)] += self.region_trees[k]
-                    .1
-                    .intersecting(ray)
-                    .map(|i| {
-                        let e = &own[i as usize];
-                        crossing(turned(e.a, way), turned(e.b, way), tx)
-                    })
-                    .sum::<i64>();
+                winds[kind(r)] += self.own_tree_winding(x, r, &self.region_trees[k].1);
                 continue;
             }
             candidates.push(r);
@@ -680,6 +672,21 @@ impl FreeSpace {
         }
         // Obstacles wind +1 around their inside; boundary regions (clockwise) wind -1.
         winds[0] > 0 || (self.has_boundary && !boundary_touched && winds[1] == 0)
+    }
+
+    /// The winding number of region `r` around `x` (not on its boundary), by one ray from `x`
+    /// out of the region's box through `tree`, the tree of its own edges (`region_trees`).
+    fn own_tree_winding(&self, x: Coord<f64>, r: u32, tree: &PackedTree) -> i64 {
+        let env = self.region_box[r as usize];
+        let (way, ray) = way_out(x, ([env[0], env[1]], [env[2], env[3]]));
+        let tx = turned(x, way);
+        let own = &self.edges[self.region_edges[r as usize] as usize..self.region_edges[r as usize + 1] as usize];
+        tree.intersecting(ray)
+            .map(|i| {
+                let e = &own[i as usize];
+                crossing(turned(e.a, way), turned(e.b, way), tx)
+            })
+            .sum()
     }
 
     /// The crossings of the edges of `candidates` (regions) with one ray from `x` out of their
