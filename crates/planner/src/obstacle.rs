@@ -651,9 +651,10 @@ impl ObstaclePlanner {
         let view = QueryView { source: &q };
         let mut filter = ObstacleFilter { q: &q, turn: (u32::MAX, u32::MAX, 0) };
         // The ALT heuristic needs the goal's costs from the landmarks; laid-over obstacles
-        // would break its consistency, so it is used on the prepared map only. At a goal where
-        // obstacles touch, paths from its sides cannot pass through it, so the triangle
-        // inequality the bound rests on fails there. Finding those costs takes a visibility
+        // would break its consistency, so it is used on the prepared map only. A goal where
+        // obstacles touch gets no landmark bound, as when the bound rested on free-space
+        // distances, whose triangle inequality fails there; the graph's bounds below do not rest
+        // on it, but the rule is kept until tests take such goals. Finding those costs takes a visibility
         // expansion from the goal, which is dear in open ground with long sight lines (Monaco's
         // streets and sea: 0.6 ms median, against 57 us on aurora); there, seen from a start
         // that sees many corners, a query is first tried with the Euclidean bound alone (as
@@ -763,7 +764,8 @@ const LANDMARKS: usize = 8;
 /// the goal from `v` ends with a leg from a node `w` that sees the goal along a tangent at `w`,
 /// so it costs at least `min_w (d(L, w) + |w g|) - d(L, v)` and at least
 /// `d(L, v) - max_w (d(L, w) - |w g|)` (the triangle inequality of the graph through `w`).
-/// Goals where obstacles touch get none (the search cannot pass through them from every side).
+/// Goals where obstacles touch get none (a rule kept from free-space distances, see
+/// [`ObstaclePlanner::plan_with`]).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct GraphLandmarks {
     bend_costs: Landmarks,
