@@ -3,7 +3,7 @@ use crate::{NodeTree, PathNode, visible_candidates};
 use geo::Coord;
 use petgraph::graph::{NodeIndex, UnGraph};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
 use viaplan_geom::{FreeSpace, PARALLEL_MIN_VERTICES, dist};
 use viaplan_mesh::{FreeMesh, NodeView};
 
@@ -37,7 +37,8 @@ pub struct StoredGraph {
     targets: Vec<u32>,
 }
 
-/// Graphs with fewer edge ends than this get their lengths on one thread when loaded.
+/// Graphs with fewer edge ends than this are assembled, and get their lengths when loaded, on
+/// one thread.
 const PARALLEL_LENGTHS: usize = 1 << 16;
 
 impl VisibilityGraph {
@@ -177,38 +178,15 @@ impl VisibilityGraph {
         Self::from_pairs(nodes, &lists)
     }
 
+    /// The graph of `upper`, each pair once (`upper[i]` the nodes `i` found, sorted), stored
+    /// both ways; a big graph assembled in parallel ([`assemble_parallel`]).
     fn from_pairs(nodes: &[PathNode], upper: &[Vec<u32>]) -> Self {
-        let n = nodes.len();
-        let mut deg = vec![0u32; n];
-        for (i, l) in upper.iter().enumerate() {
-            deg[i] += l.len() as u32;
-            for &j in l {
-                deg[j as usize] += 1;
-            }
+        let pos: Vec<Coord<f64>> = nodes.iter().map(|a| a.pos).collect();
+        if 2 * upper.iter().map(Vec::len).sum::<usize>() < PARALLEL_LENGTHS {
+            assemble(&pos, upper)
+        } else {
+            assemble_parallel(&pos, upper)
         }
-        let mut offsets = vec![0u32; n + 1];
-        for i in 0..n {
-            offsets[i + 1] = offsets[i] + deg[i];
-        }
-        let mut fill = offsets.clone();
-        let m = offsets[n] as usize;
-        let mut targets = vec![0u32; m];
-        for (i, l) in upper.iter().enumerate() {
-            for &j in l {
-                targets[fill[i] as usize] = j;
-                fill[i] += 1;
-                targets[fill[j as usize] as usize] = i as u32;
-                fill[j as usize] += 1;
-            }
-        }
-        for i in 0..n {
-            targets[offsets[i] as usize..offsets[i + 1] as usize].sort_unstable();
-        }
-        let lengths = (0..n)
-            .flat_map(|i| (offsets[i]..offsets[i + 1]).map(move |k| (i, k)))
-            .map(|(i, k)| dist(nodes[i].pos, nodes[targets[k as usize] as usize].pos))
-            .collect();
-        VisibilityGraph { offsets, targets, lengths }
     }
 
     /// The graph as prepared files keep it: its adjacency without the edge lengths, which
@@ -250,20 +228,7 @@ impl VisibilityGraph {
         if let Some(t) = targets.iter().find(|&&t| t as usize >= n) {
             return damaged(format!("an edge to node {t} of {n}"));
         }
-        // In node order (rayon's collect keeps it), as `from_pairs` measures them. A small
-        // graph is measured on this thread: handing the work to the pool and collecting its
-        // pieces cost more than the lengths (arena's load: a third of it).
-        let lengths_of = |i: usize| {
-            let r = offsets[i] as usize..offsets[i + 1] as usize;
-            targets[r].iter().map(move |&t| dist(pos[i], pos[t as usize]))
-        };
-        let lengths = if targets.len() < PARALLEL_LENGTHS {
-            let mut lengths = Vec::with_capacity(targets.len());
-            lengths.extend((0..n).flat_map(lengths_of));
-            lengths
-        } else {
-            (0..n).into_par_iter().with_min_len(4096).flat_map_iter(lengths_of).collect()
-        };
+        let lengths = lengths_of(&offsets, &targets, pos);
         Ok(VisibilityGraph { offsets, targets, lengths })
     }
 
@@ -327,6 +292,124 @@ impl std::fmt::Debug for BuildLimits<'_> {
     }
 }
 
+/// [`VisibilityGraph::from_pairs`] on this thread: `upper[i]` the nodes node `i` (at `pos[i]`)
+/// found, each pair once.
+fn assemble(pos: &[Coord<f64>], upper: &[Vec<u32>]) -> VisibilityGraph {
+    let (n, ends) = (pos.len(), 2 * upper.iter().map(Vec::len).sum::<usize>());
+    let mut deg = vec![0u32; n];
+    for (i, l) in upper.iter().enumerate() {
+        deg[i] += l.len() as u32;
+        for &j in l {
+            deg[j as usize] += 1;
+        }
+    }
+    let offsets = prefix_sums(deg.into_iter());
+    let mut fill = offsets.clone();
+    let mut targets = vec![0u32; ends];
+    for (i, l) in upper.iter().enumerate() {
+        for &j in l {
+            targets[fill[i] as usize] = j;
+            fill[i] += 1;
+            targets[fill[j as usize] as usize] = i as u32;
+            fill[j as usize] += 1;
+        }
+    }
+    for i in 0..n {
+        targets[offsets[i] as usize..offsets[i + 1] as usize].sort_unstable();
+    }
+    let lengths = lengths_of(&offsets, &targets, pos);
+    VisibilityGraph { offsets, targets, lengths }
+}
+
+/// [`assemble`] in parallel: the ends counted and placed with atomic counters (in any order),
+/// then every list sorted and measured by blocks of nodes, so the graph is the same as
+/// [`assemble`]'s on every run. Monaco's buildings (2.5 million edges): 65-86 ms against 103-130
+/// ms on one thread.
+fn assemble_parallel(pos: &[Coord<f64>], upper: &[Vec<u32>]) -> VisibilityGraph {
+    let (n, ends) = (pos.len(), 2 * upper.iter().map(Vec::len).sum::<usize>());
+    let deg: Vec<AtomicU32> = upper.iter().map(|l| AtomicU32::new(l.len() as u32)).collect();
+    upper.par_iter().with_min_len(1024).for_each(|l| {
+        for &j in l {
+            deg[j as usize].fetch_add(1, Ordering::Relaxed);
+        }
+    });
+    let offsets = prefix_sums(deg.into_iter().map(AtomicU32::into_inner));
+    // Each list: the node's own finds, then the ends of those that found it.
+    let fill: Vec<AtomicU32> = (0..n).map(|i| AtomicU32::new(offsets[i] + upper[i].len() as u32)).collect();
+    let slots: Vec<AtomicU32> = (0..ends).map(|_| AtomicU32::new(0)).collect();
+    upper.par_iter().enumerate().with_min_len(1024).for_each(|(i, l)| {
+        let own = offsets[i] as usize;
+        for (k, &j) in l.iter().enumerate() {
+            slots[own + k].store(j, Ordering::Relaxed);
+            let at = fill[j as usize].fetch_add(1, Ordering::Relaxed);
+            slots[at as usize].store(i as u32, Ordering::Relaxed);
+        }
+    });
+    let mut targets: Vec<u32> = slots.into_iter().map(AtomicU32::into_inner).collect();
+    let mut lengths = vec![0.0; ends];
+    node_blocks(&offsets, &mut targets).into_par_iter().zip(node_blocks(&offsets, &mut lengths)).for_each(
+        |((nodes, targets), (_, lengths))| {
+            let base = offsets[nodes.start];
+            for i in nodes {
+                let r = (offsets[i] - base) as usize..(offsets[i + 1] - base) as usize;
+                targets[r.clone()].sort_unstable();
+                for (t, l) in targets[r.clone()].iter().zip(&mut lengths[r]) {
+                    *l = dist(pos[i], pos[*t as usize]);
+                }
+            }
+        },
+    );
+    VisibilityGraph { offsets, targets, lengths }
+}
+
+/// The offsets of lists of `lengths` lengths, and their total last.
+fn prefix_sums(lengths: impl Iterator<Item = u32>) -> Vec<u32> {
+    let mut offsets = vec![0u32];
+    offsets.extend(lengths.scan(0u32, |total, d| {
+        *total += d;
+        Some(*total)
+    }));
+    offsets
+}
+
+/// The length of every edge end of the adjacency `(offsets, targets)` over nodes at `pos`, the
+/// same arithmetic for a built and a loaded graph; a big graph's by blocks of nodes in parallel,
+/// written in place. A small graph is measured on this thread: handing the work to the pool cost
+/// more than the lengths (arena's load: a third of it).
+fn lengths_of(offsets: &[u32], targets: &[u32], pos: &[Coord<f64>]) -> Vec<f64> {
+    let of = |i: usize| {
+        let r = offsets[i] as usize..offsets[i + 1] as usize;
+        targets[r].iter().map(move |&t| dist(pos[i], pos[t as usize]))
+    };
+    if targets.len() < PARALLEL_LENGTHS {
+        let mut lengths = Vec::with_capacity(targets.len());
+        lengths.extend((0..offsets.len() - 1).flat_map(of));
+        return lengths;
+    }
+    let mut lengths = vec![0.0; targets.len()];
+    node_blocks(offsets, &mut lengths).into_par_iter().for_each(|(nodes, part)| {
+        for (l, x) in part.iter_mut().zip(nodes.flat_map(of)) {
+            *l = x;
+        }
+    });
+    lengths
+}
+
+/// `data`, laid out as lists by `offsets`, cut into the lists of consecutive blocks of nodes:
+/// each block's nodes and its part of `data`, for filling in parallel without a collect.
+fn node_blocks<'a, T>(offsets: &[u32], mut data: &'a mut [T]) -> Vec<(std::ops::Range<usize>, &'a mut [T])> {
+    const BLOCK: usize = 1024;
+    let n = offsets.len() - 1;
+    let mut blocks = Vec::with_capacity(n.div_ceil(BLOCK));
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        let (part, rest) = std::mem::take(&mut data).split_at_mut((offsets[end] - offsets[start]) as usize);
+        blocks.push((start..end, part));
+        data = rest;
+    }
+    blocks
+}
+
 /// Bytes the graph will hold when `entries` edges were found from `done` of `n` nodes: each
 /// edge is kept in its finder's list (4 bytes) and as two directed edges of the graph (target
 /// and length, 12 bytes each), plus per node the list and offset headers.
@@ -343,4 +426,47 @@ pub fn node_of_vertex(fs: &FreeSpace, nodes: &[PathNode]) -> Vec<u32> {
         node_of[n.vertex as usize] = i as u32;
     }
     node_of
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The parallel assembly is the one-thread assembly, list for list and bit for bit.
+        #[test]
+        fn the_parallel_assembly_is_the_serial_one(
+            // Up to three blocks of nodes, and more than one piece of work for the pool.
+            pts in prop::collection::vec((-1e3f64..1e3, -1e3f64..1e3), 2..2600),
+            pairs in prop::collection::vec((any::<prop::sample::Index>(), any::<prop::sample::Index>()), 0..20_000),
+        ) {
+            let pos: Vec<Coord<f64>> = pts.iter().map(|&(x, y)| Coord { x, y }).collect();
+            let n = pos.len();
+            let mut upper = vec![Vec::new(); n];
+            for (a, b) in &pairs {
+                let (i, j) = (a.index(n), b.index(n));
+                if i != j {
+                    // Either end may be the finder.
+                    let finder = if (i + j) % 2 == 0 { i.min(j) } else { i.max(j) };
+                    upper[finder].push((i + j - finder) as u32);
+                }
+            }
+            // Each pair once, each list sorted (as the builds hand them over).
+            let mut seen = std::collections::HashSet::new();
+            for (i, l) in upper.iter_mut().enumerate() {
+                l.sort_unstable();
+                l.dedup();
+                l.retain(|&j| seen.insert((i.min(j as usize), i.max(j as usize))));
+            }
+            let (one, par) = (assemble(&pos, &upper), assemble_parallel(&pos, &upper));
+            prop_assert_eq!(&one.offsets, &par.offsets);
+            prop_assert_eq!(&one.targets, &par.targets);
+            prop_assert!(one.lengths.iter().zip(&par.lengths).all(|(a, b)| a.to_bits() == b.to_bits()));
+            prop_assert_eq!(one.edge_count(), seen.len());
+            for i in 0..n {
+                prop_assert!(one.neighbours(i).all(|(j, _)| seen.contains(&(i.min(j as usize), i.max(j as usize)))));
+            }
+        }
+    }
 }
