@@ -7,7 +7,7 @@ use geo::Coord;
 use geo::Rect;
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation as _};
-use viaplan_geom::{BlockedEdge, FreeSpace, orient};
+use viaplan_geom::{BlockedEdge, FreeSpace, PARALLEL_MIN_VERTICES, orient};
 
 /// No face (the outside of the convex hull), no vertex.
 pub(crate) const NONE: u32 = u32::MAX;
@@ -357,17 +357,24 @@ impl FreeMesh {
             skipped: conflicts.len(),
             hints: Hints::default(),
         };
-        mesh.classify(fs, &cdt, &conflicts);
+        // The faces' kinds while their order along the curve is found (on this thread alone
+        // for a small map, where the pool's hand-off costs more).
+        let (kinds, order) = if mesh.pos.len() < PARALLEL_MIN_VERTICES {
+            (mesh.classify(fs, &cdt, &conflicts), mesh.face_order())
+        } else {
+            rayon::join(|| mesh.classify(fs, &cdt, &conflicts), || mesh.face_order())
+        };
         drop(cdt);
-        mesh.lay_out_faces();
+        for (face, kind) in mesh.faces.iter_mut().zip(kinds) {
+            face.kind = kind;
+        }
+        mesh.lay_out_faces(&order);
         Ok(mesh)
     }
 
-    /// Renumbers the faces along a Hilbert curve through their centroids (the triangulation
-    /// numbers them as it inserts them, scattered over the map), so that an expansion, which
-    /// walks from a face to its neighbours, reads nearby memory; then builds the fans and the
-    /// location hints on the new numbers.
-    fn lay_out_faces(&mut self) {
+    /// The faces in order along a Hilbert curve through their centroids (the triangulation
+    /// numbers them as it inserts them, scattered over the map).
+    fn face_order(&self) -> Vec<u32> {
         let centroids: Vec<[f64; 2]> = self
             .faces
             .iter()
@@ -376,7 +383,13 @@ impl FreeMesh {
                 [m.x, m.y]
             })
             .collect();
-        let order = viaplan_geom::hilbert_order(&centroids);
+        viaplan_geom::hilbert_order(&centroids)
+    }
+
+    /// Renumbers the faces in `order` ([`FreeMesh::face_order`]), so that an expansion, which
+    /// walks from a face to its neighbours, reads nearby memory; then builds the fans and the
+    /// location hints on the new numbers.
+    fn lay_out_faces(&mut self, order: &[u32]) {
         let mut new_of = vec![NONE; order.len()];
         for (i, &f) in order.iter().enumerate() {
             new_of[f as usize] = i as u32;
@@ -413,7 +426,7 @@ impl FreeMesh {
         (self.fan_off, self.fan) = (fan_off, fan);
     }
 
-    /// Marks every face free, blocked or mixed: faces joined by non-constraint edges form a
+    /// Every face's kind, free, blocked or mixed: faces joined by non-constraint edges form a
     /// component; a component crossed by a left-out edge is mixed, any other is decided at a
     /// point strictly inside one of its faces: by the cone of one of the face's corners that is
     /// a free-space vertex with a free sector (the direction to the point lies inside the face,
@@ -421,11 +434,11 @@ impl FreeMesh {
     /// dearer: on a 512 x 512 grid map with thousands of components it was 40% of the
     /// preparation).
     fn classify(
-        &mut self,
+        &self,
         fs: &FreeSpace,
         cdt: &ConstrainedDelaunayTriangulation<MeshVertex>,
         conflicts: &[[usize; 2]],
-    ) {
+    ) -> Vec<FaceKind> {
         let nf = self.faces.len();
         // Faces a left-out edge crosses (or runs along): mixed, and barriers to the fill.
         let mut crossed = vec![false; nf];
@@ -492,9 +505,9 @@ impl FreeMesh {
                 state[c as usize] = Some(if free { FaceKind::Free } else { FaceKind::Blocked });
             }
         }
-        for (face, c) in self.faces.iter_mut().zip(&comp) {
-            face.kind = if *c == NONE { FaceKind::Mixed } else { state[*c as usize].unwrap_or(FaceKind::Mixed) };
-        }
+        comp.iter()
+            .map(|&c| if c == NONE { FaceKind::Mixed } else { state[c as usize].unwrap_or(FaceKind::Mixed) })
+            .collect()
     }
 
     /// Number of faces.
