@@ -113,10 +113,16 @@ impl VisibilityGraph {
             // Rays through another node end there: it sees on along them itself.
             let relay = |w: u32| w != a.vertex && node_of[w as usize] != u32::MAX;
             let view = NodeView { tangent: (a.last, a.first), relay: &relay, reach, upward: true };
+            // Nodes along a common tangent only, kept out of the list to sort otherwise (the
+            // walk reports every vertex it sees upward, some more than once: on Monaco's
+            // buildings 6.0 million reports for 2.5 million edges).
             mesh.visible_from_node(fs, a.vertex, &view, |w, certain| {
                 let j = node_of[w as usize];
                 if j != u32::MAX && j as usize != i {
-                    found.push((j, !certain));
+                    let b = &nodes[j as usize];
+                    if a.tangent(b.pos) && b.tangent(a.pos) && dist(a.pos, b.pos) <= reach {
+                        found.push((j, !certain));
+                    }
                 }
             });
             // Each node once; certain if any walk found it clear.
@@ -124,13 +130,7 @@ impl VisibilityGraph {
             found.dedup_by_key(|c| c.0);
             let list: Vec<u32> = found
                 .iter()
-                .filter(|&&(j, test)| {
-                    let b = &nodes[j as usize];
-                    dist(a.pos, b.pos) <= reach
-                        && a.tangent(b.pos)
-                        && b.tangent(a.pos)
-                        && (!test || fs.segment_clear(a.pos, b.pos))
-                })
+                .filter(|&&(j, test)| !test || fs.segment_clear(a.pos, nodes[j as usize].pos))
                 .map(|c| c.0)
                 .collect();
             let (k, e) = (done.fetch_add(1, Ordering::Relaxed) + 1, entries.fetch_add(list.len(), Ordering::Relaxed));
