@@ -263,6 +263,13 @@ impl<'m, F: Emit> Expansion<'m, F> {
         }
     }
 
+    /// A ray through free-space vertex `v` ends there ([`NodeView::relay`]); the frame's
+    /// corners relay nothing.
+    #[inline]
+    fn relays(&self, v: u32) -> bool {
+        v < self.mesh.n_free && self.relay.is_some_and(|relay| relay(v))
+    }
+
     /// A straight line from the viewpoint through vertex `v` goes on past it in free space.
     #[inline]
     fn passes(&self, v: u32) -> bool {
@@ -276,6 +283,10 @@ impl<'m, F: Emit> Expansion<'m, F> {
         self.report(v, certain);
         if self.upward && !upward(self.p, self.mesh.pos[v as usize]) {
             // All beyond `v` along the ray lies the same way from the viewpoint.
+            return;
+        }
+        if self.relays(v) {
+            // `v` sees on along this ray itself (see `walk_ray`).
             return;
         }
         // Beyond `v` along the ray, every point is farther from the viewpoint and the goal
@@ -295,6 +306,10 @@ impl<'m, F: Emit> Expansion<'m, F> {
         // Clear up to the vertex being left and every face on the way free.
         let mut clear = clear;
         'vertex: loop {
+            if self.relays(o) {
+                // `o` sees on along this ray itself; the caller goes through it.
+                return;
+            }
             match self.walked.get(&o) {
                 Some(&known) if known || !clear => return,
                 _ => {
@@ -304,10 +319,6 @@ impl<'m, F: Emit> Expansion<'m, F> {
             if !self.passes(o) {
                 // A straight line cannot go on past `o` (it would enter an obstacle or squeeze
                 // between two that touch there): nothing beyond is seen along this ray.
-                return;
-            }
-            if self.relay.is_some_and(|relay| relay(o)) {
-                // `o` sees on along this ray itself; the caller goes through it.
                 return;
             }
             if self.out_of_reach(o, o) {
