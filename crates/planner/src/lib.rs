@@ -24,7 +24,9 @@ mod view;
 pub use car::{CUSP_COST, CarOptions, CarPlanner, POSE_STEP};
 pub use error::PlanError;
 pub use merged::MergedPlanner;
-pub use obstacle::{AUTO_GRAPH_BYTES, LANDMARK_MIN_NODES, ObstacleOptions, ObstaclePlanner, Visibility};
+pub use obstacle::{
+    AUTO_GRAPH_BYTES, LANDMARK_MIN_EXPANDED, LANDMARK_MIN_NODES, ObstacleOptions, ObstaclePlanner, Visibility,
+};
 pub use planner::{MatrixTargets, Planner};
 pub use prepared::{PREPARED_MAGIC, PREPARED_VERSION, Prepared, PreparedPlanner};
 pub use progress::{Progress, default_memory_limit};

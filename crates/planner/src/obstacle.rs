@@ -16,7 +16,9 @@ use viaplan_graph::{
 };
 use viaplan_map::{Map, Query};
 use viaplan_mesh::{FreeMesh, MeshError, Spot, Triangulation, ViewFrontier};
-use viaplan_search::{EdgeFilter, HubLabels, Landmarks, astar_filtered, astar_filtered_switching, costs_from_seeds};
+use viaplan_search::{
+    EdgeFilter, HubLabels, Landmarks, NoFilter, astar_filtered, astar_filtered_switching, costs_from_seeds,
+};
 use viaplan_store::{FlatRef, FlatVec};
 
 /// How the obstacle planner finds which nodes see each other.
@@ -61,6 +63,13 @@ pub struct ObstacleOptions {
     /// path nodes ([`LANDMARK_MIN_NODES`] by default; smaller searches expand a handful of
     /// nodes, where landmarks cost more than they save).
     pub landmark_min_nodes: usize,
+    /// ... and only when the Euclidean bound alone leaves searches long: when at least half of
+    /// a seeded sample of searches between the graph's nodes close this many nodes with it
+    /// ([`LANDMARK_MIN_EXPANDED`] by default; 0: whenever the graph is big enough). Landmarks
+    /// cost eight Dijkstras to prepare and a view from the goal per query; they pay on maps of
+    /// corridors and dead ends, not in open ground. With the index they are always prepared
+    /// (its bounds use them).
+    pub landmark_min_expanded: usize,
     /// Also build an index for the fastest exact queries: hub labels of the precomputed
     /// visibility graph, which a query enters from every node that sees the start and leaves
     /// to every node that sees the goal (off by default; needs a precomputed graph).
@@ -81,6 +90,7 @@ impl Default for ObstacleOptions {
             memory_limit: None,
             progress: Progress::default(),
             landmark_min_nodes: LANDMARK_MIN_NODES,
+            landmark_min_expanded: LANDMARK_MIN_EXPANDED,
             index: false,
             index_memory: None,
         }
@@ -303,8 +313,11 @@ impl ObstaclePlanner {
                         };
                         // On small maps a search expands a handful of nodes: landmarks would
                         // cost more to prepare than they save.
-                        let lm = (max_leg.is_none() && nodes.len() >= options.landmark_min_nodes)
-                            .then(|| GraphLandmarks::new(&graph, &nodes, see));
+                        let lm = (max_leg.is_none()
+                            && nodes.len() >= options.landmark_min_nodes
+                            && (options.index
+                                || euclid_searches_long(&graph, &node_pos, options.landmark_min_expanded)))
+                        .then(|| GraphLandmarks::new(&graph, &nodes, see));
                         (Some(graph), lm)
                     }
                     // Too big to keep: on demand, unless the graph was asked for.
@@ -727,6 +740,46 @@ const SMALL_GRAPH_BYTES: f64 = 64.0 * 1024.0 * 1024.0;
 
 /// Maps with fewer path nodes plan with the Euclidean heuristic alone, by default.
 pub const LANDMARK_MIN_NODES: usize = 2_000;
+
+/// Graphs whose sampled Euclidean searches close fewer nodes than this (median) get no
+/// landmarks, by default ([`ObstacleOptions::landmark_min_expanded`]).
+pub const LANDMARK_MIN_EXPANDED: usize = 600;
+
+/// Searches in the sample of [`euclid_searches_long`].
+const LANDMARK_SAMPLE: usize = 16;
+
+/// At least half of [`LANDMARK_SAMPLE`] searches between seeded pairs of the graph's linked
+/// nodes, with the Euclidean bound, close `limit` nodes (each stops there: the sample costs at
+/// most `16 limit` expansions). `limit` 0: true.
+fn euclid_searches_long(graph: &VisibilityGraph, pos: &[Coord<f64>], limit: usize) -> bool {
+    if limit == 0 {
+        return true;
+    }
+    let linked: Vec<u32> = (0..pos.len() as u32).filter(|&i| graph.degree(i as usize) > 0).collect();
+    if linked.len() < 2 {
+        return false;
+    }
+    let view = QueryView { source: &GraphOnly(graph) };
+    // SplitMix64 from a fixed seed: the same pairs, and the same choice, on every run.
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = |n: usize| {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) % n as u64) as usize
+    };
+    let long = (0..LANDMARK_SAMPLE)
+        .filter(|_| {
+            let (s, g) = (linked[next(linked.len())], linked[next(linked.len())]);
+            let goal = pos[g as usize];
+            let h = |v: u32| dist(pos[v as usize], goal);
+            viaplan_search::astar_filtered_within(view, s, |v| v == g, |e: ViewEdge| e.weight, h, &mut NoFilter, limit)
+                .is_err()
+        })
+        .count();
+    2 * long >= LANDMARK_SAMPLE
+}
 
 /// How many nodes a query with landmarks first expands with the Euclidean heuristic alone
 /// before it finds the goal's landmark costs and goes on with them, when its start sees
@@ -1446,7 +1499,7 @@ mod overlay_tests {
                 .collect();
             let query = Query::new([sx as f64 * 0.5, sy as f64 * 0.5], [gx as f64 * 0.5, gy as f64 * 0.5]);
             for visibility in [Visibility::Precomputed, Visibility::OnDemand] {
-                let options = ObstacleOptions { visibility, landmark_min_nodes: 0, ..Default::default() };
+                let options = ObstacleOptions { visibility, landmark_min_nodes: 0, landmark_min_expanded: 0, ..Default::default() };
                 let prepared = ObstaclePlanner::new(&map, &options).expect("prepare");
                 let got = prepared.plan_with(&query, &Overlay::new(&rings));
                 let cs = &prepared.cspace;
@@ -1490,7 +1543,7 @@ mod start_parts_tests {
                 obstacles: obs.iter().map(|&(x, y, w, h)| Obstacle::polygon(rect(x.into(), y.into(), w.into(), h.into()))).collect(),
                 ..Map::default()
             };
-            let options = ObstacleOptions { visibility: Visibility::Precomputed, landmark_min_nodes: 0, ..Default::default() };
+            let options = ObstacleOptions { visibility: Visibility::Precomputed, landmark_min_nodes: 0, landmark_min_expanded: 0, ..Default::default() };
             let mut open = ObstaclePlanner::new(&map, &options).expect("prepare");
             prop_assume!(open.nodes.len() > SMALL_VIEW);
             open.open_degree = 0;
@@ -1506,5 +1559,56 @@ mod start_parts_tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod landmark_rule_tests {
+    use super::*;
+    use geo::LineString;
+    use viaplan_map::Obstacle;
+
+    fn rect(x: f64, y: f64, w: f64, h: f64) -> Polygon<f64> {
+        let r = vec![Coord { x, y }, Coord { x: x + w, y }, Coord { x: x + w, y: y + h }, Coord { x, y: y + h }];
+        Polygon::new(LineString::from(r), vec![])
+    }
+
+    fn planner(boundary: Option<Polygon<f64>>, obstacles: Vec<Polygon<f64>>, min_expanded: usize) -> ObstaclePlanner {
+        let map =
+            Map { boundary, obstacles: obstacles.into_iter().map(Obstacle::polygon).collect(), ..Default::default() };
+        let options = ObstacleOptions {
+            visibility: Visibility::Precomputed,
+            landmark_min_nodes: 0,
+            landmark_min_expanded: min_expanded,
+            ..Default::default()
+        };
+        ObstaclePlanner::new(&map, &options).expect("prepare")
+    }
+
+    /// Open ground (squares scattered apart): a Euclidean search between two corners closes a
+    /// few nodes, and no landmarks are prepared. A comb (walls hanging alternately from the
+    /// bottom and the top of the work space): a search winds through every gap between its ends
+    /// and closes most nodes on the way, and they are. With 0 they are prepared in any case.
+    #[test]
+    fn landmarks_are_prepared_where_euclidean_searches_run_long() {
+        let open: Vec<_> = (0..12)
+            .flat_map(|i| (0..12).map(move |j| rect(3.0 * f64::from(i), 3.0 * f64::from(j), 1.0, 1.0)))
+            .collect();
+        assert!(planner(None, open.clone(), 50).landmarks.is_none());
+        assert!(planner(None, open, 0).landmarks.is_some());
+        let walls = 150;
+        let comb: Vec<_> = (0..walls)
+            .map(|i| {
+                let (x, y) = (2.0 * f64::from(i) + 1.0, if i % 2 == 0 { -1.0 } else { 2.0 });
+                rect(x, y, 0.5, 101.0)
+            })
+            .collect();
+        let frame = rect(-1.0, -1.0, 2.0 * f64::from(walls) + 2.0, 104.0);
+        let p = planner(Some(frame), comb, 50);
+        assert!(p.landmarks.is_some());
+        // The search still finds the way through every gap.
+        let r = p.plan(&Query::new([0.0, 50.0], [2.0 * f64::from(walls) + 0.5, 50.0]));
+        assert_eq!(r.status, Status::Ok);
+        assert!(r.length.expect("length") > 95.0 * f64::from(walls));
     }
 }

@@ -89,8 +89,11 @@ fn landmarks_and_the_euclidean_first_try_give_the_same_lengths() {
         }
     }
     let m = map(&format!(r#"{{"obstacles": [{}]}}"#, obstacles.join(",")));
-    let with =
-        ObstaclePlanner::new(&m, &ObstacleOptions { landmark_min_nodes: 0, ..Default::default() }).expect("prepare");
+    let with = ObstaclePlanner::new(
+        &m,
+        &ObstacleOptions { landmark_min_nodes: 0, landmark_min_expanded: 0, ..Default::default() },
+    )
+    .expect("prepare");
     let without = ObstaclePlanner::new(&m, &ObstacleOptions { landmark_min_nodes: usize::MAX, ..Default::default() })
         .expect("prepare");
     let queries = [

@@ -65,6 +65,7 @@ fn obstacle_planner_round_trips_in_every_mode() {
     round_trip(map.clone(), "obstacle", &options, &queries);
     // With the landmarks prepared (large maps get them by default).
     options.obstacle.landmark_min_nodes = 0;
+    options.obstacle.landmark_min_expanded = 0;
     round_trip(map.clone(), "obstacle", &options, &queries);
     options.obstacle.visibility = viaplan_planner::Visibility::OnDemand;
     round_trip(map, "obstacle", &options, &queries);

@@ -63,8 +63,11 @@ fn lattice_scene(
 
 /// Landmarks on even the smallest maps, so the ALT heuristic is tested here too.
 fn planner(map: &Map, visibility: Visibility) -> ObstaclePlanner {
-    ObstaclePlanner::new(map, &ObstacleOptions { visibility, landmark_min_nodes: 0, ..Default::default() })
-        .expect("prepare")
+    ObstaclePlanner::new(
+        map,
+        &ObstacleOptions { visibility, landmark_min_nodes: 0, landmark_min_expanded: 0, ..Default::default() },
+    )
+    .expect("prepare")
 }
 
 /// Dijkstra on the full visibility graph: one node per free sector of every vertex (a path may
