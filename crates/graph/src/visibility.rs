@@ -362,7 +362,8 @@ fn assemble_parallel(pos: &[Coord<f64>], upper: &[Vec<u32>]) -> VisibilityGraph 
     VisibilityGraph { offsets, targets, lengths }
 }
 
-/// The offsets of lists of `lengths` lengths, and their total last.
+/// The offsets of consecutive lists of the given lengths: 0, then each running total (the last
+/// is their sum).
 fn prefix_sums(lengths: impl Iterator<Item = u32>) -> Vec<u32> {
     let mut offsets = vec![0u32];
     offsets.extend(lengths.scan(0u32, |total, d| {

@@ -63,8 +63,9 @@ pub struct ObstacleOptions {
     /// path nodes ([`LANDMARK_MIN_NODES`] by default; smaller searches expand a handful of
     /// nodes, where landmarks cost more than they save).
     pub landmark_min_nodes: usize,
-    /// ... and only when the Euclidean bound alone leaves searches long: when at least half of
-    /// a seeded sample of searches between the graph's nodes close this many nodes with it
+    /// Landmarks are prepared (on a graph of [`ObstacleOptions::landmark_min_nodes`] or more)
+    /// only when the Euclidean bound alone leaves searches long: when at least half of a seeded
+    /// sample of searches between the graph's nodes close this many nodes with it
     /// ([`LANDMARK_MIN_EXPANDED`] by default; 0: whenever the graph is big enough). Landmarks
     /// cost eight Dijkstras to prepare and a view from the goal per query; they pay on maps of
     /// corridors and dead ends, not in open ground. With the index they are always prepared
@@ -311,8 +312,9 @@ impl ObstaclePlanner {
                             let at = mesh.spot(p);
                             visible_nodes(&cspace.free, Some((mesh, &at)), &node_of, &node_pos, &node_tree, p, out)
                         };
-                        // On small maps a search expands a handful of nodes: landmarks would
-                        // cost more to prepare than they save.
+                        // On small maps, and where the straight-line bound guides searches
+                        // well, a search expands a few nodes: landmarks would cost more to
+                        // prepare (and a view from the goal per query) than they save.
                         let lm = (max_leg.is_none()
                             && nodes.len() >= options.landmark_min_nodes
                             && (options.index
