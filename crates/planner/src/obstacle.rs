@@ -264,7 +264,6 @@ impl ObstaclePlanner {
         t0: Instant,
     ) -> Result<Self, PlanError> {
         // The mesh (or the triangulation too, spade's, on one thread) while the path nodes are
-        // found.
         // found (on this thread alone for a small map, where the pool's hand-off costs more).
         let mesh_of = || match tri {
             Some(tri) => tri.and_then(|tri| FreeMesh::from_triangulation(tri, &cspace.free)).ok(),
@@ -307,7 +306,6 @@ impl ObstaclePlanner {
             (Some(mesh), true) => {
                 match VisibilityGraph::build_on_mesh_limited(&cspace.free, &nodes, mesh, &limits) {
                     Ok(graph) => {
-                        options.progress.report("landmarks", 0, LANDMARKS as u64);
                         let see = |p: Coord<f64>, out: &mut Vec<u32>| {
                             let at = mesh.spot(p);
                             visible_nodes(&cspace.free, Some((mesh, &at)), &node_of, &node_pos, &node_tree, p, out)
@@ -315,11 +313,16 @@ impl ObstaclePlanner {
                         // On small maps, and where the straight-line bound guides searches
                         // well, a search expands a few nodes: landmarks would cost more to
                         // prepare (and a view from the goal per query) than they save.
-                        let lm = (max_leg.is_none()
-                            && nodes.len() >= options.landmark_min_nodes
-                            && (options.index
-                                || euclid_searches_long(&graph, &node_pos, options.landmark_min_expanded)))
-                        .then(|| GraphLandmarks::new(&graph, &nodes, see));
+                        let lm = (max_leg.is_none() && nodes.len() >= options.landmark_min_nodes)
+                            .then(|| linked_nodes(&graph))
+                            .filter(|linked| {
+                                options.index
+                                    || euclid_searches_long(&graph, &node_pos, linked, options.landmark_min_expanded)
+                            })
+                            .map(|linked| {
+                                options.progress.report("landmarks", 0, LANDMARKS as u64);
+                                GraphLandmarks::new(&graph, &nodes, &linked, see)
+                            });
                         (Some(graph), lm)
                     }
                     // Too big to keep: on demand, unless the graph was asked for.
@@ -750,14 +753,18 @@ pub const LANDMARK_MIN_EXPANDED: usize = 600;
 /// Searches in the sample of [`euclid_searches_long`].
 const LANDMARK_SAMPLE: usize = 16;
 
-/// At least half of [`LANDMARK_SAMPLE`] searches between seeded pairs of the graph's linked
-/// nodes, with the Euclidean bound, close `limit` nodes (each stops there: the sample costs at
-/// most `16 limit` expansions). `limit` 0: true.
-fn euclid_searches_long(graph: &VisibilityGraph, pos: &[Coord<f64>], limit: usize) -> bool {
+/// The nodes with at least one edge: where landmarks and sample searches are placed.
+fn linked_nodes(graph: &VisibilityGraph) -> Vec<u32> {
+    (0..graph.node_count() as u32).filter(|&i| graph.degree(i as usize) > 0).collect()
+}
+
+/// At least half of [`LANDMARK_SAMPLE`] searches between seeded pairs of `linked`
+/// ([`linked_nodes`]), with the Euclidean bound, close `limit` nodes (each stops there: the
+/// sample costs at most `16 limit` expansions). `limit` 0: true.
+fn euclid_searches_long(graph: &VisibilityGraph, pos: &[Coord<f64>], linked: &[u32], limit: usize) -> bool {
     if limit == 0 {
         return true;
     }
-    let linked: Vec<u32> = (0..pos.len() as u32).filter(|&i| graph.degree(i as usize) > 0).collect();
     if linked.len() < 2 {
         return false;
     }
@@ -829,16 +836,20 @@ struct GraphLandmarks {
 impl GraphLandmarks {
     /// Landmarks at the nodes nearest to the corners and side midpoints of the nodes' bounding
     /// box (the classic planar choice: far apart and on the rim), their costs found in
-    /// parallel. `see` lists every node a point sees (checked exactly).
-    fn new(graph: &VisibilityGraph, nodes: &[PathNode], see: impl Fn(Coord<f64>, &mut Vec<u32>) + Sync) -> Self {
+    /// parallel, among `linked` ([`linked_nodes`]). `see` lists every node a point sees
+    /// (checked exactly).
+    fn new(
+        graph: &VisibilityGraph,
+        nodes: &[PathNode],
+        linked: &[u32],
+        see: impl Fn(Coord<f64>, &mut Vec<u32>) + Sync,
+    ) -> Self {
         let empty = GraphLandmarks { bend_costs: Landmarks::default() };
         if nodes.is_empty() {
             return empty;
         }
         let Some(bbox) = crate::search::bounding_box(nodes.iter().map(|n| n.pos)) else { return empty };
-        let linked: Vec<u32> =
-            (0..nodes.len() as u32).filter(|&i| graph.neighbours(i as usize).next().is_some()).collect();
-        let ids = crate::search::rim_sites(bbox, LANDMARKS, &linked, |i| nodes[i as usize].pos);
+        let ids = crate::search::rim_sites(bbox, LANDMARKS, linked, |i| nodes[i as usize].pos);
         let bend: Vec<Vec<f64>> = ids
             .par_iter()
             .map(|&l| {

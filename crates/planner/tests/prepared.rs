@@ -63,7 +63,8 @@ fn obstacle_planner_round_trips_in_every_mode() {
     let (map, queries) = arena();
     let mut options = PlannerOptions::default();
     round_trip(map.clone(), "obstacle", &options, &queries);
-    // With the landmarks prepared (large maps get them by default).
+    // With the landmarks prepared (by default only large maps whose searches run long get
+    // them).
     options.obstacle.landmark_min_nodes = 0;
     options.obstacle.landmark_min_expanded = 0;
     round_trip(map.clone(), "obstacle", &options, &queries);

@@ -59,6 +59,8 @@ impl RadixHeap {
         (64 - (top ^ self.last).leading_zeros()) as usize
     }
 
+    /// Files an entry by its key: in the binary heap when its top bits are the last cost's, else
+    /// in the bucket of the highest top bit where they differ.
     fn place(&mut self, key: u64, node: u32) {
         let top = (key >> (64 - TOP_BITS)).max(self.last);
         match self.bucket(top) {
@@ -67,11 +69,13 @@ impl RadixHeap {
         }
     }
 
+    /// Queues `node` at `cost`, which is at least the last cost popped.
     pub(crate) fn push(&mut self, cost: f64, node: u32) {
         self.place(Self::key(cost), node);
         self.len += 1;
     }
 
+    /// The cheapest entry, with its cost.
     pub(crate) fn pop(&mut self) -> Option<(f64, u32)> {
         if self.len == 0 {
             return None;
