@@ -1,4 +1,5 @@
-//! Exact orientation and segment predicates on `f64` coordinates, through geo's robust kernel.
+//! Exact orientation and segment predicates on `f64` coordinates: Shewchuk's filter, exact
+//! small-integer arithmetic, and geo's robust kernel where neither decides.
 
 use geo::Coord;
 use geo::kernels::{Kernel, Orientation, RobustKernel};
@@ -12,13 +13,70 @@ use geo::kernels::{Kernel, Orientation, RobustKernel};
 /// assert_eq!(orient(coord! {x: 0., y: 0.}, coord! {x: 1., y: 0.}, coord! {x: 0., y: 1.}), 1);
 /// assert_eq!(orient(coord! {x: 0., y: 0.}, coord! {x: 1., y: 1.}, coord! {x: 1e300, y: 1e300}), 0);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn orient(p: Coord<f64>, q: Coord<f64>, r: Coord<f64>) -> i8 {
+    let sign = |d: f64| {
+        if d > 0.0 {
+            1
+        } else if d < 0.0 {
+            -1
+        } else {
+            0
+        }
+    };
+    // Shewchuk's filter, as the robust kernel applies it first: products of opposite signs, or
+    // a determinant this far from zero, have the sign of the rounded determinant.
+    let detleft = (p.x - r.x) * (q.y - r.y);
+    let detright = (p.y - r.y) * (q.x - r.x);
+    let det = detleft - detright;
+    let detsum = if detleft > 0.0 && detright > 0.0 {
+        detleft + detright
+    } else if detleft < 0.0 && detright < 0.0 {
+        -detleft - detright
+    } else {
+        return sign(det);
+    };
+    if det.abs() >= CCW_ERRBOUND_A * detsum {
+        return sign(det);
+    }
+    orient_near_zero(p, q, r, det)
+}
+
+/// [`orient`] where the filter cannot decide (points collinear or nearly): out of line, so
+/// that the filter inlines.
+#[cold]
+#[inline(never)]
+fn orient_near_zero(p: Coord<f64>, q: Coord<f64>, r: Coord<f64>, det: f64) -> i8 {
+    let sign = |d: f64| {
+        if d > 0.0 {
+            1
+        } else if d < 0.0 {
+            -1
+        } else {
+            0
+        }
+    };
+    // Integer coordinates up to 2^25 (grid maps): the differences (up to 2^26) and their
+    // products (up to 2^52) are exact, so the rounded difference of the products has the
+    // exact sign, collinear points included, where the adaptive predicate would be called.
+    if [p.x, p.y, q.x, q.y, r.x, r.y].iter().all(|&v| small_integer(v)) {
+        return sign(det);
+    }
     match RobustKernel::orient2d(p, q, r) {
         Orientation::CounterClockwise => 1,
         Orientation::Clockwise => -1,
         Orientation::Collinear => 0,
     }
+}
+
+/// Shewchuk's error bound for the rounded 2-d orientation determinant (his `ccwerrboundA`,
+/// with `EPSILON` half an ulp of one).
+const CCW_ERRBOUND_A: f64 = (3.0 + 16.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
+
+/// `v` is an integer of magnitude at most 2^25.
+#[inline]
+fn small_integer(v: f64) -> bool {
+    v.abs() <= 33_554_432.0 && f64::from(v as i32) == v
 }
 
 /// `x` lies on the closed box spanned by `a` and `b` (exact comparisons).
@@ -94,4 +152,70 @@ pub fn segment_contact(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>, d: Coord<f64
         return SegmentContact::SharedEndpoint;
     }
     SegmentContact::Other
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn robust(p: Coord<f64>, q: Coord<f64>, r: Coord<f64>) -> i8 {
+        match RobustKernel::orient2d(p, q, r) {
+            Orientation::CounterClockwise => 1,
+            Orientation::Clockwise => -1,
+            Orientation::Collinear => 0,
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        /// On integer points, most of them collinear or nearly (a few lines through a lattice,
+        /// up to the 2^25 where the exact shortcut ends and beyond it), `orient` is the
+        /// adaptive predicate.
+        #[test]
+        fn orient_is_the_robust_predicate_on_lattices(
+            (a, b, c) in (-3i64..4, -3i64..4, -3i64..4),
+            (u, v) in (-5i64..6, -5i64..6),
+            (ox, oy) in prop_oneof![-40_000_000i64..40_000_000, -(1i64 << 36)..(1 << 36)].prop_flat_map(|x| (Just(x), -40_000_000i64..40_000_000)),
+            step in prop_oneof![Just(1i64), Just(999), Just(4_194_301), Just(8_388_607), Just(268_435_399)],
+            nudge in -1i64..2,
+        ) {
+            let pt = |k: i64, e: i64| Coord { x: (ox + k * u * step) as f64, y: (oy + k * v * step + e) as f64 };
+            let (p, q, r) = (pt(a, 0), pt(b, 0), pt(c, nudge));
+            prop_assert_eq!(orient(p, q, r), robust(p, q, r));
+            prop_assert_eq!(orient(q, r, p), robust(q, r, p));
+        }
+
+        /// Consecutive Fibonacci numbers make the determinant +-1 beside products up to 2^100,
+        /// on both sides of the 2^25 where the exact shortcut ends.
+        #[test]
+        fn orient_is_the_robust_predicate_on_fibonacci_triangles(
+            n in 2usize..50,
+            (ox, oy) in (-1000i64..1000, -1000i64..1000),
+            turn in 0usize..3,
+        ) {
+            let mut f = vec![0i64, 1];
+            while f.len() <= n + 1 {
+                f.push(f[f.len() - 1] + f[f.len() - 2]);
+            }
+            let pt = |x: i64, y: i64| Coord { x: (ox + x) as f64, y: (oy + y) as f64 };
+            let mut t = [pt(0, 0), pt(f[n], f[n + 1]), pt(f[n - 1], f[n])];
+            t.rotate_left(turn);
+            prop_assert_eq!(orient(t[0], t[1], t[2]), robust(t[0], t[1], t[2]));
+        }
+
+        /// Off the lattice too: near-collinear points with fractional and large coordinates.
+        #[test]
+        fn orient_is_the_robust_predicate_on_floats(
+            (px, py) in (-1e6..1e6f64, -1e6..1e6f64),
+            (dx, dy) in (-1e3..1e3f64, -1e3..1e3f64),
+            (s, t) in (-3.0..3.0f64, -3.0..3.0f64),
+            e in prop_oneof![Just(0.0), Just(1e-12), Just(-1e-9), -1e-3..1e-3f64],
+        ) {
+            let p = Coord { x: px, y: py };
+            let q = Coord { x: px + s * dx, y: py + s * dy };
+            let r = Coord { x: px + t * dx + e, y: py + t * dy };
+            prop_assert_eq!(orient(p, q, r), robust(p, q, r));
+        }
+    }
 }
