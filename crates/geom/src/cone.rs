@@ -116,8 +116,19 @@ impl Cone {
     /// Builds the cone from the blocked wedges of every polygon whose boundary passes through
     /// `apex` (the apex itself is known not to be strictly inside any other polygon).
     pub(crate) fn from_wedges(apex: Coord<f64>, wedges: &[Wedge]) -> Self {
-        if wedges.is_empty() {
-            return Cone::open(apex);
+        match wedges {
+            [] => return Cone::open(apex),
+            // One wedge (a plain corner): its two rays in order, the sector between them from
+            // `from` blocked, or one ray (a zero-angle spike) and all blocked, as below.
+            [w] => {
+                let kind = match angle_cmp(apex, w.from, w.to) {
+                    Ordering::Equal => return Cone::blocked(apex),
+                    Ordering::Less => ConeKind::Few { n: 2, rays: [w.from, w.to], free: [false, true] },
+                    Ordering::Greater => ConeKind::Few { n: 2, rays: [w.to, w.from], free: [true, false] },
+                };
+                return Cone { apex, kind };
+            }
+            _ => {}
         }
         let mut rays: Vec<Coord<f64>> = wedges.iter().flat_map(|w| [w.from, w.to]).collect();
         rays.sort_by(|a, b| angle_cmp(apex, *a, *b));
@@ -187,6 +198,25 @@ impl Cone {
     /// in by (what a path through the apex needs; the segment test checks this at every vertex
     /// a segment passes).
     pub fn passes_straight(&self, t: Coord<f64>) -> bool {
+        if let ConeKind::Few { n: 2, rays, free } = &self.kind
+            && free[0] != free[1]
+        {
+            // One blocked open sector, from ray `u` counter-clockwise to ray `w` (a plain
+            // corner, or a point on an edge): the line passes when neither way along it lies
+            // strictly inside that sector.
+            let (u, w) = if free[0] { (rays[1], rays[0]) } else { (rays[0], rays[1]) };
+            let apex = self.apex;
+            let (a, b) = (orient(apex, u, t), orient(apex, t, w));
+            return match orient(apex, u, w) {
+                // Less than a half-turn: inside towards `t` when `a` and `b` are both positive,
+                // away from it when both are negative.
+                1 => a * b <= 0,
+                // A half-turn (an edge's side): only along the edge's line.
+                0 => a == 0,
+                // More than a half-turn: the free sector is narrower than a line needs.
+                _ => false,
+            };
+        }
         match (self.free_sector(t), self.free_sector_away(t)) {
             (Some(a), Some(b)) => a == b,
             _ => false,

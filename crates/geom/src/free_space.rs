@@ -219,12 +219,17 @@ fn region_trees(edges: &[BlockedEdge], region_edges: &[u32]) -> Vec<(u32, Packed
             k > SMALL_REGION as usize && k <= half
         })
         .collect();
-    big.into_par_iter()
-        .map(|r| {
-            let own = &edges[region_edges[r as usize] as usize..region_edges[r as usize + 1] as usize];
-            (r, PackedTree::new(&own.iter().map(edge_box).collect::<Vec<_>>()))
-        })
-        .collect()
+    let tree_of = |r: u32| {
+        let own = &edges[region_edges[r as usize] as usize..region_edges[r as usize + 1] as usize];
+        (r, PackedTree::new(&own.iter().map(edge_box).collect::<Vec<_>>()))
+    };
+    // On this thread for a small space, as every other step of its preparation: the parallel
+    // iterator started rayon's pool on arena for no tree at all.
+    if edges.len() < PARALLEL_MIN_VERTICES {
+        big.into_iter().map(tree_of).collect()
+    } else {
+        big.into_par_iter().map(tree_of).collect()
+    }
 }
 
 /// The shortest way out of the box `(lo, hi)` from `x` inside it: `+x`, `+y`, `-x` or `-y`
@@ -552,7 +557,7 @@ impl FreeSpace {
         };
         // In parallel: each cone may cast a ray (deterministic, `collect` keeps the order).
         // A small space is done on this thread ([`PARALLEL_MIN_VERTICES`]).
-        let cone = |i: usize| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges.of(i).to_vec());
+        let cone = |i: usize| fs.cone_with_corners(fs.vertices[i], fs.corner_wedges.of(i));
         let n = fs.vertices.len();
         let (cones, other) = if n < PARALLEL_MIN_VERTICES {
             ((0..n).map(cone).collect(), alongside(&fs.vertices, &fs.edges, fs.bbox))
@@ -604,18 +609,28 @@ impl FreeSpace {
                 return Cone::blocked(x);
             }
         }
-        self.cone_with_corners(x, wedges)
+        self.cone_with_corners(x, &wedges)
     }
 
     /// The cone at `x`, given the corner wedges of rings that have a vertex at `x`.
-    fn cone_with_corners(&self, x: Coord<f64>, mut wedges: Vec<(Wedge, u32)>) -> Cone {
+    fn cone_with_corners(&self, x: Coord<f64>, corners: &[(Wedge, u32)]) -> Cone {
         // Edges that pass through x in their interior block a half-plane each.
+        let mut through: Vec<(Wedge, u32)> = Vec::new();
         for i in self.tree.intersecting([x.x, x.y, x.x, x.y]) {
             let e = &self.edges[i as usize];
             if on_open_segment(e.a, e.b, x) {
-                wedges.push((Wedge { from: e.b, to: e.a }, e.region));
+                through.push((Wedge { from: e.b, to: e.a }, e.region));
             }
         }
+        if let ([(wedge, region)], []) = (corners, &through[..]) {
+            // A plain corner of one ring (nearly every vertex): no list to build.
+            return if self.strictly_blocked(x, &[*region]) {
+                Cone::blocked(x)
+            } else {
+                Cone::from_wedges(x, &[*wedge])
+            };
+        }
+        let wedges: Vec<(Wedge, u32)> = corners.iter().chain(&through).copied().collect();
         let mut touching: Vec<u32> = wedges.iter().map(|w| w.1).collect();
         touching.sort_unstable();
         touching.dedup();
@@ -720,7 +735,7 @@ impl FreeSpace {
                 return self.cones[e.a_id as usize].clone();
             }
         }
-        self.cone_with_corners(x, Vec::new())
+        self.cone_with_corners(x, &[])
     }
 
     /// `x` is in the closed free space and a path can start or end there.
