@@ -260,33 +260,38 @@ fn order_along_curve(points: &[[f64; 2]], counts: &[bool]) -> Vec<u32> {
         .fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), (p, _)| {
             ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
         });
+    // A curve of `levels` levels (4^levels cells, about 64 per point and at most 2^32): the
+    // order of its cells is the finest curve's order of them, so a small set takes fewer
+    // steps per key for the same order up to ties, which go by index.
+    let levels = (points.len().max(1).ilog2() / 2 + 3).min(16);
+    let top = f64::from((1u32 << levels) - 1);
     let scale = |v: f64, k: usize| {
         let w = hi[k] - lo[k];
-        if w > 0.0 { ((v - lo[k]) / w * 65535.0).clamp(0.0, 65535.0) as u32 } else { 0 }
+        if w > 0.0 { ((v - lo[k]) / w * top).clamp(0.0, top) as u32 } else { 0 }
     };
     let mut keys: Vec<u64> = points
         .iter()
         .enumerate()
-        .map(|(i, p)| u64::from(hilbert(scale(p[0], 0), scale(p[1], 1))) << 32 | i as u64)
+        .map(|(i, p)| u64::from(hilbert(scale(p[0], 0), scale(p[1], 1), levels)) << 32 | i as u64)
         .collect();
     keys.sort_unstable();
     keys.into_iter().map(|k| k as u32).collect()
 }
 
-/// The position of `(x, y)` (each below 2^16) along a Hilbert curve through the 2^16 x 2^16
-/// grid.
-fn hilbert(mut x: u32, mut y: u32) -> u32 {
-    const N: u32 = 1 << 16;
+/// The position of `(x, y)` (each below 2^levels) along a Hilbert curve through the
+/// 2^levels x 2^levels grid.
+fn hilbert(mut x: u32, mut y: u32, levels: u32) -> u32 {
+    let n = 1u32 << levels;
     let mut d = 0u32;
-    let mut s = N / 2;
+    let mut s = n / 2;
     while s > 0 {
         let rx = u32::from(x & s > 0);
         let ry = u32::from(y & s > 0);
         d = d.wrapping_add(s.wrapping_mul(s).wrapping_mul((3 * rx) ^ ry));
         if ry == 0 {
             if rx == 1 {
-                x = N - 1 - x;
-                y = N - 1 - y;
+                x = n - 1 - x;
+                y = n - 1 - y;
             }
             std::mem::swap(&mut x, &mut y);
         }
