@@ -608,7 +608,17 @@ fn obstacle_table(
         let runs = if name == "random1448-20" { 1 } else { 3 };
         for _ in 0..runs {
             let mut cmd = Command::new(bin.join("viaplan-bench"));
-            cmd.arg(path).args(["--spread", "40", "--repeat", if big { "1" } else { "3" }, "--query-repeat", rounds]);
+            // As many preparations as polyanya's rounds (its median is over them all): the
+            // first preparations of a process run cold (arena's first of 30 took twice the
+            // median), so a median of 3 against polyanya's of 30 was not a like comparison.
+            let preps = if big {
+                "1"
+            } else if small {
+                rounds
+            } else {
+                "3"
+            };
+            cmd.arg(path).args(["--spread", "40", "--repeat", preps, "--query-repeat", rounds]);
             v = faster(v, viaplan_bench(cmd)?, |x| num(x, "query_median_s"));
             if let Some(peer) = peer {
                 let out = tmp.join(format!("{}.polyanya.json", name.replace(' ', "-")));

@@ -30,8 +30,9 @@
 //! seed) from the road points, each moved 3 units off its road.
 //!
 //! Prepares the obstacle planner `R` times (median), times every query `R` times (median per
-//! query), and prints one JSON object: sizes, preprocessing seconds, median and p95 query
-//! seconds, peak resident memory and the lengths. Run it in release, one map per process (the
+//! query), and prints one JSON object: sizes, preprocessing seconds (the median, and every
+//! run's as `"preprocess_s_all"`), median and p95 query seconds, peak resident memory and the
+//! lengths. Run it in release, one map per process (the
 //! peak memory is the process's). `cargo xtask bench` runs it on the fixtures.
 
 use anyhow::{Context, Result, bail};
@@ -215,6 +216,7 @@ fn main() -> Result<()> {
         "edges": planner.scene().graph.map(|g| g.edge_count()),
         "ok": lengths.iter().filter(|l| l.is_some()).count(),
         "queries": map.queries.len(),
+        "preprocess_s_all": prep.clone(),
         "preprocess_s": median(&mut prep),
         "query_median_s": median(&mut per_query.clone()),
         "query_p95_s": p95(&mut per_query),
