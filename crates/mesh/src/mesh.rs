@@ -1,6 +1,7 @@
 //! The triangulation itself: spade's constrained Delaunay triangulation of every vertex of a
-//! free space, with the obstacle and boundary edges as constraints, flattened into arrays the
-//! visibility expansion and point location walk (spade's own structure is dropped once built).
+//! free space, with the obstacle and boundary edges as constraints (of integer coordinates
+//! sheared, see [`Triangulation::new`]), flattened into arrays the visibility expansion and point
+//! location walk (spade's own structure is dropped once built).
 
 use crate::MeshError;
 use geo::Coord;
@@ -225,7 +226,7 @@ impl Hints {
 }
 
 /// The constrained Delaunay triangulation of a free space's vertices and edges (spade's bulk
-/// load, on one thread), before its faces are classified: [`FreeMesh::from_triangulation`]
+/// load, on one thread; of the sheared points where the coordinates are integers), before its faces are classified: [`FreeMesh::from_triangulation`]
 /// makes the mesh of it. Apart so that it can be built while the free space's cones are.
 pub struct Triangulation {
     pos: Vec<Coord<f64>>,
@@ -242,6 +243,14 @@ impl std::fmt::Debug for Triangulation {
             .field("left_out", &self.conflicts.len())
             .finish()
     }
+}
+
+/// The shear of a triangulation of integer coordinates ([`Triangulation::new`]).
+const SHEAR: f64 = 1.0 / 1_048_576.0;
+
+/// `v` is an integer of magnitude at most 2^25 (then `x + y * SHEAR` is exact).
+fn small_integer(v: f64) -> bool {
+    v.abs() <= 33_554_432.0 && f64::from(v as i32) == v
 }
 
 impl Triangulation {
@@ -273,7 +282,16 @@ impl Triangulation {
                 }
             }
         }
-        let vertices: Vec<MeshVertex> = pos.iter().map(|p| MeshVertex { pos: Point2::new(p.x, p.y) }).collect();
+        // Integer coordinates (grid maps) are triangulated sheared, `x + y / 2^20` for `x`:
+        // exact there (at most 46 bits), and of determinant one, so every orientation, and so
+        // every triangle, constraint and crossing, is the original's; only the Delaunay choice
+        // between equal diagonals differs. A lattice is full of cocircular quadruples (every
+        // rectangle), each an adaptive in-circle test in spade (arena: 31 of them a preparation,
+        // 11% of its instructions); a sheared lattice has no rectangles.
+        let shear = pos.iter().all(|p| small_integer(p.x) && small_integer(p.y));
+        let spade_pos =
+            |p: &Coord<f64>| if shear { Point2::new(p.x + p.y * SHEAR, p.y) } else { Point2::new(p.x, p.y) };
+        let vertices: Vec<MeshVertex> = pos.iter().map(|p| MeshVertex { pos: spade_pos(p) }).collect();
         let mut edges: Vec<[usize; 2]> = edges
             .iter()
             .filter(|e| e.a_id != e.b_id)
@@ -294,8 +312,7 @@ impl Triangulation {
             });
         }
         for v in cdt.vertices() {
-            let p = v.position();
-            if pos[v.fix().index()] != (Coord { x: p.x, y: p.y }) {
+            if v.position() != spade_pos(&pos[v.fix().index()]) {
                 return Err(MeshError::Triangulation { reason: format!("vertex {} moved", v.fix().index()) });
             }
         }
