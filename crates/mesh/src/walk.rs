@@ -44,46 +44,97 @@ impl FreeMesh {
             _ => return None,
         };
         let mut all_free = true;
+        // The first face: `a` anywhere in it.
+        match self.faces[f as usize].kind {
+            FaceKind::Blocked => return Some(false),
+            FaceKind::Mixed => all_free = false,
+            FaceKind::Free => {}
+        }
+        let t = self.faces[f as usize].tri;
+        let p = [self.pos[t[0] as usize], self.pos[t[1] as usize], self.pos[t[2] as usize]];
+        // The edge opposite vertex k runs from p[k + 1] to p[k + 2]; the inside is on its
+        // left. `b` beyond an edge's line: the segment leaves the face through that edge or
+        // through a vertex.
+        let beyond: [bool; 3] = std::array::from_fn(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) < 0);
+        if !beyond.iter().any(|&x| x) {
+            // `b` is in this closed face: clear strictly inside a free face, or at one of its
+            // corners (the segment reaches it through the open face).
+            let inside = (0..3).all(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) > 0);
+            let corner = p.contains(&b);
+            return ((inside || corner) && all_free && self.faces[f as usize].kind == FaceKind::Free).then_some(true);
+        }
+        // The side of the line a-b each vertex lies on.
+        let side: [i8; 3] = std::array::from_fn(|k| orient(a, b, p[k]));
+        // The exit: an edge with `b` beyond it whose ends lie strictly on either side of the
+        // segment's line (right end to the right, left end to the left, seen from a).
+        let Some(mut k) = (0..3).find(|&k| beyond[k] && side[(k + 1) % 3] < 0 && side[(k + 2) % 3] > 0) else {
+            // Through a vertex (or along an edge): the exact test decides.
+            return None;
+        };
+        // Then face by face, entered across the inside of the edge from `u` (right of the
+        // line) to `v` (left), with `b` strictly beyond it: the far vertex `w` alone is new,
+        // its side of the line names the edge the segment leaves by, and `b` is in the face
+        // unless it lies beyond that edge.
+        let (mut u, mut v) = (t[(k + 1) % 3], t[(k + 2) % 3]);
         for _ in 0..self.faces.len() + 1 {
-            match self.faces[f as usize].kind {
-                FaceKind::Blocked => return Some(false),
-                FaceKind::Mixed => all_free = false,
-                FaceKind::Free => {}
-            }
-            let t = self.faces[f as usize].tri;
-            let p = [self.pos[t[0] as usize], self.pos[t[1] as usize], self.pos[t[2] as usize]];
-            // The edge opposite vertex k runs from p[k + 1] to p[k + 2]; the inside is on its
-            // left. `b` beyond an edge's line: the segment leaves the face through that edge
-            // or through a vertex.
-            let beyond: [bool; 3] = std::array::from_fn(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) < 0);
-            if !beyond.iter().any(|&x| x) {
-                // `b` is in this closed face: clear strictly inside a free face, or at one of
-                // its corners (the segment reaches it through the open face: it entered across
-                // the inside of an edge whose ends lie off its line, so not at them).
-                let inside = (0..3).all(|k| orient(p[(k + 1) % 3], p[(k + 2) % 3], b) > 0);
-                let corner = p.contains(&b);
-                return ((inside || corner) && all_free && self.faces[f as usize].kind == FaceKind::Free)
-                    .then_some(true);
-            }
-            // The side of the line a-b each vertex lies on.
-            let side: [i8; 3] = std::array::from_fn(|k| orient(a, b, p[k]));
-            // The exit: an edge with `b` beyond it whose ends lie strictly on either side of
-            // the segment's line (right end to the right, left end to the left, seen from a).
-            let exit = (0..3).find(|&k| beyond[k] && side[(k + 1) % 3] < 0 && side[(k + 2) % 3] > 0);
-            let Some(k) = exit else {
-                // Through a vertex (or along an edge): the exact test decides.
-                return None;
-            };
-            if self.faces[f as usize].wall(k) {
+            let here = &self.faces[f as usize];
+            if here.wall(k) {
                 // Across the inside of an obstacle or boundary edge, from this face's side to
                 // the other: into an obstacle or out of the work space.
                 return Some(false);
             }
-            let g = self.faces[f as usize].nbr[k];
+            let g = here.nbr[k];
             if g == NONE {
                 return None;
             }
             f = g;
+            let face = &self.faces[f as usize];
+            match face.kind {
+                FaceKind::Blocked => return Some(false),
+                FaceKind::Mixed => all_free = false,
+                FaceKind::Free => {}
+            }
+            let tg = face.tri;
+            let iw = (0..3).find(|&i| tg[i] != u && tg[i] != v).unwrap_or(0);
+            let w = tg[iw];
+            let (pu, pv, pw) = (self.pos[u as usize], self.pos[v as usize], self.pos[w as usize]);
+            let done = |strictly_inside: bool, corner: bool| {
+                ((strictly_inside || corner) && all_free && face.kind == FaceKind::Free).then_some(true)
+            };
+            // This face runs counter-clockwise v -> u -> w; `b` lies strictly inside its edge
+            // from `v` to `u`.
+            match orient(a, b, pw) {
+                ..0 => {
+                    // Out across w -> v (opposite u), unless `b` comes first; the line misses
+                    // the edge u -> w (both ends to its right).
+                    match orient(pw, pv, b) {
+                        ..0 => {}
+                        0 => return None,
+                        1.. => return done(true, false),
+                    }
+                    k = (0..3).find(|&i| tg[i] == u).unwrap_or(0);
+                    u = w;
+                }
+                1.. => {
+                    // Out across u -> w (opposite v), likewise.
+                    match orient(pu, pw, b) {
+                        ..0 => {}
+                        0 => return None,
+                        1.. => return done(true, false),
+                    }
+                    k = (0..3).find(|&i| tg[i] == v).unwrap_or(0);
+                    v = w;
+                }
+                0 => {
+                    // The line runs through `w`: `b` before it, at it, or beyond it (then the
+                    // exact test decides).
+                    if b == pw {
+                        return done(false, true);
+                    }
+                    let inside = orient(pu, pw, b) > 0 && orient(pw, pv, b) > 0;
+                    return if inside { done(true, false) } else { None };
+                }
+            }
         }
         None
     }
