@@ -707,7 +707,7 @@ impl FreeMesh {
     fn faces_holding(&self, at: Option<&Located>) -> Vec<u32> {
         match at {
             Some(Located::Face(f)) => vec![*f],
-            Some(Located::Edge(faces)) => faces.clone(),
+            Some(Located::Edge(faces)) => faces.to_vec(),
             Some(Located::Vertex(v)) => self.fan(*v).to_vec(),
             None => Vec::new(),
         }

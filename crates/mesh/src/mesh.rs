@@ -565,7 +565,7 @@ impl FreeMesh {
         };
         match self.locate(p)? {
             Located::Face(f) => decided(f),
-            Located::Edge(faces) => match faces.as_slice() {
+            Located::Edge(faces) => match &faces[..] {
                 &[f, g] if self.faces[f as usize].kind == self.faces[g as usize].kind => {
                     let (_, wall) = self.shared_edge(f, g)?;
                     if wall { None } else { decided(f) }
@@ -613,7 +613,7 @@ impl FreeMesh {
         let kind = |f: u32| self.faces[f as usize].kind;
         match &spot.at {
             Some(Located::Face(f)) if kind(*f) == FaceKind::Free => Cone::open(x),
-            Some(Located::Edge(faces)) => match faces.as_slice() {
+            Some(Located::Edge(faces)) => match &faces[..] {
                 &[f, g] => {
                     let Some((k, wall)) = self.shared_edge(f, g) else { return fs.cone_at(x) };
                     match (kind(f), kind(g)) {
@@ -707,17 +707,20 @@ impl FreeMesh {
     /// Where `p`, in the closed face `f`, lies: inside it, on an edge, or at a vertex.
     fn where_in(&self, f: u32, p: Coord<f64>) -> Located {
         let t = self.faces[f as usize].tri;
-        let on: Vec<usize> = (0..3)
-            .filter(|&k| orient(self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize], p) == 0)
-            .collect();
-        match on.as_slice() {
-            [] => Located::Face(f),
-            [k] => {
-                let g = self.faces[f as usize].nbr[*k];
-                Located::Edge(if g == NONE { vec![f] } else { vec![f, g] })
-            }
+        let on: [bool; 3] = std::array::from_fn(|k| {
+            orient(self.pos[t[(k + 1) % 3] as usize], self.pos[t[(k + 2) % 3] as usize], p) == 0
+        });
+        match on {
+            [false, false, false] => Located::Face(f),
             // On two edges' lines: at the vertex they share.
-            [k1, k2, ..] => Located::Vertex(t[3 - k1 - k2]),
+            [true, true, _] => Located::Vertex(t[2]),
+            [true, false, true] => Located::Vertex(t[1]),
+            [false, true, true] => Located::Vertex(t[0]),
+            _ => {
+                let k = on.iter().position(|&o| o).unwrap_or(0);
+                let g = self.faces[f as usize].nbr[k];
+                Located::Edge(EdgeFaces { faces: [f, g], n: if g == NONE { 1 } else { 2 } })
+            }
         }
     }
 }
@@ -734,8 +737,23 @@ pub struct Spot {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Located {
     Face(u32),
-    Edge(Vec<u32>),
+    Edge(EdgeFaces),
     Vertex(u32),
+}
+
+/// The one or two faces on either side of the edge a point lies inside, kept inline (a query
+/// on a grid map starts on an edge as often as not).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct EdgeFaces {
+    faces: [u32; 2],
+    n: u8,
+}
+
+impl std::ops::Deref for EdgeFaces {
+    type Target = [u32];
+    fn deref(&self) -> &[u32] {
+        &self.faces[..usize::from(self.n)]
+    }
 }
 
 #[cfg(test)]
@@ -793,7 +811,8 @@ mod tests {
                 match mesh.locate(p) {
                     None => prop_assert!(want.is_empty(), "{:?} not found, in {:?}", p, want),
                     Some(Located::Face(f)) => prop_assert_eq!(want, vec![f]),
-                    Some(Located::Edge(mut faces)) => {
+                    Some(Located::Edge(faces)) => {
+                        let mut faces = faces.to_vec();
                         faces.sort_unstable();
                         want.sort_unstable();
                         prop_assert_eq!(faces, want);
