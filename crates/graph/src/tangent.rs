@@ -18,7 +18,7 @@ impl PathNode {
     /// assert!(corner.tangent(coord! {x: 3., y: 0.}));   // grazes the corner
     /// assert!(!corner.tangent(coord! {x: 3., y: 3.}));  // the line would cut the square
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn tangent(&self, t: Coord<f64>) -> bool {
         if t == self.pos {
             return false;
