@@ -39,6 +39,28 @@ pub(crate) trait EdgeSource {
     fn node_bound(&self) -> usize;
     /// Appends the edges out of `node` to `out`.
     fn edges_from(&self, node: u32, out: &mut Vec<Self::Edge>);
+    /// The edges out of `node` when they are kept as a list already (the start's view, found
+    /// once a query): the search reads them there instead of from a copy.
+    fn kept_edges(&self, _node: u32) -> Option<&[Self::Edge]> {
+        None
+    }
+}
+
+/// The edges out of a node of a [`QueryView`]: a list made for them, or one kept.
+pub(crate) enum ViewEdges<'a, E> {
+    Made(std::vec::IntoIter<E>),
+    Kept(std::iter::Copied<std::slice::Iter<'a, E>>),
+}
+
+impl<E: Copy> Iterator for ViewEdges<'_, E> {
+    type Item = E;
+    #[inline]
+    fn next(&mut self) -> Option<E> {
+        match self {
+            ViewEdges::Made(it) => it.next(),
+            ViewEdges::Kept(it) => it.next(),
+        }
+    }
 }
 
 /// A petgraph view over an [`EdgeSource`].
@@ -78,19 +100,22 @@ impl<S: EdgeSource> NodeIndexable for QueryView<'_, S> {
     }
 }
 
-impl<S: EdgeSource> IntoEdges for QueryView<'_, S> {
-    type Edges = std::vec::IntoIter<S::Edge>;
+impl<'a, S: EdgeSource> IntoEdges for QueryView<'a, S> {
+    type Edges = ViewEdges<'a, S::Edge>;
     fn edges(self, a: u32) -> Self::Edges {
+        if let Some(kept) = self.source.kept_edges(a) {
+            return ViewEdges::Kept(kept.iter().copied());
+        }
         // Room for a node's usual edges and a query's own after them, so that appending the
         // goal's edge to a node's graph edges does not grow the list again.
         let mut v = Vec::with_capacity(32);
         self.source.edges_from(a, &mut v);
-        v.into_iter()
+        ViewEdges::Made(v.into_iter())
     }
 }
 
-impl<S: EdgeSource> IntoNeighbors for QueryView<'_, S> {
-    type Neighbors = std::iter::Map<std::vec::IntoIter<S::Edge>, fn(S::Edge) -> u32>;
+impl<'a, S: EdgeSource> IntoNeighbors for QueryView<'a, S> {
+    type Neighbors = std::iter::Map<ViewEdges<'a, S::Edge>, fn(S::Edge) -> u32>;
     fn neighbors(self, a: u32) -> Self::Neighbors {
         self.edges(a).map(|e| e.target())
     }
