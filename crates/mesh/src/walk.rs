@@ -8,7 +8,7 @@
 
 use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
 use geo::Coord;
-use viaplan_geom::orient;
+use viaplan_geom::{FreeSpace, orient};
 
 impl FreeMesh {
     /// Whether the segment from `a` to `b` lies in the closed free space, when the walk through
@@ -16,8 +16,10 @@ impl FreeMesh {
     /// (or an end lies inside a blocked face), `Some(true)` when `a` lies strictly inside a free
     /// face (or inside an edge, the segment entering a free face across it: an edge between
     /// two free faces, or a wall, as where a Moving AI query starts on an obstacle's side),
-    /// `b` strictly inside one or at a corner of one (a path node, say), and every face between
-    /// is free and entered across the inside of an edge, `None` otherwise (ask
+    /// `b` strictly inside one, at a corner of one (a path node, say) or, past the first face,
+    /// on the far side of one (an obstacle's side, as where a Moving AI query ends: the segment
+    /// reaches it through the open face), and every face between is free and entered across the
+    /// inside of an edge, `None` otherwise (ask
     /// `FreeSpace::segment_free`). Its cost follows the faces crossed: a segment that runs into
     /// a nearby wall is refused after a few.
     ///
@@ -37,6 +39,33 @@ impl FreeMesh {
 
     /// [`FreeMesh::walk_segment`] from a point already located.
     pub fn walk_segment_from(&self, from: &Spot, b: Coord<f64>) -> Option<bool> {
+        self.walk(None, from, b)
+    }
+
+    /// [`FreeMesh::walk_segment_from`] that also walks on through a vertex the segment passes
+    /// exactly (the collinear corners of a grid map), with `fs`, the free space this mesh
+    /// triangulates: the segment is blocked there when the vertex's cone does not let a
+    /// straight line through ([`viaplan_geom::Cone::passes_straight`]), and goes on into the
+    /// face beyond when it does (along an edge beyond it, the exact test decides).
+    ///
+    /// ```
+    /// use geo::{coord, polygon};
+    /// use viaplan_geom::FreeSpace;
+    /// use viaplan_mesh::FreeMesh;
+    /// let a = polygon![(x: 0., y: 0.), (x: 1., y: 0.), (x: 1., y: 1.), (x: 0., y: 1.)];
+    /// let b = polygon![(x: 3., y: 3.), (x: 4., y: 3.), (x: 4., y: 4.), (x: 3., y: 4.)];
+    /// let fs = FreeSpace::new(&[a, b], None);
+    /// let mesh = FreeMesh::new(&fs).unwrap();
+    /// // Grazing the corner (1, 1), which a straight line passes.
+    /// let (p, q) = (coord! { x: -1.5, y: 3.5 }, coord! { x: 3.5, y: -1.5 });
+    /// assert_eq!(mesh.walk_segment(p, q), None);
+    /// assert_eq!(mesh.walk_segment_through(&fs, &mesh.spot(p), q), Some(true));
+    /// ```
+    pub fn walk_segment_through(&self, fs: &FreeSpace, from: &Spot, b: Coord<f64>) -> Option<bool> {
+        self.walk(Some(fs), from, b)
+    }
+
+    fn walk(&self, fs: Option<&FreeSpace>, from: &Spot, b: Coord<f64>) -> Option<bool> {
         let a = from.p;
         let mut f = match &from.at {
             Some(Located::Face(f)) => *f,
@@ -105,39 +134,99 @@ impl FreeMesh {
             // from `v` to `u`.
             match orient(a, b, pw) {
                 ..0 => {
-                    // Out across w -> v (opposite u), unless `b` comes first; the line misses
-                    // the edge u -> w (both ends to its right).
-                    match orient(pw, pv, b) {
-                        ..0 => {}
-                        0 => return None,
-                        1.. => return done(true, false),
+                    // Out across w -> v (opposite u), unless `b` comes first (on that edge,
+                    // it is reached through the open face); the line misses the edge u -> w
+                    // (both ends to its right).
+                    if orient(pw, pv, b) >= 0 {
+                        return done(true, false);
                     }
                     k = (0..3).find(|&i| tg[i] == u).unwrap_or(0);
                     u = w;
                 }
                 1.. => {
                     // Out across u -> w (opposite v), likewise.
-                    match orient(pu, pw, b) {
-                        ..0 => {}
-                        0 => return None,
-                        1.. => return done(true, false),
+                    if orient(pu, pw, b) >= 0 {
+                        return done(true, false);
                     }
                     k = (0..3).find(|&i| tg[i] == v).unwrap_or(0);
                     v = w;
                 }
                 0 => {
-                    // The line runs through `w`: `b` before it, at it, or beyond it (then the
-                    // exact test decides).
+                    // The line runs through `w`: `b` before it, at it, or beyond it.
                     if b == pw {
                         return done(false, true);
                     }
-                    let inside = orient(pu, pw, b) > 0 && orient(pw, pv, b) > 0;
-                    return if inside { done(true, false) } else { None };
+                    if orient(pu, pw, b) > 0 && orient(pw, pv, b) > 0 {
+                        return done(true, false);
+                    }
+                    let fs = fs?;
+                    match self.beyond_vertex(fs, w, a, b) {
+                        Beyond::Blocked => return Some(false),
+                        Beyond::Undecided => return None,
+                        Beyond::End(free) => return if free && all_free { Some(true) } else { None },
+                        Beyond::Face { face: g, k: kg, u: ug, v: vg, free } => {
+                            all_free &= free;
+                            (f, k, u, v) = (g, kg, ug, vg);
+                            continue;
+                        }
+                    }
                 }
             }
         }
         None
     }
+
+    /// Where the segment from `a` to `b`, through vertex `w` strictly between them, goes on
+    /// past `w`.
+    fn beyond_vertex(&self, fs: &FreeSpace, w: u32, a: Coord<f64>, b: Coord<f64>) -> Beyond {
+        if w >= self.n_free {
+            return Beyond::Undecided;
+        }
+        if !fs.vertex_cone(w as usize).passes_straight(a) {
+            // Into an obstacle, or squeezing between two that touch at `w`.
+            return Beyond::Blocked;
+        }
+        let pw = self.pos[w as usize];
+        for &g in self.fan(w) {
+            let t = self.faces[g as usize].tri;
+            let j = t.iter().position(|&x| x == w).unwrap_or(0);
+            let (x, y) = (t[(j + 1) % 3], t[(j + 2) % 3]);
+            let (px, py) = (self.pos[x as usize], self.pos[y as usize]);
+            // The way on, away from `a`, strictly between the face's sides at `w`: `x` then
+            // lies right of the line and `y` left of it.
+            let (sx, sy) = (orient(pw, px, a), orient(pw, a, py));
+            if sx > 0 || sy > 0 {
+                continue;
+            }
+            if sx == 0 || sy == 0 {
+                // Along an edge from `w`.
+                return Beyond::Undecided;
+            }
+            let free = match self.faces[g as usize].kind {
+                FaceKind::Blocked => return Beyond::Blocked,
+                FaceKind::Mixed => false,
+                FaceKind::Free => true,
+            };
+            return match orient(px, py, b) {
+                0.. => Beyond::End(free),
+                ..0 => Beyond::Face { face: g, k: j, u: x, v: y, free },
+            };
+        }
+        Beyond::Undecided
+    }
+}
+
+/// The segment's way on past a vertex it runs through ([`FreeMesh::walk_segment_through`]).
+enum Beyond {
+    /// It enters an obstacle there.
+    Blocked,
+    /// Left to the exact test.
+    Undecided,
+    /// It ends in the face beyond (free or not), strictly inside it or on its far edge.
+    End(bool),
+    /// It leaves the face beyond, `face`, across the inside of its edge opposite corner `k`,
+    /// from `u` (right of the line) to `v`; `free`: that face is free.
+    Face { face: u32, k: usize, u: u32, v: u32, free: bool },
 }
 
 impl FreeMesh {

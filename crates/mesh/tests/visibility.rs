@@ -411,10 +411,18 @@ proptest! {
         let mut decided = 0;
         for (i, &a) in pts.iter().enumerate() {
             for &b in &pts[i + 1..] {
-                let Some(walk) = mesh.walk_segment(a, b) else { continue };
-                decided += 1;
                 let (ca, cb) = (fs.cone_at(a), fs.cone_at(b));
                 let exact = ca.is_free() && cb.is_free() && fs.segment_free(a, &ca, b, &cb);
+                // Walked on through the vertices on the segment too: decides at least as
+                // often, and agrees.
+                let walk = mesh.walk_segment(a, b);
+                let through = mesh.walk_segment_through(&fs, &mesh.spot(a), b);
+                if let Some(through) = through {
+                    prop_assert_eq!(through, exact, "through, {:?} to {:?}", a, b);
+                }
+                let Some(walk) = walk else { continue };
+                prop_assert_eq!(Some(walk), through, "{:?} to {:?}", a, b);
+                decided += 1;
                 prop_assert_eq!(walk, exact, "{:?} to {:?}", a, b);
             }
         }

@@ -541,11 +541,12 @@ impl ObstaclePlanner {
 
     /// [`ObstaclePlanner::clear`], with `a` located in the mesh already when `at` is given.
     fn clear_from(&self, a: Coord<f64>, at: Option<&Spot>, b: Coord<f64>) -> bool {
+        let fs = self.free();
         let walked = self.mesh.as_ref().and_then(|mesh| match at {
-            Some(at) => mesh.walk_segment_from(at, b),
-            None => mesh.walk_segment(a, b),
+            Some(at) => mesh.walk_segment_through(fs, at, b),
+            None => mesh.walk_segment_through(fs, &mesh.spot(a), b),
         });
-        walked.unwrap_or_else(|| self.free().segment_clear(a, b))
+        walked.unwrap_or_else(|| fs.segment_clear(a, b))
     }
 
     /// Plans `query` with the query-local convex obstacles of `overlay` added: their corners
@@ -1296,6 +1297,10 @@ impl EdgeSource for ObstacleQuery<'_> {
 
     fn node_bound(&self) -> usize {
         self.p.nodes.len() + 2 + self.extra.len() + if self.frontier.borrow().is_some() { MAX_RESTS } else { 0 }
+    }
+
+    fn kept_edges(&self, v: u32) -> Option<&[ViewEdge]> {
+        (v == self.p.nodes.len() as u32).then(|| self.start_edges())
     }
 
     fn edges_from(&self, v: u32, out: &mut Vec<ViewEdge>) {

@@ -775,7 +775,8 @@ impl RoadsPlanner {
         j: Coord<f64>,
         exact: impl FnOnce(&Cone) -> bool,
     ) -> bool {
-        if let Some(clear) = self.mesh.as_ref().zip(at).and_then(|(m, at)| m.walk_segment_from(at, j)) {
+        let fs = &self.cspace.free;
+        if let Some(clear) = self.mesh.as_ref().zip(at).and_then(|(m, at)| m.walk_segment_through(fs, at, j)) {
             return clear;
         }
         let cj = self.join_cone(j);
@@ -784,7 +785,7 @@ impl RoadsPlanner {
 
     /// Whether the off-road leg from the join point `j` to `g` (of cone `cg`) is clear.
     pub(crate) fn leg_to_clear(&self, j: Coord<f64>, g: Coord<f64>, cg: &Cone) -> bool {
-        if let Some(clear) = self.mesh.as_ref().and_then(|m| m.walk_segment(j, g)) {
+        if let Some(clear) = self.mesh.as_ref().and_then(|m| m.walk_segment_through(&self.cspace.free, &m.spot(j), g)) {
             return clear;
         }
         let cj = self.join_cone(j);
