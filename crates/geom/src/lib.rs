@@ -27,5 +27,5 @@ pub use grow::{ConfigSpace, MITER_LIMIT, dilate_boundary, grow_obstacle};
 pub use maneuver::{MAX_PIECES, Maneuver, Piece, Pose, Steer};
 pub use measure::{closest_on_segment, dist, signed_area2};
 pub use packed_tree::{Box2, Nearest, PackedTree, Search, TreeChild, TreeNode, hilbert_order};
-pub use predicates::{SegmentContact, on_open_segment, orient, segment_contact};
+pub use predicates::{SegmentContact, on_open_segment, orient, segment_contact, small_integer};
 pub use reeds_shepp::reeds_shepp;

@@ -73,9 +73,16 @@ fn orient_near_zero(p: Coord<f64>, q: Coord<f64>, r: Coord<f64>, det: f64) -> i8
 /// with `EPSILON` half an ulp of one).
 const CCW_ERRBOUND_A: f64 = (3.0 + 16.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
 
-/// `v` is an integer of magnitude at most 2^25.
+/// `v` is an integer of magnitude at most 2^25: differences of two such are exact, and so are
+/// products of two such differences ([`orient`]'s shortcut; the mesh's shear of grid maps).
+///
+/// ```
+/// use viaplan_geom::small_integer;
+/// assert!(small_integer(-33_554_432.0) && small_integer(7.0));
+/// assert!(!small_integer(0.5) && !small_integer(33_554_433.0) && !small_integer(f64::NAN));
+/// ```
 #[inline]
-fn small_integer(v: f64) -> bool {
+pub fn small_integer(v: f64) -> bool {
     v.abs() <= 33_554_432.0 && f64::from(v as i32) == v
 }
 

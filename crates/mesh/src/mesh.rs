@@ -8,7 +8,7 @@ use geo::Coord;
 use geo::Rect;
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, HasPosition, Point2, Triangulation as _};
-use viaplan_geom::{BlockedEdge, FreeSpace, PARALLEL_MIN_VERTICES, orient};
+use viaplan_geom::{BlockedEdge, FreeSpace, PARALLEL_MIN_VERTICES, orient, small_integer};
 
 /// No face (the outside of the convex hull), no vertex.
 pub(crate) const NONE: u32 = u32::MAX;
@@ -245,13 +245,9 @@ impl std::fmt::Debug for Triangulation {
     }
 }
 
-/// The shear of a triangulation of integer coordinates ([`Triangulation::new`]).
+/// The shear of a triangulation of integer coordinates ([`Triangulation::new`]): with
+/// coordinates up to 2^25 ([`small_integer`]), `x + y * SHEAR` takes at most 46 bits, exact.
 const SHEAR: f64 = 1.0 / 1_048_576.0;
-
-/// `v` is an integer of magnitude at most 2^25 (then `x + y * SHEAR` is exact).
-fn small_integer(v: f64) -> bool {
-    v.abs() <= 33_554_432.0 && f64::from(v as i32) == v
-}
 
 impl Triangulation {
     /// Triangulates `verts` (a free space's vertices, in its order) with `edges` as

@@ -1,9 +1,10 @@
 //! A segment walked straight through the triangulation: from the face of one end, across the
 //! edges the segment crosses, to the face of the other. Crossing an obstacle or boundary edge
 //! properly (through its inside, from one side to the other) proves the segment blocked; running
-//! through free faces only, crossing every edge strictly, proves it clear. Anything in between
-//! (an end at a vertex or on an edge with no free face on the segment's side, a vertex on the
-//! segment, a face of overlapping obstacles) is
+//! through free faces only, crossing every edge strictly (or, with the free space's cones,
+//! passing a vertex on the segment where a straight line can), proves it clear. Anything in
+//! between (an end at a vertex or on an edge with no free face on the segment's side, a vertex
+//! on the segment without the cones, a run along an edge, a face of overlapping obstacles) is
 //! left to the exact segment test. Every decision is an exact orientation test.
 
 use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
@@ -65,6 +66,7 @@ impl FreeMesh {
         self.walk(Some(fs), from, b)
     }
 
+    /// The walk, on through the vertices on the segment when `fs` is given.
     fn walk(&self, fs: Option<&FreeSpace>, from: &Spot, b: Coord<f64>) -> Option<bool> {
         let a = from.p;
         let mut f = match &from.at {
