@@ -11,7 +11,7 @@
 //! (`Cone::passes_straight`), which is checked as the walk goes: a vertex that does not ends the
 //! ray, and the others come out with a proof of visibility and need no segment test.
 
-use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
+use crate::mesh::{FaceKind, FreeMesh, Located, NONE, RayBeyond, Spot};
 use geo::Coord;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
@@ -327,80 +327,70 @@ impl<'m, F: Emit> Expansion<'m, F> {
             }
             let po = m.pos[o as usize];
             // The face the ray enters beyond `o`, or the edge it runs along.
-            for &f in m.fan(o) {
-                let t = m.faces[f as usize].tri;
-                let j = t.iter().position(|&x| x == o).unwrap_or(0);
-                let (a, b) = (t[(j + 1) % 3], t[(j + 2) % 3]);
-                let (pa, pb) = (m.pos[a as usize], m.pos[b as usize]);
-                let (sa, sb) = (orient(po, pa, p), orient(po, p, pb));
-                if sa > 0 || sb > 0 {
-                    continue;
+            let Some(RayBeyond { face: f, j, a, b, along_a, along_b }) = m.ray_beyond(o, p) else { return };
+            if along_a || along_b {
+                // Along the edge to `a` (or `b`): no vertex lies between, and it is clear when
+                // a free face borders it (else an edge left out may cross it).
+                let (next, k) = if along_a { (a, (j + 2) % 3) } else { (b, (j + 1) % 3) };
+                let here = &m.faces[f as usize];
+                let other = here.nbr[k];
+                let free_side =
+                    here.kind == FaceKind::Free || (other != NONE && m.faces[other as usize].kind == FaceKind::Free);
+                // The edge bounds `f`: every point along it is in that face's closure.
+                self.walk_face(f);
+                clear = clear && free_side;
+                self.report(next, clear);
+                o = next;
+                continue 'vertex;
+            }
+            match m.faces[f as usize].kind {
+                FaceKind::Blocked => return,
+                FaceKind::Mixed => clear = false,
+                FaceKind::Free => {}
+            }
+            self.walk_face(f);
+            // Strictly inside the face: cross its far edge and walk on through faces.
+            let (mut face, mut k, mut x, mut y) = (f, j, a, b);
+            loop {
+                let here = &m.faces[face as usize];
+                if here.wall(k) || self.out_of_reach(x, y) {
+                    return;
                 }
-                if sa == 0 || sb == 0 {
-                    // Along the edge to `a` (or `b`): no vertex lies between, and it is clear
-                    // when a free face borders it (else an edge left out may cross it).
-                    let (next, k) = if sa == 0 { (a, (j + 2) % 3) } else { (b, (j + 1) % 3) };
-                    let here = &m.faces[f as usize];
-                    let other = here.nbr[k];
-                    let free_side = here.kind == FaceKind::Free
-                        || (other != NONE && m.faces[other as usize].kind == FaceKind::Free);
-                    // The edge bounds `f`: every point along it is in that face's closure.
-                    self.walk_face(f);
-                    clear = clear && free_side;
-                    self.report(next, clear);
-                    o = next;
-                    continue 'vertex;
+                let g = here.nbr[k];
+                if g == NONE {
+                    return;
                 }
-                match m.faces[f as usize].kind {
+                match m.faces[g as usize].kind {
                     FaceKind::Blocked => return,
                     FaceKind::Mixed => clear = false,
                     FaceKind::Free => {}
                 }
-                self.walk_face(f);
-                // Strictly inside the face: cross its far edge and walk on through faces.
-                let (mut face, mut k, mut x, mut y) = (f, j, a, b);
-                loop {
-                    let here = &m.faces[face as usize];
-                    if here.wall(k) || self.out_of_reach(x, y) {
-                        return;
-                    }
-                    let g = here.nbr[k];
-                    if g == NONE {
-                        return;
-                    }
-                    match m.faces[g as usize].kind {
-                        FaceKind::Blocked => return,
-                        FaceKind::Mixed => clear = false,
-                        FaceKind::Free => {}
-                    }
-                    self.walk_face(g);
-                    let tg = m.faces[g as usize].tri;
-                    let (mut ix, mut iy, mut iw) = (0, 0, 0);
-                    for (i, &v) in tg.iter().enumerate() {
-                        if v == x {
-                            ix = i;
-                        } else if v == y {
-                            iy = i;
-                        } else {
-                            iw = i;
-                        }
-                    }
-                    let w = tg[iw];
-                    let sw = orient(p, po, m.pos[w as usize]);
-                    if sw == 0 {
-                        self.report(w, clear);
-                        o = w;
-                        continue 'vertex;
-                    }
-                    // The ray leaves through the edge joining `w` to the end on the other side.
-                    if sw == orient(p, po, m.pos[x as usize]) {
-                        (face, k, x) = (g, ix, w);
+                self.walk_face(g);
+                let tg = m.faces[g as usize].tri;
+                let (mut ix, mut iy, mut iw) = (0, 0, 0);
+                for (i, &v) in tg.iter().enumerate() {
+                    if v == x {
+                        ix = i;
+                    } else if v == y {
+                        iy = i;
                     } else {
-                        (face, k, y) = (g, iy, w);
+                        iw = i;
                     }
                 }
+                let w = tg[iw];
+                let sw = orient(p, po, m.pos[w as usize]);
+                if sw == 0 {
+                    self.report(w, clear);
+                    o = w;
+                    continue 'vertex;
+                }
+                // The ray leaves through the edge joining `w` to the end on the other side.
+                if sw == orient(p, po, m.pos[x as usize]) {
+                    (face, k, x) = (g, ix, w);
+                } else {
+                    (face, k, y) = (g, iy, w);
+                }
             }
-            return;
         }
     }
 

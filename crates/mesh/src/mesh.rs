@@ -653,6 +653,23 @@ impl FreeMesh {
         &self.fan[self.fan_off[v as usize] as usize..self.fan_off[v as usize + 1] as usize]
     }
 
+    /// Where the ray from `p` through mesh vertex `v` (`p != v`) goes on beyond `v`: the face
+    /// of `v`'s fan it enters, or whose side it runs along (exact orientation tests; `None`
+    /// when no face of the fan holds the direction, outside the frame).
+    #[inline]
+    pub(crate) fn ray_beyond(&self, v: u32, p: Coord<f64>) -> Option<RayBeyond> {
+        let pv = self.pos[v as usize];
+        self.fan(v).iter().find_map(|&face| {
+            let t = self.faces[face as usize].tri;
+            let j = t.iter().position(|&x| x == v).unwrap_or(0);
+            let (a, b) = (t[(j + 1) % 3], t[(j + 2) % 3]);
+            // The way on, away from `p`, between the face's sides at `v`: `a` then lies right
+            // of the ray and `b` left of it.
+            let (sa, sb) = (orient(pv, self.pos[a as usize], p), orient(pv, p, self.pos[b as usize]));
+            (sa <= 0 && sb <= 0).then_some(RayBeyond { face, j, a, b, along_a: sa == 0, along_b: sb == 0 })
+        })
+    }
+
     /// Where `p` lies: the faces that hold it (one, two on an edge, a fan at a vertex) and the
     /// mesh vertex it is, if any. `None` outside the frame.
     pub(crate) fn locate(&self, p: Coord<f64>) -> Option<Located> {
@@ -727,6 +744,19 @@ impl FreeMesh {
 pub struct Spot {
     pub(crate) p: Coord<f64>,
     pub(crate) at: Option<Located>,
+}
+
+/// The face a ray enters beyond a vertex ([`FreeMesh::ray_beyond`]): `face`, with the vertex
+/// at its corner `j` and its other corners `a` (right of the ray) and `b` (left); `along_a` or
+/// `along_b` when the ray runs along the face's side from the vertex to that corner instead of
+/// entering it.
+pub(crate) struct RayBeyond {
+    pub(crate) face: u32,
+    pub(crate) j: usize,
+    pub(crate) a: u32,
+    pub(crate) b: u32,
+    pub(crate) along_a: bool,
+    pub(crate) along_b: bool,
 }
 
 /// Where a point lies in the mesh.

@@ -7,7 +7,7 @@
 //! on the segment without the cones, a run along an edge, a face of overlapping obstacles) is
 //! left to the exact segment test. Every decision is an exact orientation test.
 
-use crate::mesh::{FaceKind, FreeMesh, Located, NONE, Spot};
+use crate::mesh::{FaceKind, FreeMesh, Located, NONE, RayBeyond, Spot};
 use geo::Coord;
 use viaplan_geom::{FreeSpace, orient};
 
@@ -188,33 +188,22 @@ impl FreeMesh {
             // Into an obstacle, or squeezing between two that touch at `w`.
             return Beyond::Blocked;
         }
-        let pw = self.pos[w as usize];
-        for &g in self.fan(w) {
-            let t = self.faces[g as usize].tri;
-            let j = t.iter().position(|&x| x == w).unwrap_or(0);
-            let (x, y) = (t[(j + 1) % 3], t[(j + 2) % 3]);
-            let (px, py) = (self.pos[x as usize], self.pos[y as usize]);
-            // The way on, away from `a`, strictly between the face's sides at `w`: `x` then
-            // lies right of the line and `y` left of it.
-            let (sx, sy) = (orient(pw, px, a), orient(pw, a, py));
-            if sx > 0 || sy > 0 {
-                continue;
-            }
-            if sx == 0 || sy == 0 {
-                // Along an edge from `w`.
-                return Beyond::Undecided;
-            }
-            let free = match self.faces[g as usize].kind {
-                FaceKind::Blocked => return Beyond::Blocked,
-                FaceKind::Mixed => false,
-                FaceKind::Free => true,
-            };
-            return match orient(px, py, b) {
-                0.. => Beyond::End(free),
-                ..0 => Beyond::Face { face: g, k: j, u: x, v: y, free },
-            };
+        let Some(RayBeyond { face: g, j, a: x, b: y, along_a, along_b }) = self.ray_beyond(w, a) else {
+            return Beyond::Undecided;
+        };
+        if along_a || along_b {
+            // Along an edge from `w`.
+            return Beyond::Undecided;
         }
-        Beyond::Undecided
+        let free = match self.faces[g as usize].kind {
+            FaceKind::Blocked => return Beyond::Blocked,
+            FaceKind::Mixed => false,
+            FaceKind::Free => true,
+        };
+        match orient(self.pos[x as usize], self.pos[y as usize], b) {
+            0.. => Beyond::End(free),
+            ..0 => Beyond::Face { face: g, k: j, u: x, v: y, free },
+        }
     }
 }
 
